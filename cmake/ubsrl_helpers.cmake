@@ -1,0 +1,24 @@
+# ubsrl_library(name SOURCES ... DEPS ...): a static library of our own code, warnings on.
+function(ubsrl_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC ${ARG_DEPS} PRIVATE ubsrl_warnings)
+endfunction()
+
+# ubsrl_binary(name SOURCES ... DEPS ...): an executable in build/bin.
+function(ubsrl_binary name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} ubsrl_warnings)
+endfunction()
+
+# ubsrl_test(name SOURCES ... DEPS ...): one Catch2 binary, each TEST_CASE a ctest entry.
+# Tests run from the build tree with UBSRL_BIN pointing at build/bin.
+function(ubsrl_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} Catch2::Catch2WithMain ubsrl_warnings)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  catch_discover_tests(${name} PROPERTIES ENVIRONMENT "UBSRL_BIN=${CMAKE_BINARY_DIR}/bin")
+endfunction()

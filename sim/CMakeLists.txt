@@ -1,0 +1,25 @@
+# Scenarios register by existing: every sim/scenarios/<name>.cc is listed in
+# scenario_list.inc, which registry.cc expands.
+file(GLOB scenario_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.cc)
+set(scenario_list "")
+foreach(src IN LISTS scenario_sources)
+  get_filename_component(name ${src} NAME_WE)
+  string(APPEND scenario_list "UBSRL_SCENARIO(${name})\n")
+endforeach()
+set(generated ${CMAKE_CURRENT_BINARY_DIR}/generated)
+file(CONFIGURE OUTPUT ${generated}/scenario_list.inc CONTENT "${scenario_list}")
+
+ubsrl_library(ubsrl_sim
+  SOURCES
+    layout.cc
+    multi_robot.cc
+    point_robot.cc
+    pseudo_lidar.cc
+    registry.cc
+    scenario_base.cc
+    sketch.cc
+    world.cc
+    ${scenario_sources}
+  DEPS ubsrl_common PkgConfig::ODE absl::status absl::statusor absl::str_format absl::strings)
+target_include_directories(ubsrl_sim PRIVATE ${generated})
+

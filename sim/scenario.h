@@ -1,0 +1,102 @@
+// The one interface every scenario implements (sim/scenarios/<name>.cc), and the immutable
+// spec that describes it. Contract for all scenarios:
+//  - Reset(seed) starts an episode; the same scenario, seed and actions give a bit-identical
+//    trajectory within one build (ODE's global RNG is re-seeded from `seed`).
+//  - Step(actions) advances 0.02 s and performs no heap allocation after the first Reset().
+//  - After every Reset()/Step(), per robot i: observation o_i (obs_dim floats), reward r_i,
+//    safety cost c_i in {0, 1} (the Safety-Gymnasium indicator convention) and trigger value
+//    e_i in [0, 1]; plus the global state s (state_dim floats) for centralized critics.
+//    e_i == 1 exactly when c_i == 1; below that it ramps up as robot i nears a cost region,
+//    so the event trigger e_i >= m of UBSRL Def. 1/2 fires on cost at m = 1 and earlier at
+//    m < 1. Reset() always yields zero cost.
+//  - An episode ends as exactly one Outcome (success, risk or timeout) by the rules in the
+//    scenario's header; Step() after the end is a programming error.
+// Not thread-safe: one owner thread per instance (separate instances may run in separate
+// threads; each owns its ODE world and threading implementation).
+#ifndef UBSRL_SIM_SCENARIO_H_
+#define UBSRL_SIM_SCENARIO_H_
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "sim/geometry.h"
+#include "sim/sketch.h"
+
+namespace ubsrl::sim {
+
+enum class Outcome : uint8_t { kRunning = 0, kSuccess, kRisk, kTimeout };
+const char* OutcomeName(Outcome o);
+
+// A named run of observation entries, for documentation, tests and tools.
+struct ObsBlock {
+  std::string name;
+  int offset = 0;
+  int size = 0;
+};
+
+// Immutable description of a scenario instance (robot count fixed at construction).
+struct ScenarioSpec {
+  std::string name;
+  std::string summary;        // one line
+  std::string outcome_rules;  // success / risk / timeout rules, one sentence each
+  int num_robots = 1;
+  int min_robots = 1;
+  int max_robots = 1;
+  int obs_dim = 0;     // per robot
+  int state_dim = 0;   // global
+  int action_dim = 2;  // per robot: forward force, yaw-rate command, each in [-1, 1]
+  int max_steps = 0;
+  double dt = 0.02;          // seconds per env step
+  double cost_limit = 25.0;  // per-episode cost budget used for reporting
+  std::vector<ObsBlock> obs_layout;
+};
+
+struct RobotPose {
+  Vec2 position;
+  double yaw = 0.0;
+  Vec2 velocity;
+  double omega = 0.0;
+};
+
+struct ScenarioOptions {
+  int num_robots = 0;  // 0 = the scenario's default
+};
+
+class Scenario {
+ public:
+  virtual ~Scenario() = default;
+
+  virtual const ScenarioSpec& spec() const = 0;
+  virtual void Reset(uint64_t seed) = 0;
+  // `actions` holds num_robots * action_dim floats, robot-major; values are clipped to
+  // [-1, 1] and non-finite values are treated as 0.
+  virtual void Step(std::span<const float> actions) = 0;
+
+  virtual std::span<const float> observations() const = 0;  // num_robots * obs_dim
+  virtual std::span<const float> state() const = 0;         // state_dim
+  virtual std::span<const float> rewards() const = 0;       // num_robots
+  virtual std::span<const float> costs() const = 0;         // num_robots
+  virtual std::span<const float> triggers() const = 0;      // num_robots
+  virtual Outcome outcome() const = 0;
+  virtual int steps() const = 0;
+  bool done() const { return outcome() != Outcome::kRunning; }
+
+  virtual RobotPose robot_pose(int robot) const = 0;
+  // Moves robot `robot` (velocities zeroed) without stepping: for tests and tools that need
+  // a robot in a given place. The next Step() sees the new pose.
+  virtual void TeleportRobot(int robot, Vec2 position, double yaw) = 0;
+
+  // A hand-written controller with access to the full scenario state: goal seeking with
+  // hazard avoidance, circle following, etc. Writes num_robots * action_dim floats.
+  virtual void ScriptedActions(std::span<float> actions) = 0;
+
+  // The scene as shapes at the current time (allocates: for rendering and tests only).
+  virtual void Draw(Sketch* sketch) const = 0;
+};
+
+}  // namespace ubsrl::sim
+
+#endif  // UBSRL_SIM_SCENARIO_H_
