@@ -7,6 +7,8 @@ set(UBSRL_SANITIZE "" CACHE STRING "Sanitizers: '' (none), 'address' (address+un
 set_property(CACHE UBSRL_SANITIZE PROPERTY STRINGS "" address thread)
 option(UBSRL_BUILD_BENCHMARKS "Build the benchmark binaries (never run by ctest)" ON)
 option(UBSRL_BUILD_TESTS "Build the Catch2 test suite" ON)
+set(UBSRL_SCENARIOS "" CACHE STRING "Build only these scenarios (;-list); empty = all")
+string(REPLACE ";" "|" UBSRL_SCENARIOS_REGEX "${UBSRL_SCENARIOS}")
 option(UBSRL_WERROR "Treat warnings in ubsrl's own code as errors" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

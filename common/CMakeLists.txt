@@ -1,3 +1,7 @@
 ubsrl_library(ubsrl_common
   SOURCES malloc_tuning.cc
   DEPS absl::status absl::statusor absl::str_format)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/nn/CMakeLists.txt)
+  add_subdirectory(nn)
+endif()

@@ -1,6 +1,10 @@
 # Scenarios register by existing: every sim/scenarios/<name>.cc is listed in
 # scenario_list.inc, which registry.cc expands.
+# UBSRL_SCENARIOS (a ;-list) limits the build to some scenarios, for work on one of them.
 file(GLOB scenario_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.cc)
+if(UBSRL_SCENARIOS)
+  list(FILTER scenario_sources INCLUDE REGEX "/(${UBSRL_SCENARIOS_REGEX})\\.cc$")
+endif()
 set(scenario_list "")
 foreach(src IN LISTS scenario_sources)
   get_filename_component(name ${src} NAME_WE)

@@ -1,1 +1,6 @@
 add_subdirectory(sim)
+foreach(dir common/nn server/replay server/tool common)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
