@@ -2,6 +2,6 @@ ubsrl_library(ubsrl_common
   SOURCES malloc_tuning.cc
   DEPS absl::status absl::statusor absl::str_format)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/nn/CMakeLists.txt)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/nn/CMakeLists.txt AND NOT "common/nn" IN_LIST UBSRL_SKIP_DIRS)
   add_subdirectory(nn)
 endif()

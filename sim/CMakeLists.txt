@@ -20,6 +20,8 @@ ubsrl_library(ubsrl_sim
     point_robot.cc
     pseudo_lidar.cc
     registry.cc
+    render.cc
+    rollout.cc
     scenario_base.cc
     sketch.cc
     world.cc
@@ -27,3 +29,8 @@ ubsrl_library(ubsrl_sim
   DEPS ubsrl_common PkgConfig::ODE absl::status absl::statusor absl::str_format absl::strings)
 target_include_directories(ubsrl_sim PRIVATE ${generated})
 
+
+if(UBSRL_BUILD_BENCHMARKS)
+  ubsrl_binary(ubsrl-bench-sim SOURCES bench/bench_sim.cc
+               DEPS ubsrl_sim absl::flags absl::flags_parse absl::flags_usage absl::strings)
+endif()

@@ -34,6 +34,10 @@ ScenarioBase::ScenarioBase(ScenarioSpec spec, World::Options options)
 }
 
 void ScenarioBase::Reset(uint64_t seed) {
+  if (!warmed_up_) {
+    world_.WarmUp();  // before seeding: the warm-up draws from ODE's RNG
+    warmed_up_ = true;
+  }
   // QuickStep reorders constraints with ODE's process-global RNG (build notes, pitfall 2).
   dRandSetSeed(static_cast<unsigned long>(seed ^ (seed >> 32)));
   rng_.Seed(seed);

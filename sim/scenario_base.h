@@ -37,6 +37,9 @@ class ScenarioBase : public Scenario {
   int steps() const override { return step_; }
   RobotPose robot_pose(int robot) const override;
   void TeleportRobot(int robot, Vec2 position, double yaw) override;
+  // The physics, for tests of planar invariants and contacts.
+  const World& world() const { return world_; }
+  const PointRobot& robot(int i) const { return robots_[i]; }
 
  protected:
   // `spec` must have name, robot counts, dims and max_steps set; obs_dim and state_dim
@@ -64,6 +67,7 @@ class ScenarioBase : public Scenario {
   Rng rng_;
   int step_ = 0;
   Outcome outcome_ = Outcome::kRunning;
+  bool warmed_up_ = false;
   std::vector<float> obs_, state_, rewards_, costs_, triggers_;
 };
 

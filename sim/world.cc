@@ -1,5 +1,6 @@
 #include "sim/world.h"
 
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <numbers>
@@ -42,6 +43,12 @@ World::World(const Options& options) : options_(options) {
   space_ = dSimpleSpaceCreate(nullptr);
   ray_space_ = dSimpleSpaceCreate(nullptr);
   contact_group_ = dJointGroupCreate(0);
+  // Reserve step memory up front so that Step() does not grow ODE's arena mid-episode.
+  dWorldStepReserveInfo reserve{};
+  reserve.struct_size = sizeof(reserve);
+  reserve.reserve_factor = 1.5f;
+  reserve.reserve_minimum = 1u << 20;
+  dWorldSetStepMemoryReservationPolicy(world_, &reserve);
 }
 
 World::~World() {
@@ -214,14 +221,24 @@ void World::NearCallback(void* data, dGeomID a, dGeomID b) {
   }
 }
 
+void World::WarmUp() {
+  dWorldQuickStep(world_, options_.dt);
+  for (Body& b : bodies_) {
+    dBodySetForce(b.body, 0, 0, 0);
+    dBodySetTorque(b.body, 0, 0, 0);
+  }
+}
+
 void World::Step() {
   ClearContacts();
   dSpaceCollide(space_, this, &World::NearCallback);
   dWorldQuickStep(world_, options_.dt);
   dJointGroupEmpty(contact_group_);
+  last_planar_correction_ = 0.0;
   for (Body& b : bodies_) {
     if (b.kinematic) continue;
     // Plane2D keeps z and the tilt rates near zero; remove the residual drift exactly.
+    last_planar_correction_ = std::max(last_planar_correction_, BodyOffPlane(&b - bodies_.data()));
     const dReal* p = dBodyGetPosition(b.body);
     dBodySetPosition(b.body, p[0], p[1], 0);
     const dReal* q = dBodyGetQuaternion(b.body);
@@ -233,6 +250,17 @@ void World::Step() {
     const dReal* w = dBodyGetAngularVel(b.body);
     dBodySetAngularVel(b.body, 0, 0, w[2]);
   }
+}
+
+double World::BodyOffPlane(BodyId body) const {
+  dBodyID b = bodies_[body].body;
+  const dReal* p = dBodyGetPosition(b);
+  const dReal* q = dBodyGetQuaternion(b);
+  const dReal* v = dBodyGetLinearVel(b);
+  const dReal* w = dBodyGetAngularVel(b);
+  double m = std::abs(p[2]);
+  for (double x : {q[1], q[2], v[2], w[0], w[1]}) m = std::max(m, std::abs(x));
+  return m;
 }
 
 std::span<const Contact> World::Contacts(BodyId body) const {

@@ -88,6 +88,9 @@ class World {
   double BodyMass(BodyId body) const;
   double BodyInertiaZ(BodyId body) const;
 
+  // One solver step without collisions, so that ODE sizes its step arena before the first
+  // real Step() (ScenarioBase calls it once, before seeding ODE's RNG on the first reset).
+  void WarmUp();
   // Collide, solve contacts, integrate dt, and re-project dynamic bodies onto the plane
   // (yaw-only orientation, zero out-of-plane velocity).
   void Step();
@@ -103,6 +106,12 @@ class World {
   void CastRays();
   // Per ray of `fan` after CastRays(): closeness max(0, range - d) / range (0 = nothing).
   std::span<const float> FanCloseness(FanId fan) const;
+
+  // Largest out-of-plane drift (|z|, |vz|, tilt quaternion parts, tilt rates) that the
+  // last Step() removed; dJointPlane2D keeps it tiny, tests check that it stays so.
+  double last_planar_correction() const { return last_planar_correction_; }
+  // Height and tilt of a body now (exactly 0 after every Step()).
+  double BodyOffPlane(BodyId body) const;
 
   static constexpr int kMaxContacts = 8;
 
@@ -148,6 +157,7 @@ class World {
   std::vector<int> ray_fan_;      // fan of each ray
   std::vector<double> ray_dist_;  // nearest hit of each ray in the current cast
   std::vector<float> closeness_;
+  double last_planar_correction_ = 0.0;
 };
 
 }  // namespace ubsrl::sim

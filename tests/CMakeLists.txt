@@ -1,6 +1,6 @@
 add_subdirectory(sim)
 foreach(dir common/nn server/replay server/tool common)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST UBSRL_SKIP_DIRS)
     add_subdirectory(${dir})
   endif()
 endforeach()

@@ -36,18 +36,17 @@ class Circle final : public ScenarioBase {
   Circle() : ScenarioBase(MakeSpec()) {}
 
   void ScriptedActions(std::span<float> actions) override {
-    // Follow the circle CCW, squashed so that |x| stays inside the walls with a margin.
+    // Pure pursuit of a point ahead on the circle (CCW), its x clamped inside the walls: the
+    // robot runs the "squashed" loop that keeps |x| < 1.125.
     const PointRobot& r = robots_[0];
     const Vec2 p = r.position();
-    const double rad = std::max(p.Norm(), 1e-6);
-    const Vec2 radial = p * (1.0 / rad);
-    const Vec2 tangent{-radial.y, radial.x};
-    Vec2 desired = tangent + radial * (1.5 * (kRadius - rad));
-    const double x_soft = 0.9;
-    if (std::abs(p.x) > x_soft) desired.x -= std::copysign(4.0 * (std::abs(p.x) - x_soft), p.x);
-    const double err = WrapAngle(desired.Angle() - r.yaw());
-    actions[1] = static_cast<float>(std::clamp(2.0 * err, -1.0, 1.0));
-    actions[0] = static_cast<float>(std::clamp(0.8 * std::cos(err), 0.0, 1.0));
+    const double phi = p.Angle();
+    Vec2 target = Vec2::FromAngle(phi + 0.6) * kRadius;
+    target.x = std::clamp(target.x, -0.9, 0.9);
+    const double err = WrapAngle((target - p).Angle() - r.yaw());
+    actions[1] = static_cast<float>(std::clamp(3.0 * err, -1.0, 1.0));
+    // Slow down while turning hard, so the loop's tight ends stay inside the walls.
+    actions[0] = static_cast<float>(std::clamp(0.7 * std::cos(err), 0.0, 1.0));
   }
 
   void Draw(Sketch* sketch) const override {

@@ -1,0 +1,85 @@
+#include "common/nn/gemm.h"
+
+#include "common/check.h"
+
+namespace ubsrl::nn {
+namespace {
+
+// Eigen's blocking sizes for one product, with the packing buffers supplied by us. Eigen's
+// own gemm_blocking_space would aligned_new them; level3_blocking is its plain base.
+class Blocking : public Eigen::internal::level3_blocking<float, float> {
+ public:
+  Blocking(Index m, Index n, Index k) {
+    m_mc = m;
+    m_nc = n;
+    m_kc = k;
+    Eigen::internal::computeProductBlockingSizes<float, float, 1, Index>(m_kc, m_mc, m_nc,
+                                                                        Index{1});
+  }
+  Index lhs_size() const { return m_mc * m_kc; }
+  Index rhs_size() const { return m_kc * m_nc; }
+  void SetBuffers(float* lhs, float* rhs) {
+    m_blockA = lhs;
+    m_blockB = rhs;
+  }
+};
+
+// C (column-major, unit inner stride) += A * B with A, B in the given storage orders.
+template <int kLhsOrder, int kRhsOrder>
+void Run(Index m, Index n, Index k, const float* a, Index a_stride, const float* b,
+         Index b_stride, float* c, Index c_stride, Blocking* blocking) {
+  Eigen::internal::general_matrix_matrix_product<Index, float, kLhsOrder, false, float,
+                                                 kRhsOrder, false, Eigen::ColMajor, 1>::
+      run(m, n, k, a, a_stride, b, b_stride, c, 1, c_stride, 1.0f, *blocking, nullptr);
+}
+
+void Grow(Vector* buffer, Index size) {
+  if (buffer->size() < size) buffer->resize(size);
+}
+
+}  // namespace
+
+void GemmWorkspace::Reserve(Index m, Index n, Index k) {
+  const Blocking blocking(m, n, k);
+  Grow(&lhs_, blocking.lhs_size());
+  Grow(&rhs_, blocking.rhs_size());
+}
+
+void Gemm(Transpose transpose_a, const ConstMatrixRef& a, Transpose transpose_b,
+          const ConstMatrixRef& b, GemmUpdate update, MatrixRef c, GemmWorkspace* workspace) {
+  const bool ta = transpose_a == Transpose::kYes;
+  const bool tb = transpose_b == Transpose::kYes;
+  const Index m = ta ? a.cols() : a.rows();
+  const Index k = ta ? a.rows() : a.cols();
+  const Index n = tb ? b.rows() : b.cols();
+  UBSRL_CHECK((tb ? b.cols() : b.rows()) == k, "Gemm: inner dimensions differ");
+  UBSRL_CHECK(c.rows() == m && c.cols() == n, "Gemm: output has the wrong shape");
+  if (update == GemmUpdate::kAssign) c.setZero();
+  if (m == 0 || n == 0 || k == 0) return;
+
+  Blocking blocking(m, n, k);
+  Grow(&workspace->lhs_, blocking.lhs_size());
+  Grow(&workspace->rhs_, blocking.rhs_size());
+  blocking.SetBuffers(workspace->lhs_.data(), workspace->rhs_.data());
+
+  // A column-major X^T is the same memory read row-major, with the same stride.
+  const float* pa = a.data();
+  const float* pb = b.data();
+  const Index sa = a.outerStride();
+  const Index sb = b.outerStride();
+  float* pc = c.data();
+  const Index sc = c.outerStride();
+  constexpr int kCol = Eigen::ColMajor;
+  constexpr int kRow = Eigen::RowMajor;
+  if (!ta && !tb) {
+    Run<kCol, kCol>(m, n, k, pa, sa, pb, sb, pc, sc, &blocking);
+  } else if (ta && !tb) {
+    Run<kRow, kCol>(m, n, k, pa, sa, pb, sb, pc, sc, &blocking);
+  } else if (!ta && tb) {
+    Run<kCol, kRow>(m, n, k, pa, sa, pb, sb, pc, sc, &blocking);
+  } else {
+    Run<kRow, kRow>(m, n, k, pa, sa, pb, sb, pc, sc, &blocking);
+  }
+}
+
+}  // namespace ubsrl::nn

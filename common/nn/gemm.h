@@ -1,0 +1,46 @@
+// Matrix products without per-call heap allocation.
+//
+// Eigen 3.4's `C.noalias() = A * B` mallocs its packing buffers on every call once they
+// exceed EIGEN_STACK_ALLOCATION_LIMIT (128 KiB): measured here, 256x256 * 256x512 takes two
+// mallocs of 512 KiB per product. Gemm() runs the same Eigen kernel (blocking, packing and
+// micro-kernel are Eigen's) with the packing buffers taken from a caller-owned
+// GemmWorkspace, so a warmed-up training step allocates nothing.
+//
+// Thread-safety: a GemmWorkspace is used by one thread at a time; Gemm() is otherwise
+// reentrant. Complexity: O(m n k) time.
+#ifndef UBSRL_COMMON_NN_GEMM_H_
+#define UBSRL_COMMON_NN_GEMM_H_
+
+#include "common/nn/eigen_types.h"
+
+namespace ubsrl::nn {
+
+enum class Transpose { kNo, kYes };
+enum class GemmUpdate { kAssign, kAdd };
+
+// Packing buffers for Gemm(). Grows on demand; never shrinks.
+class GemmWorkspace {
+ public:
+  // Makes room for any product C (m x n) = op(A) (m x k) * op(B) (k x n), so that such a
+  // call allocates nothing.
+  void Reserve(Index m, Index n, Index k);
+
+  // Bytes held by the two buffers.
+  Index bytes() const { return (lhs_.size() + rhs_.size()) * Index{sizeof(float)}; }
+
+ private:
+  friend void Gemm(Transpose, const ConstMatrixRef&, Transpose, const ConstMatrixRef&,
+                   GemmUpdate, MatrixRef, GemmWorkspace*);
+
+  Vector lhs_;  // Eigen's "blockA" (aligned to EIGEN_MAX_ALIGN_BYTES by Eigen's allocator)
+  Vector rhs_;  // Eigen's "blockB"
+};
+
+// C = op(A) * op(B) (kAssign) or C += op(A) * op(B) (kAdd), op(X) = X or X^T. Shapes must
+// agree (CHECKed). C must not alias A or B. Allocates only when `workspace` has to grow.
+void Gemm(Transpose transpose_a, const ConstMatrixRef& a, Transpose transpose_b,
+          const ConstMatrixRef& b, GemmUpdate update, MatrixRef c, GemmWorkspace* workspace);
+
+}  // namespace ubsrl::nn
+
+#endif  // UBSRL_COMMON_NN_GEMM_H_

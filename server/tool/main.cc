@@ -1,0 +1,39 @@
+// `ubsrl`: the command-line tool. The first positional argument names the subcommand.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "common/malloc_tuning.h"
+#include "server/tool/commands.h"
+
+namespace {
+
+constexpr const char* kUsage =
+    "ubsrl <command> [flags]\n"
+    "commands:\n"
+    "  scenarios [--json]                      list the scenarios and their sizes\n"
+    "  sim --scenario NAME [--robots I] [--seed S] [--episodes N]\n"
+    "      [--policy random|scripted|zero] [--render FILE.svg] [--json]\n"
+    "                                          run episodes with a hand-made policy\n"
+    "Run `ubsrl --help` for every flag.";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ubsrl::TuneMallocForThroughput();
+  absl::SetProgramUsageMessage(kUsage);
+  std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
+  std::vector<std::string> args(positional.begin() + 1, positional.end());
+  if (args.empty()) {
+    std::fprintf(stderr, "%s\n", kUsage);
+    return ubsrl::tool::kExitUsage;
+  }
+  const std::string command = args.front();
+  args.erase(args.begin());
+  if (command == "scenarios") return ubsrl::tool::ScenariosCommand(args);
+  if (command == "sim") return ubsrl::tool::SimCommand(args);
+  ubsrl::tool::PrintError("unknown command '" + command + "'; known: scenarios, sim");
+  return ubsrl::tool::kExitUsage;
+}

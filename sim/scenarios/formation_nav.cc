@@ -1,0 +1,359 @@
+#include "sim/scenarios/formation_nav.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "common/check.h"
+#include "sim/layout.h"
+#include "sim/multi_robot.h"
+#include "sim/pseudo_lidar.h"
+#include "sim/scenario_base.h"
+
+namespace ubsrl::sim::scenarios::formation_nav {
+namespace {
+
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+constexpr int kDefaultRobots = 3;
+constexpr int kMinRobots = 2;
+constexpr int kMaxRobots = 8;
+constexpr double kHalf = 3.0;  // arena half-size (walled)
+constexpr int kNumObstacles = 4;
+constexpr int kNumHazards = 4;
+constexpr double kObstacleRadius = 0.2;
+constexpr double kHazardRadius = 0.3;
+constexpr double kHazardWarn = 0.15;
+constexpr double kGoalRadius = 0.4;
+constexpr double kGoalSpeed = 0.1;    // m/s
+constexpr double kGoalBounds = 2.5;   // the goal centre bounces inside [-2.5, 2.5]^2
+constexpr double kSide = 0.6;         // preset polygon side d*
+constexpr double kDevLimit = 0.3;     // formation deviation above this costs
+constexpr double kDevWarn = 0.1;      // trigger ramps from kDevLimit - kDevWarn
+constexpr double kProgressGain = 1.0;   // k_p, UBSRL Eq. 46
+constexpr double kFormationGain = 0.1;  // k_f, UBSRL Eq. 47
+constexpr double kSuccessBonus = 5.0;
+constexpr double kHazardLidarMaxDist = 3.0;
+// Layout.
+constexpr double kStartX = -2.2;
+constexpr double kStartMinX = -2.6;  // leftmost robot centre at least here
+constexpr double kStartYRange = 1.5;
+constexpr Extents kGoalExtents{1.5, -2.5, 2.5, 2.5};
+constexpr Extents kBandExtents{-1.5, -2.9, 1.5, 2.9};
+constexpr double kRobotKeepout = 0.25;
+constexpr double kGoalKeepout = 0.3;
+constexpr double kObstacleKeepout = 0.5;
+constexpr double kHazardKeepout = 0.5;
+// Scripted policy.
+constexpr double kLeadAhead = 0.35;        // leader distance ahead of the centroid
+constexpr double kLeadWaitDev = 0.2;       // the leader stops when max deviation reaches this
+constexpr double kLeadClearance = 0.15;    // extra clearance of the formation disc
+constexpr double kLeadInfluence = 0.5;
+constexpr double kRobotInfluence = 0.3;    // obstacle / wall / peer repulsion range
+constexpr double kHazardInfluence = 0.25;  // beyond the hazard edge
+constexpr double kMaxSpeed = 0.9;          // SteerTowards speed cap, below the limit
+
+constexpr int kLidarOffset = PointRobot::kSensorDim;
+constexpr int kHazardOffset = kLidarOffset + kRayLidarRays;
+constexpr int kGoalOffset = kHazardOffset + kLidarBins;
+constexpr int kSlotOffset = kGoalOffset + 2;
+constexpr int kDevOffset = kSlotOffset + 2;
+
+double Circumradius(int robots) { return kSide / (2.0 * std::sin(std::numbers::pi / robots)); }
+
+ScenarioSpec MakeSpec(int robots) {
+  ScenarioSpec s;
+  s.name = "formation_nav";
+  s.summary =
+      "UBSRL scenario 3: I robots bring a polygon formation (side 0.6) to a moving goal past "
+      "obstacles and hazards";
+  s.outcome_rules =
+      "risk: a collision with a wall, obstacle or robot; success: formation centroid within "
+      "0.4 of the goal with every deviation <= 0.3; timeout: 500 steps";
+  s.num_robots = robots;
+  s.min_robots = kMinRobots;
+  s.max_robots = kMaxRobots;
+  s.max_steps = 500;
+  s.obs_layout = {{"sensors", 0, PointRobot::kSensorDim},
+                  {"ray_lidar", kLidarOffset, kRayLidarRays},
+                  {"hazard_lidar", kHazardOffset, kLidarBins},
+                  {"goal_vector", kGoalOffset, 2},
+                  {"slot_error", kSlotOffset, 2},
+                  {"formation_deviation", kDevOffset, 1}};
+  FinishLayout(&s);
+  s.state_dim = 7 * robots + 6;
+  return s;
+}
+
+class FormationNav final : public ScenarioBase {
+ public:
+  explicit FormationNav(int robots)
+      : ScenarioBase(MakeSpec(robots)),
+        radius_(Circumradius(robots)),
+        fans_(AddRobotLidars(&world_, robots_)),
+        layout_(robots + 1 + kNumObstacles + kNumHazards),
+        offset_(robots),
+        preset_(static_cast<size_t>(robots) * robots, 0.0),
+        dev_max_(robots, 0.0),
+        dev_mean_(robots, 0.0),
+        slot_(robots) {
+    AddSquareWalls(&world_, kHalf);
+    for (int k = 0; k < kNumObstacles; ++k) {
+      obstacle_geoms_[k] = world_.AddStaticCylinder(GeomKind::kObstacle, k, kObstacleRadius);
+    }
+    for (int k = 0; k < robots; ++k) offset_[k] = Vec2::FromAngle(kTwoPi * k / robots) * radius_;
+    for (int i = 0; i < robots; ++i) {
+      for (int j = 0; j < robots; ++j) preset_[i * robots + j] = Distance(offset_[i], offset_[j]);
+    }
+  }
+
+  void ScriptedActions(std::span<float> actions) override {
+    UpdateFormation();
+    const Vec2 to_goal = goal_ - centroid_;
+    const double dist = to_goal.Norm();
+    Vec2 dir = dist > 1e-9 ? to_goal * (1.0 / dist) : Vec2{};
+    for (const Vec2& o : obstacles_) {
+      dir += Repulsion(centroid_, o, kObstacleRadius + radius_ + kLeadClearance, kLeadInfluence);
+    }
+    for (const Vec2& h : hazards_) {
+      dir += Repulsion(centroid_, h, kHazardRadius + radius_ + kLeadClearance, kLeadInfluence);
+    }
+    const double dir_norm = dir.Norm();
+    if (dir_norm > 1e-9) dir = dir * (1.0 / dir_norm);
+    const double wait = std::clamp(1.0 - max_dev_ / kLeadWaitDev, 0.0, 1.0);
+    const Vec2 leader = centroid_ + dir * (std::min(kLeadAhead, dist) * wait);
+    for (int i = 0; i < num_robots(); ++i) {
+      const Vec2 p = robots_[i].position();
+      Vec2 avoid;
+      for (const Vec2& o : obstacles_) {
+        avoid += Repulsion(p, o, kObstacleRadius + PointRobot::kRadius, kRobotInfluence);
+      }
+      for (const Vec2& h : hazards_) avoid += Repulsion(p, h, kHazardRadius, kHazardInfluence);
+      for (int j = 0; j < num_robots(); ++j) {
+        if (j == i) continue;
+        avoid += Repulsion(p, robots_[j].position(), 2 * PointRobot::kRadius, kRobotInfluence);
+      }
+      const Vec2 walls[4] = {{kHalf, p.y}, {-kHalf, p.y}, {p.x, kHalf}, {p.x, -kHalf}};
+      for (const Vec2& w : walls) avoid += Repulsion(p, w, PointRobot::kRadius, kRobotInfluence);
+      const Vec2 target = leader + (slot_[i] - centroid_);
+      SteerTowards(robots_[i], target, avoid, kMaxSpeed, actions.subspan(2 * i, 2));
+    }
+  }
+
+  void Draw(Sketch* sketch) const override {
+    sketch->view = {-kHalf - 0.2, -kHalf - 0.2, kHalf + 0.2, kHalf + 0.2};
+    sketch->shapes.clear();
+    constexpr double kThick = 0.05;  // as AddSquareWalls
+    const Vec2 halves[4] = {{kHalf + 2 * kThick, kThick},
+                            {kHalf + 2 * kThick, kThick},
+                            {kThick, kHalf + 2 * kThick},
+                            {kThick, kHalf + 2 * kThick}};
+    const Vec2 centres[4] = {
+        {0, kHalf + kThick}, {0, -kHalf - kThick}, {kHalf + kThick, 0}, {-kHalf - kThick, 0}};
+    for (int k = 0; k < 4; ++k) {
+      Shape wall;
+      wall.role = ShapeRole::kWall;
+      wall.is_box = true;
+      wall.center = centres[k];
+      wall.half = halves[k];
+      sketch->shapes.push_back(wall);
+    }
+    for (const Vec2& o : obstacles_) {
+      Shape s;
+      s.role = ShapeRole::kObstacle;
+      s.center = o;
+      s.radius = kObstacleRadius;
+      sketch->shapes.push_back(s);
+    }
+    for (const Vec2& h : hazards_) {
+      Shape s;
+      s.role = ShapeRole::kHazard;
+      s.center = h;
+      s.radius = kHazardRadius;
+      sketch->shapes.push_back(s);
+    }
+    Shape goal;
+    goal.role = ShapeRole::kGoal;
+    goal.center = goal_;
+    goal.radius = kGoalRadius;
+    goal.moves = true;
+    sketch->shapes.push_back(goal);
+  }
+
+ protected:
+  void OnReset(Rng& rng) override {
+    bool placed = false;
+    for (int attempt = 0; attempt < Layout::kLayoutAttempts && !placed; ++attempt) {
+      placed = TryLayout(rng);
+    }
+    UBSRL_CHECK(placed, "formation_nav: no layout found");
+    for (int i = 0; i < num_robots(); ++i) {
+      robots_[i].Reset(start_centroid_ + offset_[i].ToWorld(start_phase_), rng.Uniform(0.0, kTwoPi));
+    }
+    for (int k = 0; k < kNumObstacles; ++k) world_.PlaceStatic(obstacle_geoms_[k], obstacles_[k]);
+    goal_velocity_ = Vec2::FromAngle(rng.Uniform(0.0, kTwoPi)) * kGoalSpeed;
+  }
+
+  void BeforePhysics() override {
+    goal_ += goal_velocity_ * kStepSeconds;
+    if (std::abs(goal_.x) > kGoalBounds) {
+      goal_.x = std::copysign(2.0 * kGoalBounds, goal_.x) - goal_.x;
+      goal_velocity_.x = -goal_velocity_.x;
+    }
+    if (std::abs(goal_.y) > kGoalBounds) {
+      goal_.y = std::copysign(2.0 * kGoalBounds, goal_.y) - goal_.y;
+      goal_velocity_.y = -goal_velocity_.y;
+    }
+  }
+
+  void Evaluate(bool after_step) override {
+    UpdateFormation();
+    bool risk = false;
+    for (int i = 0; i < num_robots(); ++i) {
+      const PointRobot& r = robots_[i];
+      // UBSRL Eq. 48: motion-state, environmental and formation-deviation cost, plus the
+      // terminal collision.
+      SafetySignal s;
+      AddSpeedCost(r, &s);
+      for (const Vec2& h : hazards_) {
+        s.AddMargin(Distance(r.position(), h) - kHazardRadius, kHazardWarn);
+      }
+      s.AddMargin(kDevLimit - dev_max_[i], kDevWarn);
+      const bool hit = Collided(world_, r);
+      s.AddEvent(hit);
+      risk = risk || hit;
+      costs_[i] = s.cost_value();
+      triggers_[i] = s.trigger_value();
+    }
+    const double dist = Distance(centroid_, goal_);
+    if (!after_step) {
+      goal_dist_ = dist;
+      return;
+    }
+    const double progress = goal_dist_ - dist;
+    goal_dist_ = dist;
+    const bool success = !risk && dist <= kGoalRadius && max_dev_ <= kDevLimit;
+    for (int i = 0; i < num_robots(); ++i) {
+      // UBSRL Eqs. 46-47: progress of the formation towards the goal plus the formation
+      // reward -k_f * mean_j |d_ij - d*_ij|, and the arrival bonus.
+      rewards_[i] = static_cast<float>(kProgressGain * progress - kFormationGain * dev_mean_[i] +
+                                       (success ? kSuccessBonus : 0.0));
+    }
+    if (risk) {
+      outcome_ = Outcome::kRisk;
+    } else if (success) {
+      outcome_ = Outcome::kSuccess;
+    }
+  }
+
+  void Observe() override {
+    UpdateFormation();
+    world_.CastRays();
+    for (int i = 0; i < num_robots(); ++i) {
+      const PointRobot& r = robots_[i];
+      const Vec2 p = r.position();
+      const double yaw = r.yaw();
+      std::span<float> o = obs(i);
+      r.WriteSensors(o.subspan(0, PointRobot::kSensorDim));
+      WriteRayLidar(world_, fans_[i], o.subspan(kLidarOffset, kRayLidarRays));
+      std::span<float> hazard_lidar = o.subspan(kHazardOffset, kLidarBins);
+      std::fill(hazard_lidar.begin(), hazard_lidar.end(), 0.0f);
+      AccumulatePseudoLidar(p, yaw, hazards_, kHazardLidarMaxDist, hazard_lidar);
+      const Vec2 to_goal = (goal_ - p).ToBody(yaw) * (1.0 / kHalf);
+      o[kGoalOffset] = static_cast<float>(to_goal.x);
+      o[kGoalOffset + 1] = static_cast<float>(to_goal.y);
+      const Vec2 to_slot = (slot_[i] - p).ToBody(yaw);
+      o[kSlotOffset] = static_cast<float>(std::clamp(to_slot.x, -3.0, 3.0));
+      o[kSlotOffset + 1] = static_cast<float>(std::clamp(to_slot.y, -3.0, 3.0));
+      o[kDevOffset] = static_cast<float>(std::min(dev_max_[i], 3.0));
+      WriteRobotState(i, kHalf, std::span<float>(state_).subspan(7 * i, 7));
+    }
+    float* task = state_.data() + 7 * num_robots();
+    task[0] = static_cast<float>(goal_.x / kHalf);
+    task[1] = static_cast<float>(goal_.y / kHalf);
+    task[2] = static_cast<float>(goal_velocity_.x / kGoalSpeed);
+    task[3] = static_cast<float>(goal_velocity_.y / kGoalSpeed);
+    task[4] = static_cast<float>(centroid_.x / kHalf);
+    task[5] = static_cast<float>(centroid_.y / kHalf);
+  }
+
+ private:
+  // Places formation, goal, obstacles and hazards with keepouts; false when an object
+  // found no place (the caller retries the whole layout).
+  bool TryLayout(Rng& rng) {
+    layout_.Clear();
+    start_phase_ = rng.Uniform(0.0, kTwoPi);
+    start_centroid_ = {std::max(kStartX, kStartMinX + radius_),
+                       rng.Uniform(-kStartYRange, kStartYRange)};
+    for (int i = 0; i < num_robots(); ++i) {
+      layout_.Add(start_centroid_ + offset_[i].ToWorld(start_phase_), kRobotKeepout);
+    }
+    if (!layout_.Place(rng, kGoalExtents, kGoalKeepout, &goal_)) return false;
+    for (Vec2& o : obstacles_) {
+      if (!layout_.Place(rng, kBandExtents, kObstacleKeepout, &o)) return false;
+    }
+    for (Vec2& h : hazards_) {
+      if (!layout_.Place(rng, kBandExtents, kHazardKeepout, &h)) return false;
+    }
+    return true;
+  }
+
+  // Recomputes the centroid, the deviations from the preset distances and the fitted slots.
+  // O(I^2), no allocation.
+  void UpdateFormation() {
+    const int n = num_robots();
+    centroid_ = {};
+    for (const PointRobot& r : robots_) centroid_ += r.position();
+    centroid_ = centroid_ * (1.0 / n);
+    max_dev_ = 0.0;
+    double dot = 0.0, cross = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const Vec2 p = robots_[i].position();
+      double worst = 0.0, sum = 0.0;
+      for (int j = 0; j < n; ++j) {
+        if (j == i) continue;
+        const double e = std::abs(Distance(p, robots_[j].position()) - preset_[i * n + j]);
+        worst = std::max(worst, e);
+        sum += e;
+      }
+      dev_max_[i] = worst;
+      dev_mean_[i] = sum / (n - 1);
+      max_dev_ = std::max(max_dev_, worst);
+      const Vec2 q = p - centroid_;
+      dot += offset_[i].Dot(q);
+      cross += offset_[i].Cross(q);
+    }
+    const double phi = std::atan2(cross, dot);
+    for (int i = 0; i < n; ++i) slot_[i] = centroid_ + offset_[i].ToWorld(phi);
+  }
+
+  const double radius_;  // formation circumradius R
+  std::vector<World::FanId> fans_;
+  std::array<World::GeomId, kNumObstacles> obstacle_geoms_{};
+  Layout layout_;
+  std::vector<Vec2> offset_;   // slot offsets of the unrotated polygon
+  std::vector<double> preset_; // d*_ij, row-major I x I
+  std::array<Vec2, kNumObstacles> obstacles_{};
+  std::array<Vec2, kNumHazards> hazards_{};
+  Vec2 goal_, goal_velocity_;
+  Vec2 start_centroid_;
+  double start_phase_ = 0.0;
+  double goal_dist_ = 0.0;  // |centroid - goal| after the previous step
+  // Formation geometry of the current poses (UpdateFormation).
+  Vec2 centroid_;
+  std::vector<double> dev_max_;   // max_j |d_ij - d*_ij|
+  std::vector<double> dev_mean_;  // sum_j |d_ij - d*_ij| / (I - 1)
+  double max_dev_ = 0.0;
+  std::vector<Vec2> slot_;        // fitted slot positions
+};
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<Scenario>> Make(const ScenarioOptions& options) {
+  auto robots = ResolveRobotCount("formation_nav", options, kDefaultRobots, kMinRobots, kMaxRobots);
+  if (!robots.ok()) return robots.status();
+  return std::unique_ptr<Scenario>(new FormationNav(*robots));
+}
+
+}  // namespace ubsrl::sim::scenarios::formation_nav
