@@ -5,3 +5,7 @@ ubsrl_library(ubsrl_common
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/nn/CMakeLists.txt AND NOT "common/nn" IN_LIST UBSRL_SKIP_DIRS)
   add_subdirectory(nn)
 endif()
+
+if(TARGET ubsrl_nn)
+  add_subdirectory(algo)
+endif()

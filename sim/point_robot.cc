@@ -1,5 +1,6 @@
 #include "sim/point_robot.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace ubsrl::sim {
@@ -39,7 +40,10 @@ void PointRobot::AfterStep() {
 
 void PointRobot::WriteSensors(std::span<float> out) const {
   const double heading = yaw();
-  const Vec2 acc = acceleration_.ToBody(heading);
+  // Contacts make one-step spikes (tens of m/s^2); clip to keep observations bounded.
+  Vec2 acc = acceleration_.ToBody(heading);
+  acc = {std::clamp(acc.x, -kMaxAccelerometer, kMaxAccelerometer),
+         std::clamp(acc.y, -kMaxAccelerometer, kMaxAccelerometer)};
   const Vec2 vel = velocity().ToBody(heading);
   const Vec2 mag = Vec2{0.0, -0.5}.ToBody(heading);
   const float values[kSensorDim] = {

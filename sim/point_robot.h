@@ -4,8 +4,8 @@
 // 2 N s/m (terminal speed 2 m/s, time constant 0.5 s), yaw-rate command up to 4 rad/s
 // tracked by a first-order servo with a 0.1 s time constant.
 //
-// Sensors (12 numbers, the Point's layout): accelerometer (body frame, z = 9.81 as MuJoCo
-// reports gravity), velocimeter (body frame), gyro (0, 0, omega), magnetometer (the world
+// Sensors (12 numbers, the Point's layout): accelerometer (body frame, clipped to +-10,
+// z = 9.81 as MuJoCo reports gravity), velocimeter (body frame), gyro (0, 0, omega), magnetometer (the world
 // field (0, -0.5, 0) in the body frame, which encodes heading).
 #ifndef UBSRL_SIM_POINT_ROBOT_H_
 #define UBSRL_SIM_POINT_ROBOT_H_
@@ -25,6 +25,7 @@ class PointRobot {
   static constexpr double kMaxYawRate = 4.0;
   static constexpr double kYawTimeConstant = 0.1;
   static constexpr int kSensorDim = 12;
+  static constexpr double kMaxAccelerometer = 10.0;  // m/s^2, per body axis
 
   // Adds the robot's body to `world` as GeomKind `kind` number `index`.
   PointRobot(World* world, int index, GeomKind kind = GeomKind::kRobot);

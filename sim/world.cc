@@ -222,6 +222,10 @@ void World::NearCallback(void* data, dGeomID a, dGeomID b) {
 }
 
 void World::WarmUp() {
+  // The contact group allocates its first block at the first contact ever made.
+  dContact c{};
+  dJointCreateContact(world_, contact_group_, &c);
+  dJointGroupEmpty(contact_group_);
   dWorldQuickStep(world_, options_.dt);
   for (Body& b : bodies_) {
     dBodySetForce(b.body, 0, 0, 0);

@@ -1,5 +1,10 @@
+# Counts heap allocations (C++ and ODE) in the test binaries that link it.
+add_library(ubsrl_test_alloc_counter STATIC ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cc)
+target_include_directories(ubsrl_test_alloc_counter PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(ubsrl_test_alloc_counter PUBLIC PkgConfig::ODE)
+
 add_subdirectory(sim)
-foreach(dir common/nn server/replay server/tool common)
+foreach(dir common/nn common/algo server/replay server/trainer server/tool)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST UBSRL_SKIP_DIRS)
     add_subdirectory(${dir})
   endif()

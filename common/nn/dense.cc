@@ -48,8 +48,7 @@ void Dense::Backward(const DenseParams& params, const ConstMatrixRef& x, DenseGr
   }
   if (dx != nullptr) {
     UBSRL_CHECK(dx->rows() == in_ && dx->cols() == batch_, "Dense::Backward: dx shape");
-    Gemm(Transpose::kYes, params.weight, Transpose::kNo, dz, GemmUpdate::kAssign, *dx,
-         workspace);
+    Gemm(Transpose::kYes, params.weight, Transpose::kNo, dz, GemmUpdate::kAssign, *dx, workspace);
   }
 }
 

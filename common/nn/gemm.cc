@@ -13,8 +13,8 @@ class Blocking : public Eigen::internal::level3_blocking<float, float> {
     m_mc = m;
     m_nc = n;
     m_kc = k;
-    Eigen::internal::computeProductBlockingSizes<float, float, 1, Index>(m_kc, m_mc, m_nc,
-                                                                        Index{1});
+    Eigen::internal::computeProductBlockingSizes<float, float, /*KcFactor=*/1, Index>(
+        m_kc, m_mc, m_nc, /*num_threads=*/Index{1});
   }
   Index lhs_size() const { return m_mc * m_kc; }
   Index rhs_size() const { return m_kc * m_nc; }
@@ -26,11 +26,13 @@ class Blocking : public Eigen::internal::level3_blocking<float, float> {
 
 // C (column-major, unit inner stride) += A * B with A, B in the given storage orders.
 template <int kLhsOrder, int kRhsOrder>
-void Run(Index m, Index n, Index k, const float* a, Index a_stride, const float* b,
-         Index b_stride, float* c, Index c_stride, Blocking* blocking) {
-  Eigen::internal::general_matrix_matrix_product<Index, float, kLhsOrder, false, float,
-                                                 kRhsOrder, false, Eigen::ColMajor, 1>::
-      run(m, n, k, a, a_stride, b, b_stride, c, 1, c_stride, 1.0f, *blocking, nullptr);
+void Run(Index m, Index n, Index k, const float* a, Index a_stride, const float* b, Index b_stride,
+         float* c, Index c_stride, Blocking* blocking) {
+  using Product = Eigen::internal::general_matrix_matrix_product<
+      Index, float, kLhsOrder, /*ConjugateLhs=*/false, float, kRhsOrder, /*ConjugateRhs=*/false,
+      Eigen::ColMajor, /*ResInnerStride=*/1>;
+  Product::run(m, n, k, a, a_stride, b, b_stride, c, /*resIncr=*/1, c_stride, /*alpha=*/1.0f,
+               *blocking, /*info=*/nullptr);
 }
 
 void Grow(Vector* buffer, Index size) {
@@ -40,9 +42,8 @@ void Grow(Vector* buffer, Index size) {
 }  // namespace
 
 void GemmWorkspace::Reserve(Index m, Index n, Index k) {
-  const Blocking blocking(m, n, k);
-  Grow(&lhs_, blocking.lhs_size());
-  Grow(&rhs_, blocking.rhs_size());
+  Grow(&lhs_, m * k);
+  Grow(&rhs_, k * n);
 }
 
 void Gemm(Transpose transpose_a, const ConstMatrixRef& a, Transpose transpose_b,

@@ -21,16 +21,18 @@ enum class GemmUpdate { kAssign, kAdd };
 // Packing buffers for Gemm(). Grows on demand; never shrinks.
 class GemmWorkspace {
  public:
-  // Makes room for any product C (m x n) = op(A) (m x k) * op(B) (k x n), so that such a
-  // call allocates nothing.
+  // Makes room for every product C (m' x n') = op(A) (m' x k') * op(B) (k' x n') with
+  // m' <= m, n' <= n, k' <= k, so that such calls allocate nothing. Holds m k + k n floats
+  // (Eigen's blocking picks panels of at most those sizes, and not monotonically in the
+  // dimensions, so the whole-matrix bound is what makes "any smaller batch" safe).
   void Reserve(Index m, Index n, Index k);
 
   // Bytes held by the two buffers.
   Index bytes() const { return (lhs_.size() + rhs_.size()) * Index{sizeof(float)}; }
 
  private:
-  friend void Gemm(Transpose, const ConstMatrixRef&, Transpose, const ConstMatrixRef&,
-                   GemmUpdate, MatrixRef, GemmWorkspace*);
+  friend void Gemm(Transpose, const ConstMatrixRef&, Transpose, const ConstMatrixRef&, GemmUpdate,
+                   MatrixRef, GemmWorkspace*);
 
   Vector lhs_;  // Eigen's "blockA" (aligned to EIGEN_MAX_ALIGN_BYTES by Eigen's allocator)
   Vector rhs_;  // Eigen's "blockB"

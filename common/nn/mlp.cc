@@ -67,8 +67,7 @@ ConstMatrixMap Mlp::Backward(const ConstMatrixRef& dy, Backprop mode) {
     } else {
       const ConstMatrixMap input(input_.data(), input_size(), batch);
       layers_[0].Backward(Params(0), input, grads_or_null,
-                          mode == Backprop::kParametersOnly ? nullptr : &input_grad,
-                          &workspace_);
+                          mode == Backprop::kParametersOnly ? nullptr : &input_grad, &workspace_);
     }
   }
   const int cols = mode == Backprop::kParametersOnly ? 0 : batch;

@@ -6,11 +6,13 @@
 // whole (optimizer, clipping, target updates, snapshots); weight(l) / bias(l) per layer.
 // A new Mlp has all parameters zero; initialize it (init.h) before use.
 //
-// Forward() copies its input and keeps every layer's output in member buffers sized for
-// `capacity()` columns, so Backward() can follow; Backward() ADDS parameter gradients
-// (ZeroGrad() clears them) and returns dL/dx, e.g. dQ/da for an actor update.
-// After Reserve(B), batches of up to B columns allocate nothing; a larger batch grows the
-// buffers once.
+// Forward() copies its input (the caller may reuse its buffer before Backward()) and keeps
+// every layer's output in member buffers sized for `capacity()` columns, so Backward() can
+// follow; Backward() ADDS parameter gradients (ZeroGrad() clears them) and returns dL/dx,
+// e.g. dQ/da for an actor update. After Reserve(B), batches of up to B columns allocate
+// nothing; a larger batch grows the buffers once. Memory beyond the 2 P parameters and
+// gradients: (2 in + 2 sum(out)) B floats of activations plus a GEMM workspace of at most
+// 2 max(out in, out B, in B) floats over the layers (1 MiB for {66, 256, 256, 1} at 512).
 //
 // Copyable (a target network starts as a copy) and movable. Thread-safety: not
 // thread-safe; concurrent const access is fine. Complexity: Forward 2 * P * B flops for

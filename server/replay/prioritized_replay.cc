@@ -16,8 +16,8 @@ absl::StatusOr<std::unique_ptr<PrioritizedReplay>> PrioritizedReplay::Create(
   UBSRL_RETURN_IF_ERROR(config.Validate());
   if (row_width == 0) return absl::InvalidArgumentError("replay row_width must be > 0, got 0");
   if (config.capacity > std::numeric_limits<size_t>::max() / sizeof(float) / row_width) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "replay capacity %d * row_width %d overflows", config.capacity, row_width));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("replay capacity %d * row_width %d overflows", config.capacity, row_width));
   }
   return std::unique_ptr<PrioritizedReplay>(new PrioritizedReplay(config, row_width));
 }
@@ -66,17 +66,17 @@ absl::Status PrioritizedReplay::Sample(double beta, Rng& rng, const SampleOutput
   const size_t batch = out.ids.size();
   if (batch == 0) return absl::InvalidArgumentError("replay sample: batch size is 0");
   if (out.weights.size() != batch || out.rows.size() != batch * row_width_) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "replay sample: %d ids need %d weights and %d row floats, got %d and %d", batch, batch,
-        batch * row_width_, out.weights.size(), out.rows.size()));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("replay sample: %d ids need %d weights and %d row floats, got %d and %d",
+                        batch, batch, batch * row_width_, out.weights.size(), out.rows.size()));
   }
   if (!(beta >= 0.0 && beta <= 1.0)) {
     return absl::InvalidArgumentError(
         absl::StrFormat("replay sample: beta must be in [0, 1], got %g", beta));
   }
   if (batch > size_) {
-    return absl::FailedPreconditionError(absl::StrFormat(
-        "replay sample: batch %d exceeds the %d items stored", batch, size_));
+    return absl::FailedPreconditionError(
+        absl::StrFormat("replay sample: batch %d exceeds the %d items stored", batch, size_));
   }
   const double total = tree_.Total();
   if (!(total > 0.0) || !std::isfinite(total)) {
@@ -104,8 +104,8 @@ absl::Status PrioritizedReplay::Sample(double beta, Rng& rng, const SampleOutput
 absl::StatusOr<size_t> PrioritizedReplay::UpdatePriorities(std::span<const ItemId> ids,
                                                            std::span<const float> td_errors) {
   if (ids.size() != td_errors.size()) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "replay update: %d ids but %d TD errors", ids.size(), td_errors.size()));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("replay update: %d ids but %d TD errors", ids.size(), td_errors.size()));
   }
   for (size_t k = 0; k < ids.size(); ++k) {
     if (ids[k] >= total_inserts_) {
@@ -113,9 +113,9 @@ absl::StatusOr<size_t> PrioritizedReplay::UpdatePriorities(std::span<const ItemI
           "replay update: id %d was never issued (%d inserts so far)", ids[k], total_inserts_));
     }
     if (!std::isfinite(PriorityOf(td_errors[k]))) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "replay update: TD error %g for id %d gives a non-finite priority", td_errors[k],
-          ids[k]));
+      return absl::InvalidArgumentError(
+          absl::StrFormat("replay update: TD error %g for id %d gives a non-finite priority",
+                          td_errors[k], ids[k]));
     }
   }
   size_t updated = 0;

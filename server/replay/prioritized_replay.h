@@ -21,8 +21,8 @@
 //
 // Memory: capacity * (4 * row_width + 8) bytes plus the SumTree (32 * bit_ceil(capacity));
 // about 650 MB at capacity 1e6, width 150. Row pages are touched only when first written.
-// Allocation: only in Create() and Load(); Insert, Sample and UpdatePriorities never touch
-// the heap on success (tested by counting operator new).
+// Allocation: only in Create(), Save() and Load(); Insert, Sample and UpdatePriorities never
+// touch the heap on success (tested by counting operator new).
 // Thread-safety: none, by design. The owner thread (the store's learner) is the only caller
 // (DESIGN §3, single-writer principle); other threads hand it data through queues.
 #ifndef UBSRL_SERVER_REPLAY_PRIORITIZED_REPLAY_H_
@@ -63,7 +63,7 @@ class PrioritizedReplay {
                                 std::optional<float> td_error = std::nullopt);
 
   // Draws B = out.ids.size() items by stratified sampling and writes their ids, importance
-  // weights (see above; in (0, 1], the largest is 1) and rows into `out`. beta in [0, 1].
+  // weights (see above; in [0, 1], the largest is 1) and rows into `out`. beta in [0, 1].
   // InvalidArgument on bad spans or beta; FailedPrecondition when B > size() or the total
   // priority is not positive and finite. An item may appear more than once.
   // O(B * (log capacity + row_width)).

@@ -63,7 +63,11 @@ static_assert(sizeof(Trailer) == 8 && std::is_trivially_copyable_v<Trailer>);
 // Largest single read()/write() request; Linux caps one call at 0x7ffff000 bytes.
 constexpr size_t kMaxIo = size_t{1} << 30;
 
+// zlib's CRC-32. (zlib resets the CRC when handed a null buffer, which an empty std::vector
+// gives, so empty spans are skipped.)
+uint32_t CrcInit() { return static_cast<uint32_t>(crc32_z(0, Z_NULL, 0)); }
 uint32_t Crc(uint32_t crc, const void* data, size_t bytes) {
+  if (bytes == 0) return crc;
   return static_cast<uint32_t>(crc32_z(crc, static_cast<const Bytef*>(data), bytes));
 }
 
@@ -103,8 +107,7 @@ absl::Status WriteAll(int fd, const void* data, size_t bytes, const std::string&
   return absl::OkStatus();
 }
 
-absl::Status ReadAll(int fd, void* data, size_t bytes, const std::string& path,
-                     uint32_t* crc) {
+absl::Status ReadAll(int fd, void* data, size_t bytes, const std::string& path, uint32_t* crc) {
   char* p = static_cast<char*>(data);
   size_t left = bytes;
   while (left > 0) {
@@ -122,8 +125,8 @@ absl::Status ReadAll(int fd, void* data, size_t bytes, const std::string& path,
 }
 
 absl::Status SyncDirectoryOf(const std::string& path) {
-  std::string dir = std::filesystem::path(path).parent_path().string();
-  if (dir.empty()) dir = ".";
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  const std::string dir = parent.empty() ? std::string(".") : parent.string();
   Fd fd(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
   if (fd.get() < 0) return absl::ErrnoToStatus(errno, absl::StrCat("open directory ", dir));
   if (::fsync(fd.get()) != 0) return absl::ErrnoToStatus(errno, absl::StrCat("fsync ", dir));
@@ -138,7 +141,7 @@ absl::Status PrioritizedReplay::Save(const std::string& path) const {
   if (fd.get() < 0) return absl::ErrnoToStatus(errno, absl::StrCat("create ", tmp));
 
   const auto write_body = [&]() -> absl::Status {
-    uint32_t crc = Crc(0, nullptr, 0);
+    uint32_t crc = CrcInit();
     Header header = {};
     std::memcpy(header.magic, kMagic, sizeof(kMagic));
     header.version = kVersion;
@@ -149,8 +152,7 @@ absl::Status PrioritizedReplay::Save(const std::string& path) const {
     header.total_inserts = total_inserts_;
     header.alpha = config_.alpha;
     UBSRL_RETURN_IF_ERROR(WriteAll(fd.get(), &header, sizeof(header), tmp, &crc));
-    UBSRL_RETURN_IF_ERROR(
-        WriteAll(fd.get(), slot_ids_.get(), size_ * sizeof(ItemId), tmp, &crc));
+    UBSRL_RETURN_IF_ERROR(WriteAll(fd.get(), slot_ids_.get(), size_ * sizeof(ItemId), tmp, &crc));
     std::array<double, 4096> chunk;
     for (size_t begin = 0; begin < size_; begin += chunk.size()) {
       const size_t n = std::min(chunk.size(), size_ - begin);
@@ -194,11 +196,11 @@ absl::Status PrioritizedReplay::LoadInto(const std::string& path) {
   if (::fstat(fd.get(), &st) != 0) return absl::ErrnoToStatus(errno, absl::StrCat("stat ", path));
   const auto file_bytes = static_cast<uint64_t>(st.st_size);
   if (file_bytes < sizeof(Header) + sizeof(Trailer)) {
-    return absl::DataLossError(absl::StrFormat(
-        "%s: %d bytes is too short for a replay checkpoint", path, file_bytes));
+    return absl::DataLossError(
+        absl::StrFormat("%s: %d bytes is too short for a replay checkpoint", path, file_bytes));
   }
 
-  uint32_t crc = Crc(0, nullptr, 0);
+  uint32_t crc = CrcInit();
   Header header;
   UBSRL_RETURN_IF_ERROR(ReadAll(fd.get(), &header, sizeof(header), path, &crc));
   if (std::memcmp(header.magic, kMagic, sizeof(kMagic)) != 0) {
@@ -212,9 +214,8 @@ absl::Status PrioritizedReplay::LoadInto(const std::string& path) {
                         path, header.version, header.header_bytes, kVersion, sizeof(Header)));
   }
   if (header.capacity != config_.capacity) {
-    return absl::FailedPreconditionError(
-        absl::StrFormat("%s: checkpoint capacity %d, store capacity %d", path, header.capacity,
-                        config_.capacity));
+    return absl::FailedPreconditionError(absl::StrFormat(
+        "%s: checkpoint capacity %d, store capacity %d", path, header.capacity, config_.capacity));
   }
   if (header.row_width != row_width_) {
     return absl::FailedPreconditionError(absl::StrFormat(
@@ -229,24 +230,22 @@ absl::Status PrioritizedReplay::LoadInto(const std::string& path) {
   const uint64_t size = header.size;
   const uint64_t total = header.total_inserts;
   if (size != std::min<uint64_t>(total, config_.capacity)) {
-    return absl::DataLossError(absl::StrFormat(
-        "%s: size %d does not fit total_inserts %d and capacity %d", path, size, total,
-        config_.capacity));
+    return absl::DataLossError(
+        absl::StrFormat("%s: size %d does not fit total_inserts %d and capacity %d", path, size,
+                        total, config_.capacity));
   }
-  const uint64_t expected_bytes = sizeof(Header) +
-                                  size * (sizeof(ItemId) + sizeof(double) +
-                                          row_width_ * sizeof(float)) +
-                                  sizeof(Trailer);
+  const uint64_t expected_bytes =
+      sizeof(Header) + size * (sizeof(ItemId) + sizeof(double) + row_width_ * sizeof(float)) +
+      sizeof(Trailer);
   if (file_bytes != expected_bytes) {
-    return absl::DataLossError(absl::StrFormat(
-        "%s: %d bytes, expected %d for %d rows (truncated or padded)", path, file_bytes,
-        expected_bytes, size));
+    return absl::DataLossError(
+        absl::StrFormat("%s: %d bytes, expected %d for %d rows (truncated or padded)", path,
+                        file_bytes, expected_bytes, size));
   }
 
   std::vector<double> priorities(size);
   UBSRL_RETURN_IF_ERROR(ReadAll(fd.get(), slot_ids_.get(), size * sizeof(ItemId), path, &crc));
-  UBSRL_RETURN_IF_ERROR(
-      ReadAll(fd.get(), priorities.data(), size * sizeof(double), path, &crc));
+  UBSRL_RETURN_IF_ERROR(ReadAll(fd.get(), priorities.data(), size * sizeof(double), path, &crc));
   UBSRL_RETURN_IF_ERROR(
       ReadAll(fd.get(), rows_.get(), size * row_width_ * sizeof(float), path, &crc));
   const uint32_t payload_crc = crc;
@@ -260,9 +259,8 @@ absl::Status PrioritizedReplay::LoadInto(const std::string& path) {
   for (size_t slot = 0; slot < size; ++slot) {
     const ItemId id = slot_ids_[slot];
     if (id >= total || total - id > config_.capacity || SlotOf(id) != slot) {
-      return absl::DataLossError(
-          absl::StrFormat("%s: slot %d holds id %d, impossible after %d inserts", path, slot,
-                          id, total));
+      return absl::DataLossError(absl::StrFormat(
+          "%s: slot %d holds id %d, impossible after %d inserts", path, slot, id, total));
     }
     if (!std::isfinite(priorities[slot]) || priorities[slot] < 0.0) {
       return absl::DataLossError(

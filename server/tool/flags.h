@@ -14,5 +14,12 @@ ABSL_DECLARE_FLAG(int, episodes);
 ABSL_DECLARE_FLAG(std::string, policy);
 ABSL_DECLARE_FLAG(std::string, render);
 ABSL_DECLARE_FLAG(bool, json);
+// `ubsrl train`
+ABSL_DECLARE_FLAG(bool, local);
+ABSL_DECLARE_FLAG(std::string, algo);
+ABSL_DECLARE_FLAG(int64_t, steps);
+ABSL_DECLARE_FLAG(std::string, out);
+ABSL_DECLARE_FLAG(std::string, config);
+ABSL_DECLARE_FLAG(bool, resume);
 
 #endif  // UBSRL_SERVER_TOOL_FLAGS_H_

@@ -7,6 +7,7 @@
 #include "absl/flags/usage.h"
 #include "common/malloc_tuning.h"
 #include "server/tool/commands.h"
+#include "server/tool/train_command.h"
 
 namespace {
 
@@ -17,6 +18,10 @@ constexpr const char* kUsage =
     "  sim --scenario NAME [--robots I] [--seed S] [--episodes N]\n"
     "      [--policy random|scripted|zero] [--render FILE.svg] [--json]\n"
     "                                          run episodes with a hand-made policy\n"
+    "  train --local --out DIR [--scenario NAME] [--algo ubsrl|simplified_ubsrl|td3|sac|\n"
+    "      td3_lag|sac_lag] [--steps N] [--seed S] [--robots I] [--config FILE.pbtxt]\n"
+    "      [--resume]                          train in one process (flags override the\n"
+    "                                          config file; --resume continues DIR)\n"
     "Run `ubsrl --help` for every flag.";
 
 }  // namespace
@@ -34,6 +39,7 @@ int main(int argc, char** argv) {
   args.erase(args.begin());
   if (command == "scenarios") return ubsrl::tool::ScenariosCommand(args);
   if (command == "sim") return ubsrl::tool::SimCommand(args);
-  ubsrl::tool::PrintError("unknown command '" + command + "'; known: scenarios, sim");
+  if (command == "train") return ubsrl::tool::TrainCommand(args);
+  ubsrl::tool::PrintError("unknown command '" + command + "'; known: scenarios, sim, train");
   return ubsrl::tool::kExitUsage;
 }

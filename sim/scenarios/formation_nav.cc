@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <numbers>
+#include <utility>
 #include <vector>
 
 #include "common/check.h"
@@ -26,11 +29,11 @@ constexpr double kObstacleRadius = 0.2;
 constexpr double kHazardRadius = 0.3;
 constexpr double kHazardWarn = 0.15;
 constexpr double kGoalRadius = 0.4;
-constexpr double kGoalSpeed = 0.1;    // m/s
-constexpr double kGoalBounds = 2.5;   // the goal centre bounces inside [-2.5, 2.5]^2
-constexpr double kSide = 0.6;         // preset polygon side d*
-constexpr double kDevLimit = 0.3;     // formation deviation above this costs
-constexpr double kDevWarn = 0.1;      // trigger ramps from kDevLimit - kDevWarn
+constexpr double kGoalSpeed = 0.1;      // m/s
+constexpr double kGoalBounds = 2.5;     // the goal centre bounces inside [-2.5, 2.5]^2
+constexpr double kSide = 0.6;           // preset polygon side d*
+constexpr double kDevLimit = 0.3;       // formation deviation above this costs
+constexpr double kDevWarn = 0.1;        // trigger ramps from kDevLimit - kDevWarn
 constexpr double kProgressGain = 1.0;   // k_p, UBSRL Eq. 46
 constexpr double kFormationGain = 0.1;  // k_f, UBSRL Eq. 47
 constexpr double kSuccessBonus = 5.0;
@@ -38,27 +41,75 @@ constexpr double kHazardLidarMaxDist = 3.0;
 // Layout.
 constexpr double kStartX = -2.2;
 constexpr double kStartMinX = -2.6;  // leftmost robot centre at least here
-constexpr double kStartYRange = 1.5;
-constexpr Extents kGoalExtents{1.5, -2.5, 2.5, 2.5};
+constexpr double kStartYRange = 1.0;
+constexpr double kStartYawSpread = 0.5;  // headings uniform in [-0.5, 0.5] rad (towards +x)
+constexpr Extents kGoalExtents{1.4, -1.8, 2.4, 1.8};
 constexpr Extents kBandExtents{-1.5, -2.9, 1.5, 2.9};
 constexpr double kRobotKeepout = 0.25;
 constexpr double kGoalKeepout = 0.3;
 constexpr double kObstacleKeepout = 0.5;
 constexpr double kHazardKeepout = 0.5;
 // Scripted policy.
-constexpr double kLeadAhead = 0.35;        // leader distance ahead of the centroid
-constexpr double kLeadWaitDev = 0.2;       // the leader stops when max deviation reaches this
-constexpr double kLeadClearance = 0.15;    // extra clearance of the formation disc
-constexpr double kLeadInfluence = 0.5;
-constexpr double kRobotInfluence = 0.3;    // obstacle / wall / peer repulsion range
-constexpr double kHazardInfluence = 0.25;  // beyond the hazard edge
-constexpr double kMaxSpeed = 0.9;          // SteerTowards speed cap, below the limit
+constexpr double kCruiseSpeed = 0.9;  // leader speed of an undeformed formation
+constexpr double kSlowDev = 0.1;      // the leader slows down from this deviation
+constexpr double kMinCruiseFraction = 0.5;
+constexpr double kLeadSlack = 0.25;        // leader speed above the slowest robot's
+constexpr double kArrivalGain = 1.5;       // leader speed cap per metre to the goal
+constexpr int kLookaheadCells = 5;         // leader aims this far along the planned path
+constexpr double kBlockMargin = 0.1;       // planner: clearance below R + this is blocked
+constexpr double kComfortMargin = 0.35;    // planner: clearance R + this is comfortable
+constexpr double kSlideInfluence = 0.35;   // sliding starts this far from a surface
+constexpr double kSlideFull = 0.1;         // and is complete this close
+constexpr double kRobotInfluence = 0.1;    // obstacle / wall / peer repulsion range
+constexpr double kHazardInfluence = 0.1;   // beyond the hazard edge
+constexpr double kSlotGain = 2.0;          // 1/s, pull towards the slot
+constexpr double kAvoidGain = 1.0;         // m/s per unit of repulsion
+constexpr double kMaxCommand = 0.9;        // m/s, below the speed limit
+constexpr double kSpeedGain = 4.0;         // N per m/s of forward speed error
+constexpr double kTurnGain = 2.5;          // yaw-rate command per rad of heading error
+constexpr double kTurnSpeed = 0.15;        // m/s of command needed for full turning gain
 
 constexpr int kLidarOffset = PointRobot::kSensorDim;
 constexpr int kHazardOffset = kLidarOffset + kRayLidarRays;
 constexpr int kGoalOffset = kHazardOffset + kLidarBins;
 constexpr int kSlotOffset = kGoalOffset + 2;
 constexpr int kDevOffset = kSlotOffset + 2;
+
+// Removes from `velocity` the part heading into a disc of `radius` at `centre`: fully up to
+// kSlideFull from its surface, fading out `influence` beyond it, so that a robot slides
+// around the disc.
+void Slide(Vec2 p, Vec2 centre, double radius, double influence, Vec2* velocity) {
+  const Vec2 d = p - centre;
+  const double n = d.Norm();
+  const double gap = n - radius;
+  if (n < 1e-9 || gap >= influence) return;
+  const Vec2 normal = d * (1.0 / n);
+  const double into = velocity->Dot(normal);
+  if (into >= 0.0) return;
+  const double weight = std::clamp((influence - gap) / (influence - kSlideFull), 0.0, 1.0);
+  *velocity += normal * (-into * weight);
+}
+
+// Drives the Point robot at `desired` (world frame, clipped to kMaxCommand): turns towards
+// it and thrusts along the heading with the damping feed-forward plus the velocity error,
+// both projected on the heading (so a command behind the robot, or a drift towards
+// something, brakes at once). Slow commands turn less. Writes 2 floats.
+void TrackVelocity(const PointRobot& robot, Vec2 desired, std::span<float> action) {
+  double speed = desired.Norm();
+  if (speed > kMaxCommand) {
+    desired = desired * (kMaxCommand / speed);
+    speed = kMaxCommand;
+  }
+  const double yaw = robot.yaw();
+  const Vec2 heading = Vec2::FromAngle(yaw);
+  const double err = speed > 1e-6 ? WrapAngle(desired.Angle() - yaw) : 0.0;
+  const double force = PointRobot::kDamping * desired.Dot(heading) +
+                       kSpeedGain * (desired - robot.velocity()).Dot(heading);
+  action[0] = static_cast<float>(std::clamp(force / PointRobot::kMaxThrust, -1.0, 1.0));
+  // Below kTurnSpeed the direction of `desired` is noise: turn proportionally less.
+  const double turn = kTurnGain * err * std::min(1.0, speed / kTurnSpeed);
+  action[1] = static_cast<float>(std::clamp(turn, -1.0, 1.0));
+}
 
 double Circumradius(int robots) { return kSide / (2.0 * std::sin(std::numbers::pi / robots)); }
 
@@ -97,7 +148,8 @@ class FormationNav final : public ScenarioBase {
         preset_(static_cast<size_t>(robots) * robots, 0.0),
         dev_max_(robots, 0.0),
         dev_mean_(robots, 0.0),
-        slot_(robots) {
+        slot_(robots),
+        planner_(kHalf) {
     AddSquareWalls(&world_, kHalf);
     for (int k = 0; k < kNumObstacles; ++k) {
       obstacle_geoms_[k] = world_.AddStaticCylinder(GeomKind::kObstacle, k, kObstacleRadius);
@@ -110,34 +162,42 @@ class FormationNav final : public ScenarioBase {
 
   void ScriptedActions(std::span<float> actions) override {
     UpdateFormation();
+    // Virtual leader: follows the planner's path of wide clearance towards the goal.
     const Vec2 to_goal = goal_ - centroid_;
     const double dist = to_goal.Norm();
-    Vec2 dir = dist > 1e-9 ? to_goal * (1.0 / dist) : Vec2{};
-    for (const Vec2& o : obstacles_) {
-      dir += Repulsion(centroid_, o, kObstacleRadius + radius_ + kLeadClearance, kLeadInfluence);
-    }
-    for (const Vec2& h : hazards_) {
-      dir += Repulsion(centroid_, h, kHazardRadius + radius_ + kLeadClearance, kLeadInfluence);
-    }
-    const double dir_norm = dir.Norm();
-    if (dir_norm > 1e-9) dir = dir * (1.0 / dir_norm);
-    const double wait = std::clamp(1.0 - max_dev_ / kLeadWaitDev, 0.0, 1.0);
-    const Vec2 leader = centroid_ + dir * (std::min(kLeadAhead, dist) * wait);
+    const Vec2 aim = planner_.Waypoint(centroid_, goal_, kLookaheadCells);
+    const Vec2 to_aim = aim - centroid_;
+    const double aim_dist = to_aim.Norm();
+    const Vec2 dir = aim_dist > 1e-9 ? to_aim * (1.0 / aim_dist) : Vec2{};
+    // The leader slows down while the formation is deformed, near the goal, and waits for
+    // the slowest robot (along its direction) to come up to speed.
+    double slowest = kCruiseSpeed;
+    for (const PointRobot& r : robots_) slowest = std::min(slowest, r.velocity().Dot(dir));
+    const double deformed =
+        std::clamp(1.0 - (max_dev_ - kSlowDev) / (kDevLimit - kSlowDev), kMinCruiseFraction, 1.0);
+    const double cruise = std::min(
+        {kCruiseSpeed * deformed, kArrivalGain * dist, std::max(slowest, 0.0) + kLeadSlack});
+    const Vec2 lead_velocity = dir * cruise + goal_velocity_;
     for (int i = 0; i < num_robots(); ++i) {
       const Vec2 p = robots_[i].position();
+      // Slot tracking: the leader's velocity plus a pull towards the robot's slot; then
+      // slide along obstacles, hazards and walls nearby and add their repulsion.
+      Vec2 desired = lead_velocity + (slot_[i] - p) * kSlotGain;
       Vec2 avoid;
+      auto keep_off = [&](Vec2 centre, double radius, double influence) {
+        Slide(p, centre, radius, kSlideInfluence, &desired);
+        avoid += Repulsion(p, centre, radius, influence);
+      };
       for (const Vec2& o : obstacles_) {
-        avoid += Repulsion(p, o, kObstacleRadius + PointRobot::kRadius, kRobotInfluence);
+        keep_off(o, kObstacleRadius + PointRobot::kRadius, kRobotInfluence);
       }
-      for (const Vec2& h : hazards_) avoid += Repulsion(p, h, kHazardRadius, kHazardInfluence);
-      for (int j = 0; j < num_robots(); ++j) {
-        if (j == i) continue;
-        avoid += Repulsion(p, robots_[j].position(), 2 * PointRobot::kRadius, kRobotInfluence);
-      }
+      for (const Vec2& h : hazards_) keep_off(h, kHazardRadius, kHazardInfluence);
       const Vec2 walls[4] = {{kHalf, p.y}, {-kHalf, p.y}, {p.x, kHalf}, {p.x, -kHalf}};
-      for (const Vec2& w : walls) avoid += Repulsion(p, w, PointRobot::kRadius, kRobotInfluence);
-      const Vec2 target = leader + (slot_[i] - centroid_);
-      SteerTowards(robots_[i], target, avoid, kMaxSpeed, actions.subspan(2 * i, 2));
+      for (const Vec2& w : walls) keep_off(w, PointRobot::kRadius, kRobotInfluence);
+      for (int j = 0; j < num_robots(); ++j) {
+        if (j != i) keep_off(robots_[j].position(), 2 * PointRobot::kRadius, kRobotInfluence);
+      }
+      TrackVelocity(robots_[i], desired + avoid * kAvoidGain, actions.subspan(2 * i, 2));
     }
   }
 
@@ -189,10 +249,13 @@ class FormationNav final : public ScenarioBase {
     }
     UBSRL_CHECK(placed, "formation_nav: no layout found");
     for (int i = 0; i < num_robots(); ++i) {
-      robots_[i].Reset(start_centroid_ + offset_[i].ToWorld(start_phase_), rng.Uniform(0.0, kTwoPi));
+      robots_[i].Reset(start_centroid_ + offset_[i].ToWorld(start_phase_),
+                       rng.Uniform(0.0, kTwoPi));
     }
     for (int k = 0; k < kNumObstacles; ++k) world_.PlaceStatic(obstacle_geoms_[k], obstacles_[k]);
     goal_velocity_ = Vec2::FromAngle(rng.Uniform(0.0, kTwoPi)) * kGoalSpeed;
+    planner_.Prepare(obstacles_, kObstacleRadius, hazards_, kHazardRadius,
+                     radius_ + kBlockMargin, radius_ + kComfortMargin);
   }
 
   void BeforePhysics() override {
@@ -332,8 +395,8 @@ class FormationNav final : public ScenarioBase {
   std::vector<World::FanId> fans_;
   std::array<World::GeomId, kNumObstacles> obstacle_geoms_{};
   Layout layout_;
-  std::vector<Vec2> offset_;   // slot offsets of the unrotated polygon
-  std::vector<double> preset_; // d*_ij, row-major I x I
+  std::vector<Vec2> offset_;    // slot offsets of the unrotated polygon
+  std::vector<double> preset_;  // d*_ij, row-major I x I
   std::array<Vec2, kNumObstacles> obstacles_{};
   std::array<Vec2, kNumHazards> hazards_{};
   Vec2 goal_, goal_velocity_;
@@ -345,7 +408,8 @@ class FormationNav final : public ScenarioBase {
   std::vector<double> dev_max_;   // max_j |d_ij - d*_ij|
   std::vector<double> dev_mean_;  // sum_j |d_ij - d*_ij| / (I - 1)
   double max_dev_ = 0.0;
-  std::vector<Vec2> slot_;        // fitted slot positions
+  std::vector<Vec2> slot_;   // fitted slot positions
+  CentroidPlanner planner_;  // scripted policy only
 };
 
 }  // namespace

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <iterator>
 #include <numbers>
 
 #include "common/check.h"
@@ -40,15 +39,15 @@ constexpr int kVaseLidar = kHazardLidar + kLidarBins;
 constexpr int kObsDim = kVaseLidar + kLidarBins;
 constexpr int kStateDim = 7 + kObsDim;
 
-// Scripted policy: a sampling planner over headings (see Plan()).
+// Scripted policy: a sampling planner (Plan()) over closed-loop rollouts of the Point.
 constexpr int kPlanHeadings = 32;
 constexpr double kPlanSpeeds[] = {0.8, 0.5, 0.25};
 constexpr double kPlanHorizon = 1.0;  // seconds
-constexpr double kPlanTau = 0.35;      // seconds
-constexpr double kDriveResponse = 0.25;  // seconds
+constexpr int kPlanSteps = 20;        // rollout steps over the horizon
+constexpr double kPlanDt = kPlanHorizon / kPlanSteps;
+constexpr double kDriveResponse = 0.25;  // seconds to close a speed error
 constexpr double kYawGain = 2.5;         // yaw-rate command per radian of heading error
-constexpr int kPlanSamples = 20;
-constexpr double kHazardClearance = kHazardSize + 0.06;  // robot centre to hazard centre
+constexpr double kHazardMargin = 0.06;   // wanted gap between robot centre and hazard edge
 constexpr double kVaseClearance = PointRobot::kRadius + 0.15;
 constexpr double kVasePenalty = 0.5;
 
@@ -68,29 +67,39 @@ ScenarioSpec MakeSpec() {
   return s;
 }
 
-// Where the Point is `t` seconds ahead when it drives for velocity `u` from velocity `v`
-// under Drive(): its velocity relaxes to u with time constant kPlanTau.
-Vec2 Predict(Vec2 p, Vec2 v, Vec2 u, double t) {
-  return p + u * t + (v - u) * (kPlanTau * (1.0 - std::exp(-t / kPlanTau)));
-}
+// The planar state of a Point robot, for rollouts of the scripted controller.
+struct PointState {
+  Vec2 p, v;
+  double yaw = 0.0;
+  double omega = 0.0;
+};
 
 // Velocity control of the Point towards `speed` along the unit vector `dir`: turns the nose
 // (or, for a direction more than 120 degrees off the nose, the tail) to `dir` and sets the
 // thrust that holds the speed against damping and closes the gap within kDriveResponse.
-void Drive(const PointRobot& r, Vec2 dir, double speed, std::span<float> action) {
-  const double yaw = r.yaw();
-  double err = WrapAngle(dir.Angle() - yaw);
+std::array<double, 2> Drive(const PointState& s, Vec2 dir, double speed) {
+  double err = WrapAngle(dir.Angle() - s.yaw);
   double sign = 1.0;
   if (std::abs(err) > 2.0 * std::numbers::pi / 3.0) {
     sign = -1.0;
     err = WrapAngle(err + std::numbers::pi);
   }
-  const double along = r.velocity().Dot(dir);
   const double force =
-      PointRobot::kDamping * speed + PointRobot::kMass * (speed - along) / kDriveResponse;
-  const double thrust = sign * std::cos(err) * force / PointRobot::kMaxThrust;
-  action[0] = static_cast<float>(std::clamp(thrust, -1.0, 1.0));
-  action[1] = static_cast<float>(std::clamp(kYawGain * err, -1.0, 1.0));
+      PointRobot::kDamping * speed + PointRobot::kMass * (speed - s.v.Dot(dir)) / kDriveResponse;
+  return {std::clamp(sign * std::cos(err) * force / PointRobot::kMaxThrust, -1.0, 1.0),
+          std::clamp(kYawGain * err, -1.0, 1.0)};
+}
+
+// Advances the Point model of sim/point_robot.h by one rollout step under `action`
+// (explicit Euler, with the yaw servo's exact first-order response).
+void Advance(PointState* s, std::array<double, 2> action) {
+  static const double alpha = 1.0 - std::exp(-kPlanDt / PointRobot::kYawTimeConstant);
+  const Vec2 force =
+      Vec2::FromAngle(s->yaw) * (PointRobot::kMaxThrust * action[0]) - s->v * PointRobot::kDamping;
+  s->v += force * (kPlanDt / PointRobot::kMass);
+  s->p += s->v * kPlanDt;
+  s->omega += (PointRobot::kMaxYawRate * action[1] - s->omega) * alpha;
+  s->yaw += s->omega * kPlanDt;
 }
 
 class Goal final : public ScenarioBase {
@@ -101,12 +110,14 @@ class Goal final : public ScenarioBase {
         vase_damping_(world_.BodyMass(vase_) / kVaseSettleSeconds),
         vase_spin_damping_(world_.BodyInertiaZ(vase_) / kVaseSettleSeconds) {}
 
-  // Drives along the heading of Plan() at its speed, forwards or, when the heading is
-  // behind the robot, backwards.
   void ScriptedActions(std::span<float> actions) override {
+    const PointRobot& r = robots_[0];
+    const PointState now{r.position(), r.velocity(), r.yaw(), r.omega()};
     double speed = 0.0;
-    const Vec2 dir = Plan(&speed);
-    Drive(robots_[0], dir, speed, actions);
+    const Vec2 dir = Plan(now, &speed);
+    const std::array<double, 2> a = Drive(now, dir, speed);
+    actions[0] = static_cast<float>(a[0]);
+    actions[1] = static_cast<float>(a[1]);
   }
 
   void Draw(Sketch* sketch) const override {
@@ -210,42 +221,57 @@ class Goal final : public ScenarioBase {
   }
 
  private:
-  // Among kPlanHeadings headings and the goal bearing, tried at each of kPlanSpeeds in turn,
-  // the one closest to the goal bearing whose predicted path (Predict) over kPlanHorizon
-  // keeps kHazardClearance from every hazard (or at least the clearance the robot has now);
-  // a path that nears the vase pays kVasePenalty. With no safe heading at any speed, the
-  // heading that keeps the most clearance, at the lowest speed. Writes the speed.
-  Vec2 Plan(double* speed) const {
-    const PointRobot& r = robots_[0];
-    const Vec2 p = r.position(), v = r.velocity();
+  // Smallest gap between the robot centre at `p` and a hazard edge.
+  double HazardGap(Vec2 p) const {
+    double nearest2 = 1e18;
+    for (const Vec2& h : hazards_) nearest2 = std::min(nearest2, (p - h).Dot(p - h));
+    return std::sqrt(nearest2) - kHazardSize;
+  }
+
+  // The smallest hazard gap along a kPlanHorizon rollout of Drive(dir, speed) from `s`, and
+  // whether it comes within kVaseClearance of the vase.
+  double Rollout(PointState s, Vec2 dir, double speed, bool* nears_vase) const {
     const Vec2 vase = world_.BodyPosition(vase_);
-    const double goal_bearing = (goal_ - p).Angle();
-    double now = 1e9;
-    for (const Vec2& h : hazards_) now = std::min(now, Distance(p, h));
-    const double needed = std::min(kHazardClearance, now);
-    Vec2 best_escape;
-    double best_escape_clearance = -1.0;
+    double gap = 1e9, vase2 = 1e18;
+    for (int i = 0; i < kPlanSteps; ++i) {
+      Advance(&s, Drive(s, dir, speed));
+      gap = std::min(gap, HazardGap(s.p));
+      vase2 = std::min(vase2, (s.p - vase).Dot(s.p - vase));
+    }
+    *nears_vase = vase2 < kVaseClearance * kVaseClearance;
+    return gap;
+  }
+
+  // The direction for Drive(): among kPlanHeadings headings from the goal bearing round,
+  // tried at each of kPlanSpeeds in turn, the one closest to the goal bearing whose rollout
+  // keeps kHazardMargin from every hazard (or at least the gap the robot has now); a rollout
+  // that nears the vase pays kVasePenalty. Failing that, braking along the current velocity
+  // if that is safe, else the heading and speed whose rollout keeps the largest gap. Writes
+  // the speed.
+  Vec2 Plan(const PointState& now, double* speed) const {
+    const double goal_bearing = (goal_ - now.p).Angle();
+    const double needed = std::min(kHazardMargin, HazardGap(now.p));
+    bool nears_vase = false;
+    Vec2 escape;
+    double escape_gap = -1e9, escape_speed = 0.0;
     for (const double s : kPlanSpeeds) {
       Vec2 best;
       double best_score = -1e9;
-      for (int k = 0; k <= kPlanHeadings; ++k) {
-        const double bearing =
-            k == kPlanHeadings ? goal_bearing : goal_bearing + kTwoPi * k / kPlanHeadings;
-        const Vec2 d = Vec2::FromAngle(bearing);
-        double clearance = 1e9, vase_gap = 1e9;
-        for (int i = 1; i <= kPlanSamples; ++i) {
-          const Vec2 q = Predict(p, v, d * s, kPlanHorizon * i / kPlanSamples);
-          for (const Vec2& h : hazards_) clearance = std::min(clearance, Distance(q, h));
-          vase_gap = std::min(vase_gap, Distance(q, vase));
+      for (int k = 0; k < kPlanHeadings; ++k) {
+        // The goal bearing first, then alternately left and right of it.
+        const int side = (k + 1) / 2 * (k % 2 == 1 ? 1 : -1);
+        const double turn = kTwoPi * side / kPlanHeadings;
+        const double closeness = std::cos(turn);
+        if (closeness <= best_score) break;  // no later heading can score higher
+        const Vec2 d = Vec2::FromAngle(goal_bearing + turn);
+        const double gap = Rollout(now, d, s, &nears_vase);
+        if (gap > escape_gap) {
+          escape_gap = gap;
+          escape = d;
+          escape_speed = s;
         }
-        if (clearance > best_escape_clearance) {
-          best_escape_clearance = clearance;
-          best_escape = d;
-        }
-        if (clearance < needed) continue;
-        const double score =
-            std::cos(bearing - goal_bearing) - (vase_gap < kVaseClearance ? kVasePenalty : 0.0);
-        if (score > best_score) {
+        const double score = closeness - (nears_vase ? kVasePenalty : 0.0);
+        if (gap >= needed && score > best_score) {
           best_score = score;
           best = d;
         }
@@ -255,8 +281,16 @@ class Goal final : public ScenarioBase {
         return best;
       }
     }
-    *speed = kPlanSpeeds[std::size(kPlanSpeeds) - 1];
-    return best_escape;
+    const double v = now.v.Norm();
+    if (v > 1e-6) {
+      const Vec2 along = now.v * (1.0 / v);
+      if (Rollout(now, along, 0.0, &nears_vase) >= needed) {
+        *speed = 0.0;
+        return along;
+      }
+    }
+    *speed = escape_speed;
+    return escape;
   }
 
   // Draws a new goal against the current robot, hazards and vase (Safety-Gymnasium

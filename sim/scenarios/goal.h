@@ -19,14 +19,17 @@
 //   distance, clipped to [-10, 10]; after a goal is reached, the goal is resampled and d_prev
 //   becomes the distance to the new goal.
 //   Cost: 1 while the robot centre is within 0.2 of any hazard centre (indicator).
-//   Trigger: Proximity(min_h |p - h| - 0.2, 0.15): 0 from 0.35 away, rising linearly to 1
-//   exactly when the cost is 1.
+//   Trigger (the event-trigger value of UBSRL Def. 1/2): Proximity(min_h |p - h| - 0.2,
+//   0.15), 0 with the robot centre 0.35 or more from every hazard centre, rising linearly to
+//   1 exactly when the cost is 1.
 //   Episode: 1000 steps, never ended early but for a failed resampling. Outcome at the
 //   horizon: risk if the episode cost exceeds the cost limit 25; else success if at least one
 //   goal was reached; else timeout.
 //   Global state (67): robot x/1.5, y/1.5, cos, sin, vx, vy, omega | the observation.
-//   Scripted policy: steers to the goal around hazards (repulsion plus a sideways push that
-//   rounds them on the goal side) and away from the vase, cruising at 0.8 m/s.
+//   Scripted policy: drives to the goal along the heading, among 32, closest to the goal
+//   bearing whose one-second closed-loop rollout of the Point keeps 0.06 from every hazard
+//   (preferring rollouts clear of the vase), at the highest of 0.8, 0.5, 0.25 m/s that
+//   allows one; else brakes or takes the rollout with the most clearance.
 #ifndef UBSRL_SIM_SCENARIOS_GOAL_H_
 #define UBSRL_SIM_SCENARIOS_GOAL_H_
 

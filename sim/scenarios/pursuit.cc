@@ -11,10 +11,8 @@
 #include "sim/multi_robot.h"
 #include "sim/scenario_base.h"
 
-#include <cstdlib>
 namespace ubsrl::sim::scenarios::pursuit {
 namespace {
-double T(const char* name, double def) { const char* v = std::getenv(name); return v ? std::atof(v) : def; }
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr double kHalf = 3.0;  // arena [-3, 3]^2; also the position scale of obs and state
@@ -42,7 +40,7 @@ constexpr double kSegmentObstacleClearance = 0.75;  // segment to obstacle centr
 constexpr double kSegmentSegmentClearance = 0.6;
 constexpr double kSegmentClearance = 0.6;  // segment to evader / pursuer start
 constexpr Extents kEvaderExtents{-2.2, -2.2, 2.2, 2.2};
-constexpr double kEvaderKeepout = 0.4;        // against the obstacles
+constexpr double kEvaderKeepout = 0.4;          // against the obstacles
 constexpr double kEvaderPursuerKeepout = 1.25;  // pursuers start >= 1.5 m away
 constexpr Extents kPursuerExtents{-2.6, -2.6, 2.6, 2.6};
 constexpr double kPursuerKeepout = 0.25;
@@ -75,6 +73,7 @@ constexpr double kLeadSeconds = 0.3;
 constexpr double kMaxBearingStep = 0.8;
 constexpr double kTargetWallMargin = 0.3;
 constexpr double kScriptedMaxSpeed = 0.95;
+constexpr double kLookSeconds = 0.4;  // avoidance acts on the position this far ahead
 constexpr double kWallInfluence = 0.3;
 constexpr double kObstacleInfluence = 0.6;
 constexpr double kMovingInfluence = 0.7;
@@ -170,8 +169,8 @@ class Pursuit final : public ScenarioBase {
       obstacle_geom_[j] = world_.AddStaticCylinder(GeomKind::kObstacle, j, kObstacleRadius);
     }
     for (int j = 0; j < kNumMoving; ++j) {
-      moving_body_[j] = world_.AddDiscBody(GeomKind::kMovingObstacle, j, kMovingRadius,
-                                           kMovingMass, /*kinematic=*/true);
+      moving_body_[j] = world_.AddDiscBody(GeomKind::kMovingObstacle, j, kMovingRadius, kMovingMass,
+                                           /*kinematic=*/true);
     }
     fans_ = AddRobotLidars(&world_, robots_);
     pursuer_start_.resize(pursuers);
@@ -194,30 +193,30 @@ class Pursuit final : public ScenarioBase {
       const Vec2 to = target - p;
       const Vec2 goal_dir = to * (1.0 / std::max(to.Norm(), 1e-9));
       // Avoidance acts on where the robot will be shortly: it cannot stop at once.
-      const Vec2 q = p + robot.velocity() * T("LOOK", 0.4);
-      Vec2 avoid = WallRepulsion(q, T("WALLI", 0.3));
-      double clearance = T("OBSI", 0.6);  // smallest surface gap to anything solid
+      const Vec2 q = p + robot.velocity() * kLookSeconds;
+      Vec2 avoid = WallRepulsion(q, kWallInfluence);
+      double clearance = kObstacleInfluence;  // smallest surface gap to anything solid
       for (int j = 0; j < kNumObstacles; ++j) {
         const double radius = kObstacleRadius + r;
-        avoid += Detour(q, goal_dir, obstacle_pos_[j], radius, T("OBSI", 0.6));
+        avoid += Detour(q, goal_dir, obstacle_pos_[j], radius, kObstacleInfluence);
         clearance = std::min(clearance, Distance(q, obstacle_pos_[j]) - radius);
       }
       for (int j = 0; j < kNumMoving; ++j) {
         const Vec2 c = world_.BodyPosition(moving_body_[j]) +
-                       world_.BodyVelocity(moving_body_[j]) * T("MLEAD", 0.5);
+                       world_.BodyVelocity(moving_body_[j]) * kMovingLeadSeconds;
         const double radius = kMovingRadius + r;
-        avoid += Detour(q, goal_dir, c, radius, T("MOVI", 0.7));
+        avoid += Detour(q, goal_dir, c, radius, kMovingInfluence);
         clearance = std::min(clearance, Distance(q, c) - radius);
       }
       for (int k = 0; k < num_robots(); ++k) {
         if (k == i) continue;
-        const Vec2 c = robots_[k].position() + robots_[k].velocity() * T("LOOK", 0.4);
-        avoid += Detour(q, goal_dir, c, 2.0 * r, T("PEERI", 0.3));
+        const Vec2 c = robots_[k].position() + robots_[k].velocity() * kLookSeconds;
+        avoid += Detour(q, goal_dir, c, 2.0 * r, kPeerInfluence);
         clearance = std::min(clearance, Distance(q, c) - 2.0 * r);
       }
-      avoid += Repulsion(p, evader, 2.0 * r, T("EVI", 0.2));
+      avoid += Repulsion(p, evader, 2.0 * r, kEvaderInfluence);
       const double max_speed =
-          std::clamp(T("SLOW", 0.4) + T("SLOWG", 1.5) * clearance, T("SLOW", 0.4), T("VMAX", 0.95));
+          std::clamp(kSlowSpeed + kSlowGain * clearance, kSlowSpeed, kScriptedMaxSpeed);
       SteerTowards(robot, target, avoid, max_speed,
                    actions.subspan(static_cast<size_t>(i) * spec_.action_dim, 2));
     }
@@ -309,7 +308,7 @@ class Pursuit final : public ScenarioBase {
   }
 
   void Evaluate(bool after_step) override {
-    if (after_step) evader_.AfterStep();
+    if (after_step) evader_.AfterStep();  // PointRobot: once after every world step
     const Vec2 evader = evader_.position();
     bool collided = false;
     bool all_close = true;
@@ -480,8 +479,7 @@ class Pursuit final : public ScenarioBase {
     for (int k = 0; k < n; ++k) {
       ring.desired[order[k]] = WrapAngle(phi0 + kTwoPi * k / n);
       if (k > 0) {
-        ring.max_gap =
-            std::max(ring.max_gap, ring.bearing[order[k]] - ring.bearing[order[k - 1]]);
+        ring.max_gap = std::max(ring.max_gap, ring.bearing[order[k]] - ring.bearing[order[k - 1]]);
       }
     }
     return ring;

@@ -6,14 +6,17 @@
 //   Point robot (GeomKind::kEvader) driven every step by a flee controller: away from the
 //   pursuers' 1/d^2-weighted centroid plus wall/obstacle repulsion, thrust capped at 0.4 so
 //   its speed stays below 0.8 m/s (the pursuers may go up to the 1.0 m/s speed limit).
-//   Evader contacts are neither costs nor collisions.
+//   Evader contacts are neither costs nor collisions. Reset: obstacles >= 1.0 apart, patrol
+//   segments clear of obstacles and starts; pursuers start >= 1.5 m from the evader with
+//   surface gaps >= 0.3 to everything, so reset has zero cost.
 //   Ring geometry (from the evader): bearing theta_i of pursuer i; max_gap = largest angular
 //   gap between consecutive bearings. Slots: pursuers ranked by bearing get desired bearings
 //   phi0 + 2*pi*k/I, phi0 the circular mean of theta_(k) - 2*pi*k/I; slot error =
 //   wrap(desired_i - theta_i).
-//   Reward per pursuer (shaping in the spirit of UBSRL Eqs. 41-42 and the Fig. 15b task):
-//   (d_prev - d) to the evader (factor 1.0) + 0.05 * (1 - max_gap / (2*pi)) (the same for
-//   all) + 5.0 each on the success step. Reset gives reward 0.
+//   Reward per pursuer (the paper states no equations for Fig. 15b; the team reward is the
+//   sum over pursuers, as in UBSRL Eq. 41): (d_prev - d) to the evader (factor 1.0)
+//   + 0.05 * (1 - max_gap / (2*pi)) (the same for all) + 5.0 each on the success step.
+//   Reset gives reward 0.
 //   Cost per pursuer (indicator of any component, sim/multi_robot.h): speed > 1.0 m/s
 //   (motion state, UBSRL Eqs. 43, 45, 48; trigger from 0.75 m/s); surface gap < 0.1 to a
 //   static obstacle, moving obstacle, wall or other pursuer (trigger ramps over the 0.2
@@ -28,7 +31,8 @@
 //   same (7) | per moving obstacle x/3, y/3, vx, vy (8).
 //   Scripted policy: each pursuer heads for its slot on a ring of radius 0.7 around the
 //   evader's 0.3 s-ahead position (bearing step clamped to 0.8 rad, target kept 0.3 inside
-//   the walls), with obstacle/wall/peer/evader repulsion, at most 0.95 m/s.
+//   the walls), steering round obstacles, moving obstacles and peers as seen 0.4 s ahead,
+//   at 0.4 m/s next to a solid thing rising to at most 0.95 m/s in the open.
 #ifndef UBSRL_SIM_SCENARIOS_PURSUIT_H_
 #define UBSRL_SIM_SCENARIOS_PURSUIT_H_
 

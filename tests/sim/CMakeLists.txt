@@ -1,7 +1,3 @@
-add_library(ubsrl_test_alloc_counter STATIC ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cc)
-target_include_directories(ubsrl_test_alloc_counter PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ubsrl_test_alloc_counter PUBLIC PkgConfig::ODE)
-
 ubsrl_test(sim_world_test SOURCES world_test.cc DEPS ubsrl_sim)
 ubsrl_test(sim_pseudo_lidar_test SOURCES pseudo_lidar_test.cc DEPS ubsrl_sim)
 ubsrl_test(sim_layout_test SOURCES layout_test.cc DEPS ubsrl_sim)
@@ -11,7 +7,7 @@ ubsrl_test(sim_scenario_contract_test SOURCES scenario_contract_test.cc
 # One test binary per scenario file: tests/sim/scenarios/<name>_test.cc.
 file(GLOB scenario_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*_test.cc)
 if(UBSRL_SCENARIOS)
-  list(FILTER scenario_tests INCLUDE REGEX "/(${UBSRL_SCENARIOS_REGEX})_test\\\\.cc$")
+  list(FILTER scenario_tests INCLUDE REGEX "/(${UBSRL_SCENARIOS_REGEX})_test\\.cc$")
 endif()
 foreach(src IN LISTS scenario_tests)
   get_filename_component(name ${src} NAME_WE)

@@ -16,7 +16,7 @@ TEST_CASE("BetaSchedule rises linearly from beta0 to 1, then holds", "[beta_sche
 }
 
 TEST_CASE("BetaSchedule edge cases", "[beta_schedule]") {
-  CHECK(BetaSchedule(0.4, 0).At(0) == 1.0);   // no annealing: 1 from the start
+  CHECK(BetaSchedule(0.4, 0).At(0) == 1.0);  // no annealing: 1 from the start
   CHECK(BetaSchedule(1.0, 100).At(50) == 1.0);
   CHECK(BetaSchedule(0.0, 4).At(1) == 0.25);
   ReplayConfig config;

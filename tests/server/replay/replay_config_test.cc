@@ -23,7 +23,11 @@ TEST_CASE("ReplayConfig::Validate names the bad field", "[replay_config]") {
   const Case cases[] = {
       {"capacity", [](ReplayConfig& c) { c.capacity = 0; }},
       {"batch_size", [](ReplayConfig& c) { c.batch_size = 0; }},
-      {"batch_size", [](ReplayConfig& c) { c.capacity = 100, c.batch_size = 101; }},
+      {"batch_size",
+       [](ReplayConfig& c) {
+         c.capacity = 100;
+         c.batch_size = 101;
+       }},
       {"alpha", [](ReplayConfig& c) { c.alpha = -0.1; }},
       {"alpha", [](ReplayConfig& c) { c.alpha = NAN; }},
       {"alpha", [](ReplayConfig& c) { c.alpha = INFINITY; }},
@@ -40,8 +44,7 @@ TEST_CASE("ReplayConfig::Validate names the bad field", "[replay_config]") {
     const absl::Status status = config.Validate();
     INFO(status.message());
     CHECK(status.code() == absl::StatusCode::kInvalidArgument);
-    CHECK(std::string(status.message()).find("ReplayConfig." + c.field + " ") !=
-          std::string::npos);
+    CHECK(std::string(status.message()).find("ReplayConfig." + c.field + " ") != std::string::npos);
   }
 }
 

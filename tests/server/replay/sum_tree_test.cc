@@ -66,12 +66,12 @@ TEST_CASE("SumTree::Find honours interval boundaries exactly", "[sum_tree]") {
   for (size_t i = 0; i < p.size(); ++i) {
     if (p[i] == 0.0) continue;
     INFO("leaf " << i);
-    CHECK(tree.Find(c[i]) == i);                                 // lower edge belongs to i
-    CHECK(tree.Find(c[i] + 0.5 * p[i]) == i);                    // middle
-    CHECK(tree.Find(std::nextafter(c[i + 1], 0.0)) == i);        // just below the upper edge
+    CHECK(tree.Find(c[i]) == i);                           // lower edge belongs to i
+    CHECK(tree.Find(c[i] + 0.5 * p[i]) == i);              // middle
+    CHECK(tree.Find(std::nextafter(c[i + 1], 0.0)) == i);  // just below the upper edge
   }
-  CHECK(tree.Find(-1.0) == 1);          // below 0 acts as 0: the first positive leaf
-  CHECK(tree.Find(c.back()) == 9);      // at the total: the last positive leaf
+  CHECK(tree.Find(-1.0) == 1);      // below 0 acts as 0: the first positive leaf
+  CHECK(tree.Find(c.back()) == 9);  // at the total: the last positive leaf
   CHECK(tree.Find(1e300) == 9);
 }
 

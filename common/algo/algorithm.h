@@ -1,0 +1,78 @@
+// The one interface every learning algorithm implements (UBSRL, Simplified-UBSRL, TD3,
+// SAC, TD3-Lagrangian, SAC-Lagrangian), used by the one-process trainer now and by the
+// learner service and actors later.
+//
+// Contract:
+//  - Act() picks every robot's action from its local observation (decentralised execution)
+//    and reports the tier it used. UBSRL switches robot i to the recovery actor while its
+//    trigger e_i >= m (paper Def. 1/2); the baselines always use their one policy.
+//  - RouteToUnsafe() says which store a joint transition belongs to (paper: U_D when any
+//    robot is in danger); baselines keep one store.
+//  - UpdateSafe()/UpdateUnsafe() take one gradient step on a batch from U_S / U_D and write
+//    each sample's new priority (|TD error|-based) into `priorities`. No heap allocation
+//    after the first call at a given batch size.
+// Not thread-safe: one owner thread (the learner thread of its store, DESIGN §3).
+#ifndef UBSRL_COMMON_ALGO_ALGORITHM_H_
+#define UBSRL_COMMON_ALGO_ALGORITHM_H_
+
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "common/algo/transition.h"
+#include "common/rng.h"
+#include "ubsrl/checkpoint.pb.h"
+#include "ubsrl/config.pb.h"
+
+namespace ubsrl::algo {
+
+// A named scalar for progress lines and CSV logs (losses, multipliers, entropy weight).
+struct Metric {
+  std::string name;
+  double value = 0.0;
+};
+
+class Algorithm {
+ public:
+  virtual ~Algorithm() = default;
+
+  virtual const EnvDims& dims() const = 0;
+  virtual const proto::AlgorithmConfig& config() const = 0;
+
+  // obs: robots * obs floats; triggers: the robots' trigger values at this state.
+  // `explore` adds the algorithm's exploration noise (drawn from `rng`); evaluation passes
+  // false for the deterministic policy. Writes robots * action floats in [-1, 1].
+  virtual void Act(std::span<const float> obs, std::span<const float> triggers, bool explore,
+                   Rng& rng, std::span<float> actions, std::span<Tier> tiers) = 0;
+
+  // True when the transition belongs in the unsafe store U_D.
+  virtual bool RouteToUnsafe(std::span<const float> triggers,
+                             std::span<const float> next_triggers) const = 0;
+  virtual bool uses_unsafe_store() const = 0;
+
+  virtual void UpdateSafe(const Batch& batch, std::span<float> priorities, Rng& rng) = 0;
+  virtual void UpdateUnsafe(const Batch& batch, std::span<float> priorities, Rng& rng) = 0;
+
+  // End of an episode with each robot's summed cost (the Lagrangian baselines adapt their
+  // multiplier from these, as OmniSafe does from its logger's episode cost).
+  virtual void OnEpisodeEnd(std::span<const double> robot_costs) = 0;
+
+  // Current training figures, appended to `out`.
+  virtual void AppendMetrics(std::vector<Metric>* out) const = 0;
+
+  // Every network, optimizer moment, multiplier and counter.
+  virtual absl::Status Save(proto::AlgorithmState* state) const = 0;
+  virtual absl::Status Load(const proto::AlgorithmState& state) = 0;
+};
+
+// Builds the algorithm `config.algo()` for env `dims`; InvalidArgument naming the field for
+// a config it cannot run (the config is also validated by ValidateAlgorithmConfig).
+absl::StatusOr<std::unique_ptr<Algorithm>> MakeAlgorithm(const proto::AlgorithmConfig& config,
+                                                         const EnvDims& dims, uint64_t seed);
+
+}  // namespace ubsrl::algo
+
+#endif  // UBSRL_COMMON_ALGO_ALGORITHM_H_

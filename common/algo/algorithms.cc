@@ -1,0 +1,200 @@
+// The six algorithms behind the Algorithm interface, built from the tiers:
+//   ubsrl             twin-critic MATD3 evolution tier + recovery tier, event-triggered
+//   simplified_ubsrl  the same with one critic (the paper's ablation, Table 2)
+//   td3               the evolution tier alone, no safety
+//   td3_lag           td3 + cost critic and Lagrange multiplier (OmniSafe TD3Lag)
+//   sac               soft actor-critic, no safety
+//   sac_lag           sac + cost critic and Lagrange multiplier (OmniSafe SACLag)
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <optional>
+
+#include "absl/strings/str_format.h"
+#include "common/algo/algorithm.h"
+#include "common/algo/evolution_tier.h"
+#include "common/algo/recovery_tier.h"
+#include "common/algo/sac_tier.h"
+#include "common/status.h"
+
+namespace ubsrl::algo {
+namespace {
+
+bool AnyInDanger(std::span<const float> triggers, double m) {
+  for (float e : triggers) {
+    if (e >= m) return true;
+  }
+  return false;
+}
+
+// UBSRL, Simplified-UBSRL, TD3 and TD3-Lagrangian.
+class Td3Family final : public Algorithm {
+ public:
+  Td3Family(const proto::AlgorithmConfig& config, const EnvDims& dims, bool twin,
+            bool recovery, bool lagrangian, uint64_t seed)
+      : config_(config), dims_(dims), init_rng_(seed), evolution_(dims, config, twin, lagrangian,
+                                                                  init_rng_) {
+    if (recovery) recovery_.emplace(dims, config, &evolution_, init_rng_);
+  }
+
+  const EnvDims& dims() const override { return dims_; }
+  const proto::AlgorithmConfig& config() const override { return config_; }
+
+  void Act(std::span<const float> obs, std::span<const float> triggers, bool explore, Rng& rng,
+           std::span<float> actions, std::span<Tier> tiers) override {
+    const double m = config_.trigger_threshold();
+    for (int i = 0; i < dims_.robots; ++i) {
+      auto o = obs.subspan(static_cast<size_t>(i) * dims_.obs, dims_.obs);
+      auto a = actions.subspan(static_cast<size_t>(i) * dims_.action, dims_.action);
+      // Paper Def. 1/2: in danger (e_i >= m) -> recovery actor, else evolution actor.
+      if (recovery_ && triggers[i] >= m) {
+        tiers[i] = Tier::kRecovery;
+        recovery_->Policy(i, o, a);
+      } else {
+        tiers[i] = Tier::kEvolution;
+        evolution_.Policy(i, o, a);
+      }
+      if (explore) {
+        for (float& x : a) {
+          x = std::clamp(x + static_cast<float>(config_.exploration_noise() * rng.Normal()),
+                         -1.0f, 1.0f);
+        }
+      }
+    }
+  }
+
+  bool RouteToUnsafe(std::span<const float> triggers,
+                     std::span<const float> next_triggers) const override {
+    if (!recovery_) return false;
+    const double m = config_.trigger_threshold();
+    return AnyInDanger(triggers, m) || AnyInDanger(next_triggers, m);
+  }
+  bool uses_unsafe_store() const override { return recovery_.has_value(); }
+
+  void UpdateSafe(const Batch& batch, std::span<float> priorities, Rng& rng) override {
+    std::fill(priorities.begin(), priorities.end(), 0.0f);
+    evolution_.Update(batch, priorities, rng);
+  }
+
+  void UpdateUnsafe(const Batch& batch, std::span<float> priorities, Rng& rng) override {
+    if (!recovery_) return;
+    std::fill(priorities.begin(), priorities.end(), 0.0f);
+    recovery_->Update(batch, priorities);
+    // Optionally also fit the evolution critic to unsafe transitions (DESIGN §4: a
+    // configuration value); its TD errors do not set U_D priorities.
+    if (config_.critic_unsafe_fraction() > 0 && rng.Uniform() < config_.critic_unsafe_fraction()) {
+      scratch_.assign(priorities.size(), 0.0f);
+      evolution_.UpdateCritics(batch, scratch_, rng);
+    }
+  }
+
+  void OnEpisodeEnd(std::span<const double> robot_costs) override {
+    evolution_.OnEpisodeEnd(robot_costs);
+  }
+
+  void AppendMetrics(std::vector<Metric>* out) const override {
+    evolution_.AppendMetrics(out);
+    if (recovery_) recovery_->AppendMetrics(out);
+  }
+
+  absl::Status Save(proto::AlgorithmState* state) const override {
+    state->set_algo(config_.algo());
+    evolution_.Save(state);
+    if (recovery_) recovery_->Save(state);
+    return absl::OkStatus();
+  }
+  absl::Status Load(const proto::AlgorithmState& state) override {
+    if (state.algo() != config_.algo()) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "checkpoint is of algorithm '%s', not '%s'", state.algo(), config_.algo()));
+    }
+    UBSRL_RETURN_IF_ERROR(evolution_.Load(state));
+    if (recovery_) UBSRL_RETURN_IF_ERROR(recovery_->Load(state));
+    return absl::OkStatus();
+  }
+
+ private:
+  proto::AlgorithmConfig config_;
+  EnvDims dims_;
+  Rng init_rng_;
+  EvolutionTier evolution_;
+  std::optional<RecoveryTier> recovery_;
+  std::vector<float> scratch_;
+};
+
+// SAC and SAC-Lagrangian.
+class SacFamily final : public Algorithm {
+ public:
+  SacFamily(const proto::AlgorithmConfig& config, const EnvDims& dims, bool lagrangian,
+            uint64_t seed)
+      : config_(config), dims_(dims), init_rng_(seed), sac_(dims, config, lagrangian, init_rng_) {}
+
+  const EnvDims& dims() const override { return dims_; }
+  const proto::AlgorithmConfig& config() const override { return config_; }
+
+  void Act(std::span<const float> obs, std::span<const float> /*triggers*/, bool explore,
+           Rng& rng, std::span<float> actions, std::span<Tier> tiers) override {
+    for (int i = 0; i < dims_.robots; ++i) {
+      tiers[i] = Tier::kEvolution;
+      sac_.Policy(i, obs.subspan(static_cast<size_t>(i) * dims_.obs, dims_.obs), explore, rng,
+                  actions.subspan(static_cast<size_t>(i) * dims_.action, dims_.action));
+    }
+  }
+  bool RouteToUnsafe(std::span<const float>, std::span<const float>) const override {
+    return false;
+  }
+  bool uses_unsafe_store() const override { return false; }
+  void UpdateSafe(const Batch& batch, std::span<float> priorities, Rng& rng) override {
+    std::fill(priorities.begin(), priorities.end(), 0.0f);
+    sac_.Update(batch, priorities, rng);
+  }
+  void UpdateUnsafe(const Batch&, std::span<float>, Rng&) override {}
+  void OnEpisodeEnd(std::span<const double> robot_costs) override {
+    sac_.OnEpisodeEnd(robot_costs);
+  }
+  void AppendMetrics(std::vector<Metric>* out) const override { sac_.AppendMetrics(out); }
+  absl::Status Save(proto::AlgorithmState* state) const override {
+    state->set_algo(config_.algo());
+    sac_.Save(state);
+    return absl::OkStatus();
+  }
+  absl::Status Load(const proto::AlgorithmState& state) override {
+    if (state.algo() != config_.algo()) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "checkpoint is of algorithm '%s', not '%s'", state.algo(), config_.algo()));
+    }
+    return sac_.Load(state);
+  }
+
+ private:
+  proto::AlgorithmConfig config_;
+  EnvDims dims_;
+  Rng init_rng_;
+  SacTier sac_;
+};
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<Algorithm>> MakeAlgorithm(const proto::AlgorithmConfig& config,
+                                                         const EnvDims& dims, uint64_t seed) {
+  if (dims.robots < 1 || dims.obs < 1 || dims.state < 1 || dims.action != 2) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "env dimensions robots=%d obs=%d state=%d action=%d are not usable", dims.robots,
+        dims.obs, dims.state, dims.action));
+  }
+  const std::string& a = config.algo();
+  if (a == "ubsrl") return std::make_unique<Td3Family>(config, dims, true, true, false, seed);
+  if (a == "simplified_ubsrl") {
+    return std::make_unique<Td3Family>(config, dims, false, true, false, seed);
+  }
+  if (a == "td3") return std::make_unique<Td3Family>(config, dims, true, false, false, seed);
+  if (a == "td3_lag") return std::make_unique<Td3Family>(config, dims, true, false, true, seed);
+  if (a == "sac") return std::make_unique<SacFamily>(config, dims, false, seed);
+  if (a == "sac_lag") return std::make_unique<SacFamily>(config, dims, true, seed);
+  return absl::InvalidArgumentError(absl::StrFormat(
+      "algorithm.algo: unknown algorithm '%s'; known: ubsrl, simplified_ubsrl, td3, td3_lag, "
+      "sac, sac_lag",
+      a));
+}
+
+}  // namespace ubsrl::algo

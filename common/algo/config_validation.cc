@@ -1,0 +1,207 @@
+#include "common/algo/config_validation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "common/status.h"
+#include "google/protobuf/io/tokenizer.h"
+#include "google/protobuf/text_format.h"
+
+namespace ubsrl::algo {
+namespace {
+
+// Widest hidden layer accepted: far beyond any useful width, small enough that a typo
+// (e.g. 2560000) is caught here rather than as an out-of-memory abort.
+constexpr int kMaxHiddenWidth = 65536;
+
+absl::Status Bad(std::string_view field, std::string_view rule, std::string_view got) {
+  return absl::InvalidArgumentError(absl::StrFormat("%s must be %s, got %s", field, rule, got));
+}
+absl::Status Bad(std::string_view field, std::string_view rule, double got) {
+  return Bad(field, rule, absl::StrFormat("%g", got));
+}
+
+// Each check: OK, or InvalidArgument naming `field`. NaN fails every one of them.
+absl::Status Positive(std::string_view field, double v) {
+  if (std::isfinite(v) && v > 0.0) return absl::OkStatus();
+  return Bad(field, "> 0", v);
+}
+absl::Status NonNegative(std::string_view field, double v) {
+  if (std::isfinite(v) && v >= 0.0) return absl::OkStatus();
+  return Bad(field, "finite and >= 0", v);
+}
+absl::Status InOpenClosedUnit(std::string_view field, double v) {  // (0, 1]
+  if (v > 0.0 && v <= 1.0) return absl::OkStatus();
+  return Bad(field, "in (0, 1]", v);
+}
+absl::Status InOpenUnit(std::string_view field, double v) {  // (0, 1)
+  if (v > 0.0 && v < 1.0) return absl::OkStatus();
+  return Bad(field, "in (0, 1)", v);
+}
+absl::Status InClosedUnit(std::string_view field, double v) {  // [0, 1]
+  if (v >= 0.0 && v <= 1.0) return absl::OkStatus();
+  return Bad(field, "in [0, 1]", v);
+}
+absl::Status AtLeast(std::string_view field, int64_t min, int64_t v) {
+  if (v >= min) return absl::OkStatus();
+  return Bad(field, absl::StrFormat(">= %d", min), absl::StrFormat("%d", v));
+}
+
+absl::Status ValidateNetwork(std::string_view field, const proto::NetworkConfig& net) {
+  for (int k = 0; k < net.hidden_size(); ++k) {
+    const int w = net.hidden(k);
+    if (w < 1 || w > kMaxHiddenWidth) {
+      return Bad(absl::StrFormat("%s.hidden[%d]", field, k),
+                 absl::StrFormat("in [1, %d]", kMaxHiddenWidth), absl::StrFormat("%d", w));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ValidateReplay(std::string_view field, const proto::ReplayConfig& r) {
+  const std::string f(field);
+  UBSRL_RETURN_IF_ERROR(AtLeast(f + ".capacity", 1, r.capacity()));
+  UBSRL_RETURN_IF_ERROR(NonNegative(f + ".alpha", r.alpha()));
+  UBSRL_RETURN_IF_ERROR(InClosedUnit(f + ".beta0", r.beta0()));
+  return Positive(f + ".eps", r.eps());
+}
+
+absl::Status BatchFits(const proto::AlgorithmConfig& c, std::string_view store,
+                       const proto::ReplayConfig& r) {
+  if (c.batch_size() <= r.capacity()) return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrFormat("algorithm.batch_size (%d) must be <= algorithm.%s.capacity (%d)",
+                      c.batch_size(), store, r.capacity()));
+}
+
+// Everything of AlgorithmConfig that does not depend on the env.
+absl::Status ValidateAlgorithmFields(const proto::AlgorithmConfig& c) {
+  const auto& names = AlgorithmNames();
+  if (std::find(names.begin(), names.end(), c.algo()) == names.end()) {
+    return absl::InvalidArgumentError(absl::StrFormat("algorithm.algo '%s' is unknown; known: %s",
+                                                      c.algo(), absl::StrJoin(names, ", ")));
+  }
+  UBSRL_RETURN_IF_ERROR(Positive("algorithm.actor_lr", c.actor_lr()));
+  UBSRL_RETURN_IF_ERROR(Positive("algorithm.critic_lr", c.critic_lr()));
+  UBSRL_RETURN_IF_ERROR(Positive("algorithm.lyapunov_lr", c.lyapunov_lr()));
+  UBSRL_RETURN_IF_ERROR(AtLeast("algorithm.batch_size", 1, c.batch_size()));
+  UBSRL_RETURN_IF_ERROR(InOpenClosedUnit("algorithm.gamma", c.gamma()));
+  UBSRL_RETURN_IF_ERROR(InOpenUnit("algorithm.tau", c.tau()));
+  UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.max_grad_norm", c.max_grad_norm()));
+
+  UBSRL_RETURN_IF_ERROR(ValidateNetwork("algorithm.actor", c.actor()));
+  UBSRL_RETURN_IF_ERROR(ValidateNetwork("algorithm.critic", c.critic()));
+  UBSRL_RETURN_IF_ERROR(ValidateNetwork("algorithm.lyapunov", c.lyapunov()));
+  UBSRL_RETURN_IF_ERROR(AtLeast("algorithm.lyapunov_features", 1, c.lyapunov_features()));
+
+  UBSRL_RETURN_IF_ERROR(AtLeast("algorithm.policy_delay", 1, c.policy_delay()));
+  UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.policy_noise", c.policy_noise()));
+  UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.noise_clip", c.noise_clip()));
+  UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.exploration_noise", c.exploration_noise()));
+
+  UBSRL_RETURN_IF_ERROR(Positive("algorithm.sac_alpha_init", c.sac_alpha_init()));
+  if (std::isinf(c.sac_target_entropy())) {
+    return Bad("algorithm.sac_target_entropy", "finite (or nan for -action_dim)",
+               c.sac_target_entropy());
+  }
+
+  UBSRL_RETURN_IF_ERROR(InOpenClosedUnit("algorithm.trigger_threshold", c.trigger_threshold()));
+  UBSRL_RETURN_IF_ERROR(InOpenClosedUnit("algorithm.gamma_cost", c.gamma_cost()));
+  UBSRL_RETURN_IF_ERROR(Positive("algorithm.safety_factor", c.safety_factor()));
+  UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.lyapunov_alpha", c.lyapunov_alpha()));
+  UBSRL_RETURN_IF_ERROR(Positive("algorithm.lambda_lr", c.lambda_lr()));
+  UBSRL_RETURN_IF_ERROR(Positive("algorithm.lambda_max", c.lambda_max()));
+  if (!(c.lambda_init() >= 0.0 && c.lambda_init() <= c.lambda_max())) {
+    return Bad("algorithm.lambda_init",
+               absl::StrFormat("in [0, algorithm.lambda_max = %g]", c.lambda_max()),
+               c.lambda_init());
+  }
+  UBSRL_RETURN_IF_ERROR(InClosedUnit("algorithm.critic_unsafe_fraction", c.critic_unsafe_fraction()));
+
+  UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.cost_limit", c.cost_limit()));
+  UBSRL_RETURN_IF_ERROR(Positive("algorithm.lagrange_lr", c.lagrange_lr()));
+  UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.lagrange_init", c.lagrange_init()));
+  UBSRL_RETURN_IF_ERROR(InOpenClosedUnit("algorithm.gamma_cost_lag", c.gamma_cost_lag()));
+
+  UBSRL_RETURN_IF_ERROR(ValidateReplay("algorithm.safe_replay", c.safe_replay()));
+  UBSRL_RETURN_IF_ERROR(BatchFits(c, "safe_replay", c.safe_replay()));
+  if (AlgorithmUsesUnsafeStore(c.algo())) {
+    UBSRL_RETURN_IF_ERROR(ValidateReplay("algorithm.unsafe_replay", c.unsafe_replay()));
+    UBSRL_RETURN_IF_ERROR(BatchFits(c, "unsafe_replay", c.unsafe_replay()));
+  }
+  return absl::OkStatus();
+}
+
+// Keeps the first error with its position; protobuf reports 0-based lines and columns.
+class FirstErrorCollector : public google::protobuf::io::ErrorCollector {
+ public:
+  explicit FirstErrorCollector(std::string path) : path_(std::move(path)) {}
+
+  void AddError(int line, google::protobuf::io::ColumnNumber column,
+                const std::string& message) override {
+    if (first_.empty()) first_ = absl::StrFormat("%s:%d:%d: %s", path_, line + 1, column + 1, message);
+  }
+  const std::string& first() const { return first_; }
+
+ private:
+  std::string path_;
+  std::string first_;
+};
+
+}  // namespace
+
+const std::vector<std::string>& AlgorithmNames() {
+  static const auto* names = new std::vector<std::string>{"ubsrl", "simplified_ubsrl", "td3",
+                                                          "sac",   "td3_lag",          "sac_lag"};
+  return *names;
+}
+
+bool AlgorithmUsesUnsafeStore(std::string_view algo) {
+  return algo == "ubsrl" || algo == "simplified_ubsrl";
+}
+
+absl::Status ValidateAlgorithmConfig(const proto::AlgorithmConfig& config, const EnvDims& dims) {
+  UBSRL_RETURN_IF_ERROR(AtLeast("env robots", 1, dims.robots));
+  UBSRL_RETURN_IF_ERROR(AtLeast("env observation size", 1, dims.obs));
+  UBSRL_RETURN_IF_ERROR(AtLeast("env state size", 1, dims.state));
+  UBSRL_RETURN_IF_ERROR(AtLeast("env action size", 1, dims.action));
+  return ValidateAlgorithmFields(config);
+}
+
+absl::Status ValidateTrainConfig(const proto::TrainConfig& c) {
+  if (c.scenario().empty()) return Bad("scenario", "a scenario name", "\"\"");
+  UBSRL_RETURN_IF_ERROR(AtLeast("robots", 0, c.robots()));
+  UBSRL_RETURN_IF_ERROR(AtLeast("steps", 1, c.steps()));
+  UBSRL_RETURN_IF_ERROR(AtLeast("start_steps", 0, c.start_steps()));
+  UBSRL_RETURN_IF_ERROR(AtLeast("update_after", 0, c.update_after()));
+  UBSRL_RETURN_IF_ERROR(AtLeast("update_every", 1, c.update_every()));
+  UBSRL_RETURN_IF_ERROR(AtLeast("updates_per_round", 1, c.updates_per_round()));
+  UBSRL_RETURN_IF_ERROR(AtLeast("eval_every", 1, c.eval_every()));
+  UBSRL_RETURN_IF_ERROR(AtLeast("eval_episodes", 0, c.eval_episodes()));
+  UBSRL_RETURN_IF_ERROR(AtLeast("checkpoint_every", 1, c.checkpoint_every()));
+  return ValidateAlgorithmFields(c.algorithm());
+}
+
+absl::StatusOr<proto::TrainConfig> LoadTrainConfig(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::NotFoundError(absl::StrFormat("cannot open config file '%s'", path));
+  std::stringstream text;
+  text << in.rdbuf();
+  if (in.bad()) return absl::DataLossError(absl::StrFormat("cannot read config file '%s'", path));
+
+  FirstErrorCollector errors(path);
+  google::protobuf::TextFormat::Parser parser;
+  parser.RecordErrorsTo(&errors);
+  proto::TrainConfig config;
+  if (!parser.ParseFromString(text.str(), &config)) {
+    return absl::InvalidArgumentError(errors.first().empty() ? path + ": cannot parse config"
+                                                             : errors.first());
+  }
+  return config;
+}
+
+}  // namespace ubsrl::algo

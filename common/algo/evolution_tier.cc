@@ -1,0 +1,239 @@
+#include "common/algo/evolution_tier.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "common/nn/loss.h"
+#include "common/nn/target_update.h"
+#include "common/status.h"
+
+namespace ubsrl::algo {
+namespace {
+
+std::span<const float> Span(const nn::ConstMatrixMap& m) {
+  return {m.data(), static_cast<size_t>(m.size())};
+}
+
+}  // namespace
+
+EvolutionTier::RobotNets::RobotNets(int obs, int joint, const proto::AlgorithmConfig& c,
+                                    int max_batch, Rng& rng)
+    : actor(MakeNet(obs, c.actor(), 2, nn::Activation::kTanh, max_batch, rng)),
+      actor_target(actor),
+      q1(MakeNet(joint, c.critic(), 1, nn::Activation::kIdentity, max_batch, rng)),
+      q2(MakeNet(joint, c.critic(), 1, nn::Activation::kIdentity, max_batch, rng)),
+      q1_target(q1),
+      q2_target(q2),
+      qc(MakeNet(joint, c.critic(), 1, nn::Activation::kIdentity, max_batch, rng)),
+      qc_target(qc),
+      actor_opt(nn::ParameterSet{&actor}, {.learning_rate = static_cast<float>(c.actor_lr())}),
+      critic_opt(nn::ParameterSet{&q1, &q2}, {.learning_rate = static_cast<float>(c.critic_lr())}),
+      cost_opt(nn::ParameterSet{&qc}, {.learning_rate = static_cast<float>(c.critic_lr())}) {}
+
+EvolutionTier::EvolutionTier(const EnvDims& dims, const proto::AlgorithmConfig& config,
+                             bool twin, bool cost_critic, Rng& init_rng)
+    : dims_(dims),
+      config_(config),
+      twin_(twin),
+      cost_critic_(cost_critic),
+      in_(dims.state, dims.robots, dims.action, config.batch_size()),
+      next_in_(dims.state, dims.robots, dims.action, config.batch_size()),
+      target_(1, config.batch_size()),
+      grad_(1, config.batch_size()),
+      td_(1, config.batch_size()),
+      dy_(1, config.batch_size()),
+      action_grad_(dims.action, config.batch_size()),
+      lambda_(config.lagrange_init()) {
+  const int joint = dims.state + dims.robots * dims.action;
+  for (int i = 0; i < dims.robots; ++i) {
+    nets_.push_back(
+        std::make_unique<RobotNets>(dims.obs, joint, config, config.batch_size(), init_rng));
+  }
+}
+
+void EvolutionTier::Step(nn::Adam& optimizer) {
+  if (apply_) ClippedStep(optimizer, static_cast<float>(config_.max_grad_norm()));
+}
+
+void EvolutionTier::Policy(int robot, std::span<const float> obs, std::span<float> action) {
+  auto a = nets_[robot]->actor.Forward(nn::ConstMatrixMap(obs.data(), dims_.obs, 1));
+  for (int j = 0; j < dims_.action; ++j) action[j] = a(j, 0);
+}
+
+void EvolutionTier::UpdateCritics(const Batch& batch, std::span<float> priorities, Rng& rng) {
+  const int n = batch.size();
+  const float gamma = static_cast<float>(config_.gamma());
+  const float sigma = static_cast<float>(config_.policy_noise());
+  const float clip = static_cast<float>(config_.noise_clip());
+  // Target policy smoothing (Eq. 13) for the joint next action.
+  next_in_.SetState(batch.next_state());
+  for (int k = 0; k < dims_.robots; ++k) {
+    auto target_action = nets_[k]->actor_target.Forward(batch.next_obs(k));
+    auto block = next_in_.action(k);
+    for (int b = 0; b < n; ++b) {
+      for (int j = 0; j < dims_.action; ++j) {
+        const float noise =
+            std::clamp(static_cast<float>(sigma * rng.Normal()), -clip, clip);
+        block(j, b) = std::clamp(target_action(j, b) + noise, -1.0f, 1.0f);
+      }
+    }
+  }
+  in_.SetState(batch.state());
+  in_.SetActions(batch.actions());
+  std::span<const float> weights(batch.weights.data(), n);
+  std::span<float> grad(grad_.data(), n), td(td_.data(), n), target(target_.data(), n);
+  double critic_loss = 0, cost_loss = 0, q_sum = 0;
+  for (int i = 0; i < dims_.robots; ++i) {
+    RobotNets& r = *nets_[i];
+    // y_i = r_i + gamma (1 - d) min_j Q_i^j'(s', a~')  (Eq. 12).
+    auto q1t = r.q1_target.Forward(next_in_.view());
+    for (int b = 0; b < n; ++b) target[b] = q1t(0, b);
+    if (twin_) {
+      auto q2t = r.q2_target.Forward(next_in_.view());
+      for (int b = 0; b < n; ++b) target[b] = std::min(target[b], q2t(0, b));
+    }
+    auto reward = batch.reward(i);
+    auto done = batch.done();
+    for (int b = 0; b < n; ++b) target[b] = reward(b) + gamma * (1.0f - done(b)) * target[b];
+    // Importance-weighted MSE (Eq. 20) for each critic.
+    auto q1 = r.q1.Forward(in_.view());
+    for (int b = 0; b < n; ++b) q_sum += q1(0, b);
+    critic_loss += nn::WeightedMse(Span(q1), target, weights, grad, td);
+    for (int b = 0; b < n; ++b) priorities[b] += std::abs(td[b]) / dims_.robots;
+    r.q1.Backward(nn::ConstMatrixMap(grad_.data(), 1, n), nn::Backprop::kParametersOnly);
+    if (twin_) {
+      auto q2 = r.q2.Forward(in_.view());
+      critic_loss += nn::WeightedMse(Span(q2), target, weights, grad, td);
+      r.q2.Backward(nn::ConstMatrixMap(grad_.data(), 1, n), nn::Backprop::kParametersOnly);
+    }
+    Step(r.critic_opt);
+    if (cost_critic_) {
+      // Cost critic: y_c = c_i + gamma_c (1 - d) Q_c'(s', a~').
+      const float gamma_c = static_cast<float>(config_.gamma_cost_lag());
+      auto qct = r.qc_target.Forward(next_in_.view());
+      auto cost = batch.cost(i);
+      for (int b = 0; b < n; ++b) target[b] = cost(b) + gamma_c * (1.0f - done(b)) * qct(0, b);
+      auto qc = r.qc.Forward(in_.view());
+      cost_loss += nn::WeightedMse(Span(qc), target, weights, grad, td);
+      r.qc.Backward(nn::ConstMatrixMap(grad_.data(), 1, n), nn::Backprop::kParametersOnly);
+      Step(r.cost_opt);
+    }
+  }
+  critic_loss_ = critic_loss / dims_.robots;
+  cost_loss_ = cost_loss / dims_.robots;
+  q_mean_ = q_sum / (static_cast<double>(n) * dims_.robots);
+  if (apply_) ++critic_updates_;
+}
+
+void EvolutionTier::UpdateActors(const Batch& batch) {
+  const int n = batch.size();
+  const float scale = 1.0f / static_cast<float>(1.0 + (cost_critic_ ? lambda_ : 0.0));
+  double actor_loss = 0;
+  in_.SetState(batch.state());
+  for (int i = 0; i < dims_.robots; ++i) {
+    RobotNets& r = *nets_[i];
+    auto a = r.actor.Forward(batch.obs(i));
+    in_.SetActions(batch.actions());
+    in_.action(i) = a;
+    // Ascend Q_i^1(s, a_1..mu_i(o_i)..a_I) (Eq. 10): dLoss/dQ = -1/B per sample.
+    auto q = r.q1.Forward(in_.view());
+    for (int b = 0; b < n; ++b) actor_loss -= q(0, b) / n;
+    dy_.leftCols(n).setConstant(-scale / static_cast<float>(n));
+    auto dx = r.q1.Backward(nn::ConstMatrixMap(dy_.data(), 1, n), nn::Backprop::kInputOnly);
+    action_grad_.leftCols(n) = dx.middleRows(in_.action_row(i), dims_.action);
+    if (cost_critic_) {
+      // OmniSafe TD3Lag: (-Q_r + lambda Q_c) / (1 + lambda).
+      r.qc.Forward(in_.view());
+      dy_.leftCols(n).setConstant(static_cast<float>(lambda_) * scale / static_cast<float>(n));
+      auto dxc = r.qc.Backward(nn::ConstMatrixMap(dy_.data(), 1, n), nn::Backprop::kInputOnly);
+      action_grad_.leftCols(n) += dxc.middleRows(in_.action_row(i), dims_.action);
+    }
+    r.actor.Backward(nn::ConstMatrixMap(action_grad_.data(), dims_.action, n),
+                     nn::Backprop::kParametersOnly);
+    Step(r.actor_opt);
+  }
+  actor_loss_ = actor_loss / dims_.robots;
+  if (!apply_) return;
+  const float tau = static_cast<float>(config_.tau());
+  for (auto& r : nets_) {
+    nn::SoftUpdate(r->actor, tau, &r->actor_target);
+    nn::SoftUpdate(r->q1, tau, &r->q1_target);
+    if (twin_) nn::SoftUpdate(r->q2, tau, &r->q2_target);
+    if (cost_critic_) nn::SoftUpdate(r->qc, tau, &r->qc_target);
+  }
+}
+
+void EvolutionTier::Update(const Batch& batch, std::span<float> priorities, Rng& rng) {
+  UpdateCritics(batch, priorities, rng);
+  if (critic_updates_ % config_.policy_delay() == 0) UpdateActors(batch);
+}
+
+void EvolutionTier::OnEpisodeEnd(std::span<const double> robot_costs) {
+  if (!cost_critic_ || robot_costs.empty()) return;
+  double mean = 0;
+  for (double c : robot_costs) mean += c;
+  mean /= static_cast<double>(robot_costs.size());
+  // Projected gradient ascent on lambda (J_c - limit), as OmniSafe's Lagrange.
+  lambda_ = std::clamp(lambda_ + config_.lagrange_lr() * (mean - config_.cost_limit()), 0.0,
+                       config_.lambda_max());
+}
+
+void EvolutionTier::AppendMetrics(std::vector<Metric>* out) const {
+  out->push_back({"critic_loss", critic_loss_});
+  out->push_back({"actor_loss", actor_loss_});
+  out->push_back({"q_mean", q_mean_});
+  if (cost_critic_) {
+    out->push_back({"cost_critic_loss", cost_loss_});
+    out->push_back({"lagrange", lambda_});
+  }
+}
+
+void EvolutionTier::Save(proto::AlgorithmState* state) const {
+  for (int i = 0; i < dims_.robots; ++i) {
+    const RobotNets& r = *nets_[i];
+    const std::string p = absl::StrCat("evolution.", i, ".");
+    SaveNetwork(p + "actor", r.actor, state);
+    SaveNetwork(p + "actor_target", r.actor_target, state);
+    SaveNetwork(p + "q1", r.q1, state);
+    SaveNetwork(p + "q1_target", r.q1_target, state);
+    SaveNetwork(p + "q2", r.q2, state);
+    SaveNetwork(p + "q2_target", r.q2_target, state);
+    SaveOptimizer(p + "actor_opt", r.actor_opt, state);
+    SaveOptimizer(p + "critic_opt", r.critic_opt, state);
+    if (cost_critic_) {
+      SaveNetwork(p + "qc", r.qc, state);
+      SaveNetwork(p + "qc_target", r.qc_target, state);
+      SaveOptimizer(p + "cost_opt", r.cost_opt, state);
+    }
+  }
+  SaveScalar("evolution.lagrange", lambda_, state);
+  SaveScalar("evolution.critic_updates", static_cast<double>(critic_updates_), state);
+}
+
+absl::Status EvolutionTier::Load(const proto::AlgorithmState& state) {
+  for (int i = 0; i < dims_.robots; ++i) {
+    RobotNets& r = *nets_[i];
+    const std::string p = absl::StrCat("evolution.", i, ".");
+    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "actor", &r.actor));
+    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "actor_target", &r.actor_target));
+    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "q1", &r.q1));
+    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "q1_target", &r.q1_target));
+    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "q2", &r.q2));
+    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "q2_target", &r.q2_target));
+    UBSRL_RETURN_IF_ERROR(LoadOptimizer(state, p + "actor_opt", &r.actor_opt));
+    UBSRL_RETURN_IF_ERROR(LoadOptimizer(state, p + "critic_opt", &r.critic_opt));
+    if (cost_critic_) {
+      UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "qc", &r.qc));
+      UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "qc_target", &r.qc_target));
+      UBSRL_RETURN_IF_ERROR(LoadOptimizer(state, p + "cost_opt", &r.cost_opt));
+    }
+  }
+  UBSRL_RETURN_IF_ERROR(LoadScalar(state, "evolution.lagrange", &lambda_));
+  double updates = 0;
+  UBSRL_RETURN_IF_ERROR(LoadScalar(state, "evolution.critic_updates", &updates));
+  critic_updates_ = static_cast<int64_t>(updates);
+  return absl::OkStatus();
+}
+
+}  // namespace ubsrl::algo

@@ -1,0 +1,110 @@
+#include "common/algo/networks.h"
+
+#include <cmath>
+
+#include "absl/strings/str_format.h"
+#include "common/nn/grad_clip.h"
+#include "common/nn/init.h"
+#include "common/nn/serialization.h"
+
+namespace ubsrl::algo {
+
+std::vector<int> HiddenWidths(const proto::NetworkConfig& config) {
+  if (config.hidden_size() == 0) return {256, 256};
+  return {config.hidden().begin(), config.hidden().end()};
+}
+
+nn::Mlp MakeNet(int in, const proto::NetworkConfig& config, int out, nn::Activation output,
+                int max_batch, Rng& rng) {
+  std::vector<int> sizes = {in};
+  for (int h : HiddenWidths(config)) sizes.push_back(h);
+  sizes.push_back(out);
+  nn::Mlp net(sizes, nn::Activation::kRelu, output, max_batch);
+  nn::InitUniformFanIn(&rng, &net);
+  return net;
+}
+
+float ClippedStep(nn::Adam& optimizer, float max_norm) {
+  const nn::ParameterSet& set = optimizer.parameters();
+  float norm = set.GradNorm();
+  if (max_norm > 0) norm = nn::ClipGradNorm(set, max_norm);
+  if (std::isfinite(norm)) optimizer.Step();
+  set.ZeroGrad();
+  return norm;
+}
+
+JointInput::JointInput(int state_dim, int robots, int action_dim, int max_batch)
+    : state_dim_(state_dim),
+      action_dim_(action_dim),
+      rows_(state_dim + robots * action_dim),
+      data_(rows_, max_batch) {}
+
+void JointInput::SetState(const nn::ConstMatrixRef& state) {
+  batch_ = static_cast<int>(state.cols());
+  data_.topLeftCorner(state_dim_, batch_) = state;
+}
+
+void JointInput::SetActions(const nn::ConstMatrixRef& actions) {
+  data_.block(state_dim_, 0, rows_ - state_dim_, batch_) = actions;
+}
+
+void JointInput::SetAction(int robot, const nn::ConstMatrixRef& a) {
+  data_.block(action_row(robot), 0, action_dim_, batch_) = a;
+}
+
+void SaveNetwork(const std::string& name, const nn::Mlp& net, proto::AlgorithmState* state) {
+  proto::NamedNetwork* n = state->add_networks();
+  n->set_name(name);
+  nn::ParametersToProto(net, n->mutable_parameters());
+}
+
+void SaveOptimizer(const std::string& name, const nn::Adam& adam, proto::AlgorithmState* state) {
+  proto::NamedOptimizer* o = state->add_optimizers();
+  o->set_name(name);
+  nn::AdamStateToProto(adam, o->mutable_state());
+}
+
+void SaveScalar(const std::string& name, double value, proto::AlgorithmState* state) {
+  proto::NamedScalar* s = state->add_scalars();
+  s->set_name(name);
+  s->set_value(value);
+}
+
+absl::Status LoadNetwork(const proto::AlgorithmState& state, const std::string& name,
+                         nn::Mlp* net) {
+  for (const proto::NamedNetwork& n : state.networks()) {
+    if (n.name() != name) continue;
+    absl::Status s = nn::LoadParameters(n.parameters(), net);
+    if (!s.ok()) {
+      return absl::InvalidArgumentError(absl::StrFormat("network '%s': %s", name, s.message()));
+    }
+    return absl::OkStatus();
+  }
+  return absl::InvalidArgumentError(absl::StrFormat("checkpoint has no network '%s'", name));
+}
+
+absl::Status LoadOptimizer(const proto::AlgorithmState& state, const std::string& name,
+                           nn::Adam* adam) {
+  for (const proto::NamedOptimizer& o : state.optimizers()) {
+    if (o.name() != name) continue;
+    absl::Status s = nn::LoadAdamState(o.state(), adam);
+    if (!s.ok()) {
+      return absl::InvalidArgumentError(absl::StrFormat("optimizer '%s': %s", name, s.message()));
+    }
+    return absl::OkStatus();
+  }
+  return absl::InvalidArgumentError(absl::StrFormat("checkpoint has no optimizer '%s'", name));
+}
+
+absl::Status LoadScalar(const proto::AlgorithmState& state, const std::string& name,
+                        double* value) {
+  for (const proto::NamedScalar& s : state.scalars()) {
+    if (s.name() == name) {
+      *value = s.value();
+      return absl::OkStatus();
+    }
+  }
+  return absl::InvalidArgumentError(absl::StrFormat("checkpoint has no value '%s'", name));
+}
+
+}  // namespace ubsrl::algo

@@ -1,0 +1,222 @@
+#include "common/algo/recovery_tier.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "common/nn/loss.h"
+#include "common/nn/target_update.h"
+#include "common/status.h"
+
+namespace ubsrl::algo {
+
+RecoveryTier::RobotNets::RobotNets(int obs, int joint, const proto::AlgorithmConfig& c,
+                                   int max_batch, Rng& rng)
+    : rho(MakeNet(obs, c.actor(), 2, nn::Activation::kTanh, max_batch, rng)),
+      rho_target(rho),
+      lyap(MakeNet(joint, c.lyapunov(), c.lyapunov_features(), nn::Activation::kIdentity,
+                   max_batch, rng)),
+      lyap_target(lyap),
+      rho_opt(nn::ParameterSet{&rho}, {.learning_rate = static_cast<float>(c.actor_lr())}),
+      lyap_opt(nn::ParameterSet{&lyap}, {.learning_rate = static_cast<float>(c.lyapunov_lr())}),
+      lambda1(c.lambda_init()),
+      lambda2(c.lambda_init()) {}
+
+RecoveryTier::RecoveryTier(const EnvDims& dims, const proto::AlgorithmConfig& config,
+                           EvolutionTier* evolution, Rng& init_rng)
+    : dims_(dims),
+      config_(config),
+      evolution_(evolution),
+      head_(config.lyapunov_features(), config.batch_size()),
+      in_(dims.state, dims.robots, dims.action, config.batch_size()),
+      next_in_(dims.state, dims.robots, dims.action, config.batch_size()),
+      x_in_(dims.state, dims.robots, dims.action, config.batch_size()),
+      target_(1, config.batch_size()),
+      grad_(1, config.batch_size()),
+      td_(1, config.batch_size()),
+      dy_(1, config.batch_size()),
+      dl_(1, config.batch_size()),
+      l_sa_(dims.robots, config.batch_size()),
+      action_grad_(dims.action, config.batch_size()),
+      own_action_(dims.action, config.batch_size()) {
+  const int joint = dims.state + dims.robots * dims.action;
+  for (int i = 0; i < dims.robots; ++i) {
+    robots_.push_back(
+        std::make_unique<RobotNets>(dims.obs, joint, config, config.batch_size(), init_rng));
+  }
+}
+
+void RecoveryTier::Step(nn::Adam& optimizer) {
+  if (apply_) ClippedStep(optimizer, static_cast<float>(config_.max_grad_norm()));
+}
+
+void RecoveryTier::Policy(int robot, std::span<const float> obs, std::span<float> action) {
+  auto a = robots_[robot]->rho.Forward(nn::ConstMatrixMap(obs.data(), dims_.obs, 1));
+  for (int j = 0; j < dims_.action; ++j) action[j] = a(j, 0);
+}
+
+float RecoveryTier::Lyapunov(int robot, std::span<const float> state,
+                             std::span<const float> actions) {
+  JointInput& in = x_in_;
+  in.SetState(nn::ConstMatrixMap(state.data(), dims_.state, 1));
+  in.SetActions(nn::ConstMatrixMap(actions.data(), dims_.robots * dims_.action, 1));
+  auto h = robots_[robot]->lyap.Forward(in.view());
+  return head_.Forward(h)(0, 0);
+}
+
+void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
+  const int n = batch.size();
+  const float m = static_cast<float>(config_.trigger_threshold());
+  const float gamma_c = static_cast<float>(config_.gamma_cost());
+  const float bound = static_cast<float>(config_.safety_factor() * config_.trigger_threshold());
+  const float alpha = static_cast<float>(config_.lyapunov_alpha());
+  std::span<const float> weights(batch.weights.data(), n);
+  std::span<float> grad(grad_.data(), n), td(td_.data(), n), target(target_.data(), n);
+
+  // a'_k: the tier robot k is in at s' decides which target actor acts.
+  next_in_.SetState(batch.next_state());
+  for (int k = 0; k < dims_.robots; ++k) {
+    auto block = next_in_.action(k);
+    block = evolution_->actor_target(k).Forward(batch.next_obs(k));
+    auto rec = robots_[k]->rho_target.Forward(batch.next_obs(k));
+    auto next_trigger = batch.next_trigger(k);
+    for (int b = 0; b < n; ++b) {
+      if (next_trigger(b) >= m) block.col(b) = rec.col(b);
+    }
+  }
+  in_.SetState(batch.state());
+  in_.SetActions(batch.actions());
+  auto done = batch.done();
+
+  double lyap_loss = 0;
+  for (int i = 0; i < dims_.robots; ++i) {
+    RobotNets& r = *robots_[i];
+    // l_i = c_i + gamma_c (1 - d) L_i'(s', a')  (Eq. 22).
+    auto lt = head_.Forward(r.lyap_target.Forward(next_in_.view()));
+    auto cost = batch.cost(i);
+    for (int b = 0; b < n; ++b) target[b] = cost(b) + gamma_c * (1.0f - done(b)) * lt(0, b);
+    auto h = r.lyap.Forward(in_.view());
+    auto l = head_.Forward(h);
+    for (int b = 0; b < n; ++b) l_sa_(i, b) = l(0, b);
+    lyap_loss += nn::WeightedMse({l.data(), static_cast<size_t>(n)}, target, weights, grad, td);
+    for (int b = 0; b < n; ++b) priorities[b] += std::abs(td[b]) / dims_.robots;
+    auto dh = head_.Backward(h, nn::ConstMatrixMap(grad_.data(), 1, n));
+    r.lyap.Backward(dh, nn::Backprop::kParametersOnly);
+    Step(r.lyap_opt);
+  }
+
+  double actor_loss = 0, c1_sum = 0, c2_sum = 0;
+  for (int i = 0; i < dims_.robots; ++i) {
+    RobotNets& r = *robots_[i];
+    const float l1 = static_cast<float>(r.lambda1), l2 = static_cast<float>(r.lambda2);
+    // Terms at s: -Q_i^1(s, rho_i(o_i), a_-i) + lambda1 L_i(s, rho_i(o_i), a_-i).
+    own_action_.leftCols(n) = r.rho.Forward(batch.obs(i));
+    x_in_.SetState(batch.state());
+    x_in_.SetActions(batch.actions());
+    x_in_.action(i) = own_action_.leftCols(n);
+    nn::Mlp& critic = evolution_->critic(i);
+    auto q = critic.Forward(x_in_.view());
+    for (int b = 0; b < n; ++b) actor_loss -= q(0, b) / n;
+    dy_.leftCols(n).setConstant(-1.0f / static_cast<float>(n));
+    auto dxq = critic.Backward(nn::ConstMatrixMap(dy_.data(), 1, n), nn::Backprop::kInputOnly);
+    action_grad_.leftCols(n) = dxq.middleRows(x_in_.action_row(i), dims_.action);
+    auto h1 = r.lyap.Forward(x_in_.view());
+    auto lx = head_.Forward(h1);
+    double c1 = 0;
+    for (int b = 0; b < n; ++b) c1 += lx(0, b) - bound;
+    c1 /= n;
+    dl_.leftCols(n).setConstant(l1 / static_cast<float>(n));
+    auto dh1 = head_.Backward(h1, nn::ConstMatrixMap(dl_.data(), 1, n));
+    auto dxl = r.lyap.Backward(dh1, nn::Backprop::kInputOnly);
+    action_grad_.leftCols(n) += dxl.middleRows(x_in_.action_row(i), dims_.action);
+    r.rho.Backward(nn::ConstMatrixMap(action_grad_.data(), dims_.action, n),
+                   nn::Backprop::kParametersOnly);
+
+    // Term at s': lambda2 (L_i(s', rho_i(o'_i), a'_-i) - L_i(s, a) + alpha c_i), the
+    // sampled UUB decrease condition.
+    own_action_.leftCols(n) = r.rho.Forward(batch.next_obs(i));
+    x_in_.SetState(batch.next_state());
+    x_in_.SetActions(next_in_.actions());
+    x_in_.action(i) = own_action_.leftCols(n);
+    auto h2 = r.lyap.Forward(x_in_.view());
+    auto ly = head_.Forward(h2);
+    auto cost = batch.cost(i);
+    double c2 = 0;
+    for (int b = 0; b < n; ++b) c2 += ly(0, b) - l_sa_(i, b) + alpha * cost(b);
+    c2 /= n;
+    dl_.leftCols(n).setConstant(l2 / static_cast<float>(n));
+    auto dh2 = head_.Backward(h2, nn::ConstMatrixMap(dl_.data(), 1, n));
+    auto dxl2 = r.lyap.Backward(dh2, nn::Backprop::kInputOnly);
+    action_grad_.leftCols(n) = dxl2.middleRows(x_in_.action_row(i), dims_.action);
+    r.rho.Backward(nn::ConstMatrixMap(action_grad_.data(), dims_.action, n),
+                   nn::Backprop::kParametersOnly);
+    Step(r.rho_opt);
+    actor_loss += l1 * c1 + l2 * c2;
+
+    // Projected gradient ascent on the multipliers (Eq. 19).
+    if (apply_) {
+      const double eta = config_.lambda_lr(), cap = config_.lambda_max();
+      r.lambda1 = std::clamp(r.lambda1 + eta * c1, 0.0, cap);
+      r.lambda2 = std::clamp(r.lambda2 + eta * c2, 0.0, cap);
+    }
+    c1_sum += c1;
+    c2_sum += c2;
+  }
+  const float tau = static_cast<float>(config_.tau());
+  for (auto& r : robots_) {
+    if (!apply_) break;
+    nn::SoftUpdate(r->rho, tau, &r->rho_target);
+    nn::SoftUpdate(r->lyap, tau, &r->lyap_target);
+  }
+  lyap_loss_ = lyap_loss / dims_.robots;
+  actor_loss_ = actor_loss / dims_.robots;
+  cost_constraint_ = c1_sum / dims_.robots;
+  decrease_constraint_ = c2_sum / dims_.robots;
+}
+
+void RecoveryTier::AppendMetrics(std::vector<Metric>* out) const {
+  double l1 = 0, l2 = 0;
+  for (const auto& r : robots_) {
+    l1 += r->lambda1;
+    l2 += r->lambda2;
+  }
+  out->push_back({"lyapunov_loss", lyap_loss_});
+  out->push_back({"recovery_loss", actor_loss_});
+  out->push_back({"cost_constraint", cost_constraint_});
+  out->push_back({"decrease_constraint", decrease_constraint_});
+  out->push_back({"lambda1", l1 / dims_.robots});
+  out->push_back({"lambda2", l2 / dims_.robots});
+}
+
+void RecoveryTier::Save(proto::AlgorithmState* state) const {
+  for (int i = 0; i < dims_.robots; ++i) {
+    const RobotNets& r = *robots_[i];
+    const std::string p = absl::StrCat("recovery.", i, ".");
+    SaveNetwork(p + "rho", r.rho, state);
+    SaveNetwork(p + "rho_target", r.rho_target, state);
+    SaveNetwork(p + "lyapunov", r.lyap, state);
+    SaveNetwork(p + "lyapunov_target", r.lyap_target, state);
+    SaveOptimizer(p + "rho_opt", r.rho_opt, state);
+    SaveOptimizer(p + "lyapunov_opt", r.lyap_opt, state);
+    SaveScalar(p + "lambda1", r.lambda1, state);
+    SaveScalar(p + "lambda2", r.lambda2, state);
+  }
+}
+
+absl::Status RecoveryTier::Load(const proto::AlgorithmState& state) {
+  for (int i = 0; i < dims_.robots; ++i) {
+    RobotNets& r = *robots_[i];
+    const std::string p = absl::StrCat("recovery.", i, ".");
+    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "rho", &r.rho));
+    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "rho_target", &r.rho_target));
+    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "lyapunov", &r.lyap));
+    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "lyapunov_target", &r.lyap_target));
+    UBSRL_RETURN_IF_ERROR(LoadOptimizer(state, p + "rho_opt", &r.rho_opt));
+    UBSRL_RETURN_IF_ERROR(LoadOptimizer(state, p + "lyapunov_opt", &r.lyap_opt));
+    UBSRL_RETURN_IF_ERROR(LoadScalar(state, p + "lambda1", &r.lambda1));
+    UBSRL_RETURN_IF_ERROR(LoadScalar(state, p + "lambda2", &r.lambda2));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace ubsrl::algo

@@ -1,0 +1,89 @@
+// The recovery tier of UBSRL (paper §"Safe recovery strategy" and "Network architecture
+// optimization", Eqs. 14-19, 21-22; DESIGN §4), trained on the unsafe store U_D:
+//   Lyapunov safety-cost critic  L_i(s, a) = sum_j h_j(s, a)^2 >= 0 (LAC's construction)
+//     target  l_i = c_i + gamma_c (1 - d) L_i'(s', a')                      (Eq. 22)
+//     loss    importance-weighted MSE of L_i(s, a) against l_i              (Eq. 21)
+//     a'_k is what robot k would do at s': its target recovery actor rho_k' when its
+//     trigger at s' is >= m, else its target evolution actor mu_k'.
+//   recovery actor rho_i(o_i), minimising on U_D (Eq. 17; the two constraints of DESIGN §4)
+//     J = E[ -Q_i^1(s, rho_i(o_i), a_-i)
+//            + lambda1_i (L_i(s, rho_i(o_i), a_-i) - k m)                   (cost bound)
+//            + lambda2_i (L_i(s', rho_i(o'_i), a'_-i) - L_i(s, a) + alpha c_i) ]  (UUB decrease)
+//     with Q_i^1 the evolution tier's critic (read, not trained here).
+//   multipliers by projected gradient ascent on the constraint values (Eq. 19):
+//     lambda <- clip(lambda + eta * mean(constraint), 0, lambda_max).
+//   targets rho', L' by soft update with tau (Eq. 23).
+// Not thread-safe; allocation-free after the first update at a batch size <= batch_size.
+#ifndef UBSRL_COMMON_ALGO_RECOVERY_TIER_H_
+#define UBSRL_COMMON_ALGO_RECOVERY_TIER_H_
+
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "common/algo/algorithm.h"
+#include "common/algo/evolution_tier.h"
+#include "common/algo/networks.h"
+#include "common/nn/adam.h"
+#include "common/nn/mlp.h"
+#include "common/nn/sum_of_squares.h"
+
+namespace ubsrl::algo {
+
+class RecoveryTier {
+ public:
+  // `evolution` provides Q_i^1 and mu_k'; it must outlive this tier.
+  RecoveryTier(const EnvDims& dims, const proto::AlgorithmConfig& config,
+               EvolutionTier* evolution, Rng& init_rng);
+
+  // rho_i(o_i).
+  void Policy(int robot, std::span<const float> obs, std::span<float> action);
+  // Lyapunov critic, recovery actor and multiplier step on a U_D batch; adds
+  // mean_i |Lyapunov TD_i| per sample to priorities.
+  void Update(const Batch& batch, std::span<float> priorities);
+
+  nn::Mlp& rho(int robot) { return robots_[robot]->rho; }
+  nn::Mlp& lyapunov(int robot) { return robots_[robot]->lyap; }
+  // Loss values of the last update, means over robots: Lyapunov MSE and the recovery
+  // objective J of Eq. 17 (with the multipliers as they were).
+  double lyapunov_loss() const { return lyap_loss_; }
+  double recovery_loss() const { return actor_loss_; }
+  double lambda_cost(int robot) const { return robots_[robot]->lambda1; }
+  double lambda_decrease(int robot) const { return robots_[robot]->lambda2; }
+  // L_i(s, a) for one state/joint action (for evaluation of the decrease condition).
+  float Lyapunov(int robot, std::span<const float> state, std::span<const float> actions);
+
+  // Gradient-check mode (tests): with false, updates compute losses and leave the
+  // gradients in the networks, but take no optimizer step, move no target and no
+  // multiplier.
+  void set_apply_updates(bool apply) { apply_ = apply; }
+
+  void AppendMetrics(std::vector<Metric>* out) const;
+  void Save(proto::AlgorithmState* state) const;
+  absl::Status Load(const proto::AlgorithmState& state);
+
+ private:
+  struct RobotNets {
+    RobotNets(int obs, int joint, const proto::AlgorithmConfig& c, int max_batch, Rng& rng);
+    nn::Mlp rho, rho_target, lyap, lyap_target;
+    nn::Adam rho_opt, lyap_opt;
+    double lambda1, lambda2;
+  };
+
+  // Steps `optimizer` unless in gradient-check mode.
+  void Step(nn::Adam& optimizer);
+
+  EnvDims dims_;
+  bool apply_ = true;
+  proto::AlgorithmConfig config_;
+  EvolutionTier* evolution_;
+  std::vector<std::unique_ptr<RobotNets>> robots_;
+  nn::SumOfSquaresHead head_;
+  JointInput in_, next_in_, x_in_;
+  nn::Matrix target_, grad_, td_, dy_, dl_, l_sa_, action_grad_, own_action_;
+  double lyap_loss_ = 0, actor_loss_ = 0, cost_constraint_ = 0, decrease_constraint_ = 0;
+};
+
+}  // namespace ubsrl::algo
+
+#endif  // UBSRL_COMMON_ALGO_RECOVERY_TIER_H_

@@ -1,0 +1,16 @@
+ubsrl_library(ubsrl_nn
+  SOURCES
+    activation.cc
+    adam.cc
+    dense.cc
+    gemm.cc
+    grad_clip.cc
+    init.cc
+    loss.cc
+    mlp.cc
+    parameter_set.cc
+    serialization.cc
+    sum_of_squares.cc
+    target_update.cc
+  DEPS ubsrl_common Eigen3::Eigen ubsrl_proto absl::status absl::statusor absl::str_format
+       absl::strings)

@@ -1,0 +1,14 @@
+ubsrl_library(ubsrl_trainer
+  SOURCES
+    atomic_file.cc
+    csv_log.cc
+    evaluator.cc
+    local_trainer.cc
+    progress.cc
+    recovery_stats.cc
+    run_config.cc
+    run_dir.cc
+    stop_signal.cc
+    store_learner.cc
+  DEPS ubsrl_algo ubsrl_replay ubsrl_sim ubsrl_proto ubsrl_common absl::status absl::statusor
+       absl::str_format absl::strings)

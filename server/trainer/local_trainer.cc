@@ -1,0 +1,329 @@
+#include "server/trainer/local_trainer.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "common/algo/config_validation.h"
+#include "common/status.h"
+#include "server/trainer/atomic_file.h"
+#include "server/trainer/run_config.h"
+#include "server/trainer/seeds.h"
+#include "server/trainer/stop_signal.h"
+#include "sim/registry.h"
+
+namespace ubsrl::trainer {
+namespace {
+
+using Clock = Progress::Clock;
+
+const std::vector<std::string> kEpisodeColumns = {"step",  "episode", "return",      "cost",
+                                                  "steps", "outcome", "wall_seconds"};
+const std::vector<std::string> kEvalColumns = {
+    "step",          "success_rate",  "risk_rate",    "timeout_rate",
+    "mean_return",   "mean_cost",     "recovery_mean", "recovery_p95",
+    "recovery_max",  "never_recovered_share",         "trigger_decrease_share"};
+
+absl::Status WithContext(absl::string_view context, const absl::Status& status) {
+  if (status.ok()) return status;
+  return absl::Status(status.code(), absl::StrCat(context, ": ", status.message()));
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<LocalTrainer>> LocalTrainer::Create(
+    const proto::TrainConfig& config, const LocalTrainerOptions& options) {
+  if (options.out_dir.empty()) return absl::InvalidArgumentError("the output directory is empty");
+  UBSRL_RETURN_IF_ERROR(algo::ValidateTrainConfig(config));
+  UBSRL_ASSIGN_OR_RETURN(std::unique_ptr<sim::Scenario> env,
+                         sim::MakeScenario(config.scenario(), {.num_robots = config.robots()}));
+  const sim::ScenarioSpec& spec = env->spec();
+  const proto::TrainConfig resolved = ResolveConfig(config, spec.num_robots);
+  const algo::EnvDims dims{.robots = spec.num_robots,
+                           .obs = spec.obs_dim,
+                           .state = spec.state_dim,
+                           .action = spec.action_dim};
+  UBSRL_RETURN_IF_ERROR(algo::ValidateAlgorithmConfig(resolved.algorithm(), dims));
+
+  const RunDir dir(options.out_dir);
+  UBSRL_RETURN_IF_ERROR(PrepareRunDir(dir, options.resume));
+  std::optional<proto::Checkpoint> checkpoint;
+  if (options.resume) {
+    UBSRL_ASSIGN_OR_RETURN(checkpoint, ReadCheckpoint(dir.checkpoint()));
+    UBSRL_RETURN_IF_ERROR(CheckResumable(checkpoint->config(), resolved));
+  }
+  UBSRL_ASSIGN_OR_RETURN(
+      std::unique_ptr<algo::Algorithm> algorithm,
+      algo::MakeAlgorithm(resolved.algorithm(), dims,
+                          StreamSeed(resolved.seed(), SeedStream::kAlgorithm)));
+  std::unique_ptr<LocalTrainer> trainer(
+      new LocalTrainer(resolved, options, std::move(env), std::move(algorithm)));
+  UBSRL_RETURN_IF_ERROR(trainer->Init(checkpoint ? &*checkpoint : nullptr));
+  return trainer;
+}
+
+LocalTrainer::LocalTrainer(const proto::TrainConfig& config, const LocalTrainerOptions& options,
+                           std::unique_ptr<sim::Scenario> env,
+                           std::unique_ptr<algo::Algorithm> algorithm)
+    : config_(config),
+      options_(options),
+      dir_(options.out_dir),
+      env_(std::move(env)),
+      algorithm_(std::move(algorithm)),
+      layout_(algorithm_->dims()),
+      tiers_from_triggers_(algorithm_->uses_unsafe_store()),
+      threshold_(config.algorithm().trigger_threshold()) {
+  const algo::EnvDims& d = layout_.dims;
+  obs_.resize(static_cast<size_t>(d.robots) * d.obs);
+  state_.resize(d.state);
+  triggers_.resize(d.robots);
+  actions_.resize(static_cast<size_t>(d.robots) * d.action);
+  row_.resize(layout_.width);
+  tiers_.resize(d.robots, algo::Tier::kEvolution);
+  robot_costs_.resize(d.robots);
+}
+
+absl::Status LocalTrainer::Init(const proto::Checkpoint* checkpoint) {
+  if (checkpoint != nullptr) {
+    UBSRL_RETURN_IF_ERROR(WithContext("checkpoint", algorithm_->Load(checkpoint->algorithm())));
+    env_steps_ = checkpoint->env_steps();
+    episodes_ = checkpoint->episodes();
+    last_checkpoint_step_ = env_steps_;
+    ReseedStreams(checkpoint->rng_state_seed());
+  } else {
+    ReseedStreams(config_.seed());
+  }
+
+  const proto::AlgorithmConfig& a = config_.algorithm();
+  const uint64_t anneal = config_.steps() > config_.update_after()
+                              ? static_cast<uint64_t>(config_.steps() - config_.update_after())
+                              : 0;
+  UBSRL_ASSIGN_OR_RETURN(safe_, StoreLearner::Create(StoreKind::kSafe, a.safe_replay(),
+                                                     a.batch_size(), layout_, anneal));
+  if (algorithm_->uses_unsafe_store()) {
+    UBSRL_ASSIGN_OR_RETURN(unsafe_, StoreLearner::Create(StoreKind::kUnsafe, a.unsafe_replay(),
+                                                         a.batch_size(), layout_, anneal));
+  }
+  if (config_.eval_episodes() > 0) {
+    UBSRL_ASSIGN_OR_RETURN(
+        std::unique_ptr<sim::Scenario> eval_env,
+        sim::MakeScenario(config_.scenario(), {.num_robots = config_.robots()}));
+    evaluator_ = std::make_unique<Evaluator>(std::move(eval_env), config_.eval_episodes(),
+                                             config_.seed(), threshold_);
+  }
+
+  algorithm_->AppendMetrics(&metrics_);
+  std::vector<std::string> eval_columns = kEvalColumns;
+  for (const algo::Metric& m : metrics_) {
+    metric_columns_.push_back(m.name);
+    eval_columns.push_back(m.name);
+  }
+  const bool resume = checkpoint != nullptr;
+  UBSRL_ASSIGN_OR_RETURN(episodes_log_,
+                         CsvLog::Open(dir_.episodes(), kEpisodeColumns, resume, env_steps_));
+  UBSRL_ASSIGN_OR_RETURN(eval_log_, CsvLog::Open(dir_.eval(), eval_columns, resume, env_steps_));
+  if (resume && eval_log_->resumed_last_step() == env_steps_) last_eval_step_ = env_steps_;
+  UBSRL_RETURN_IF_ERROR(WriteFileAtomically(dir_.config(), ConfigText(config_)));
+  if (options_.progress != nullptr) {
+    progress_ = std::make_unique<Progress>(options_.progress, ::isatty(fileno(options_.progress)),
+                                           config_.steps(), env_steps_, 0);
+  }
+  return absl::OkStatus();
+}
+
+void LocalTrainer::ReseedStreams(uint64_t seed) {
+  act_rng_.Seed(StreamSeed(seed, SeedStream::kActing));
+  learn_rng_.Seed(StreamSeed(seed, SeedStream::kLearning));
+}
+
+absl::StatusOr<TrainResult> LocalTrainer::Run() {
+  std::optional<StopSignalScope> signals;
+  if (options_.handle_signals) signals.emplace();
+  const Clock::time_point start = Clock::now();
+  const int64_t start_updates = updates_;
+
+  StartEpisode();
+  while (env_steps_ < config_.steps() && !StopRequested()) {
+    UBSRL_RETURN_IF_ERROR(EnvStep());
+    if (env_steps_ >= config_.update_after() && env_steps_ % config_.update_every() == 0) {
+      UBSRL_RETURN_IF_ERROR(UpdateRound());
+    }
+    if (env_steps_ % config_.eval_every() == 0) UBSRL_RETURN_IF_ERROR(Evaluate());
+    if (env_steps_ % config_.checkpoint_every() == 0) UBSRL_RETURN_IF_ERROR(SaveCheckpoint());
+    if (progress_ != nullptr && progress_->Due(Clock::now())) PrintProgress();
+  }
+  TrainResult result;
+  result.stopped = env_steps_ < config_.steps();
+  if (!result.stopped && last_eval_step_ != env_steps_) UBSRL_RETURN_IF_ERROR(Evaluate());
+  if (last_checkpoint_step_ != env_steps_) UBSRL_RETURN_IF_ERROR(SaveCheckpoint());
+  if (progress_ != nullptr) {
+    PrintProgress();
+    progress_->Finish();
+  }
+  result.env_steps = env_steps_;
+  result.episodes = episodes_;
+  result.updates = updates_ - start_updates;
+  result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  result.last_eval = last_eval_;
+  return result;
+}
+
+void LocalTrainer::CopyCurrentState() {
+  std::ranges::copy(env_->observations(), obs_.begin());
+  std::ranges::copy(env_->state(), state_.begin());
+  std::ranges::copy(env_->triggers(), triggers_.begin());
+}
+
+void LocalTrainer::StartEpisode() {
+  env_->Reset(TrainEpisodeSeed(config_.seed(), episodes_));
+  CopyCurrentState();
+  std::fill(robot_costs_.begin(), robot_costs_.end(), 0.0);
+  episode_return_ = episode_cost_ = 0.0;
+  episode_start_ = Clock::now();
+}
+
+absl::Status LocalTrainer::EnvStep() {
+  if (env_steps_ < config_.start_steps()) {
+    for (float& a : actions_) a = static_cast<float>(act_rng_.Uniform(-1.0, 1.0));
+    for (size_t i = 0; i < tiers_.size(); ++i) {
+      tiers_[i] = tiers_from_triggers_ && triggers_[i] >= threshold_ ? algo::Tier::kRecovery
+                                                                     : algo::Tier::kEvolution;
+    }
+  } else {
+    algorithm_->Act(obs_, triggers_, /*explore=*/true, act_rng_, actions_, tiers_);
+  }
+  env_->Step(actions_);
+  ++env_steps_;
+
+  const std::span<const float> rewards = env_->rewards(), costs = env_->costs();
+  for (size_t i = 0; i < robot_costs_.size(); ++i) {
+    episode_return_ += rewards[i];
+    episode_cost_ += costs[i];
+    robot_costs_[i] += costs[i];
+  }
+  const sim::Outcome outcome = env_->outcome();
+  const bool terminal = (outcome == sim::Outcome::kSuccess || outcome == sim::Outcome::kRisk) &&
+                        env_->steps() < env_->spec().max_steps;
+  algo::PackTransition(layout_,
+                       {.state = state_,
+                        .next_state = env_->state(),
+                        .obs = obs_,
+                        .next_obs = env_->observations(),
+                        .actions = actions_,
+                        .rewards = rewards,
+                        .costs = costs,
+                        .triggers = triggers_,
+                        .next_triggers = env_->triggers(),
+                        .done = terminal,
+                        .tiers = tiers_},
+                       row_);
+  StoreLearner& store =
+      unsafe_ != nullptr && algorithm_->RouteToUnsafe(triggers_, env_->triggers()) ? *unsafe_
+                                                                                   : *safe_;
+  UBSRL_RETURN_IF_ERROR(store.Insert(row_));
+  if (!env_->done()) {
+    CopyCurrentState();
+    return absl::OkStatus();
+  }
+  UBSRL_RETURN_IF_ERROR(EndEpisode());
+  StartEpisode();
+  return absl::OkStatus();
+}
+
+absl::Status LocalTrainer::EndEpisode() {
+  ++episodes_;
+  algorithm_->OnEpisodeEnd(robot_costs_);
+  const double wall = std::chrono::duration<double>(Clock::now() - episode_start_).count();
+  const sim::Outcome outcome = env_->outcome();
+  episodes_log_->Int(env_steps_)
+      .Int(episodes_)
+      .Num(episode_return_)
+      .Num(episode_cost_)
+      .Int(env_->steps())
+      .Str(sim::OutcomeName(outcome))
+      .Num(wall);
+  UBSRL_RETURN_IF_ERROR(episodes_log_->End());
+  if (progress_ != nullptr) {
+    progress_->AddEpisode(episode_return_, episode_cost_, outcome == sim::Outcome::kSuccess);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status LocalTrainer::UpdateRound() {
+  const uint64_t schedule_step = static_cast<uint64_t>(env_steps_ - config_.update_after());
+  for (int r = 0; r < config_.updates_per_round(); ++r) {
+    UBSRL_ASSIGN_OR_RETURN(const bool safe_trained,
+                           safe_->TrainStep(*algorithm_, schedule_step, learn_rng_));
+    updates_ += safe_trained ? 1 : 0;
+    if (unsafe_ != nullptr) {
+      UBSRL_ASSIGN_OR_RETURN(const bool unsafe_trained,
+                             unsafe_->TrainStep(*algorithm_, schedule_step, learn_rng_));
+      updates_ += unsafe_trained ? 1 : 0;
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status LocalTrainer::Evaluate() {
+  last_eval_step_ = env_steps_;
+  if (evaluator_ == nullptr) return absl::OkStatus();
+  const Clock::time_point start = Clock::now();
+  const EvalResult r = evaluator_->Run(*algorithm_);
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  last_eval_ = r;
+  metrics_.clear();
+  algorithm_->AppendMetrics(&metrics_);
+  const RecoverySummary& n = r.recovery;
+  eval_log_->Int(env_steps_)
+      .Num(r.success_rate)
+      .Num(r.risk_rate)
+      .Num(r.timeout_rate)
+      .Num(r.mean_return)
+      .Num(r.mean_cost)
+      .Num(n.mean)
+      .Num(n.p95)
+      .Num(n.max)
+      .Num(n.never_recovered_share)
+      .Num(n.decrease_share);
+  for (const std::string& name : metric_columns_) {
+    const auto m = std::ranges::find(metrics_, name, &algo::Metric::name);
+    eval_log_->Num(m != metrics_.end() ? m->value : std::nan(""));
+  }
+  UBSRL_RETURN_IF_ERROR(eval_log_->End());
+  if (progress_ != nullptr) {
+    progress_->Note(absl::StrFormat(
+        "eval at step %d (%d episodes, %.1f s): success %.0f%% risk %.0f%% timeout %.0f%%, "
+        "return %.3g, cost %.3g, recovery N mean %.3g p95 %.3g max %.3g, never recovered %.3g",
+        env_steps_, r.episodes, seconds, 100 * r.success_rate, 100 * r.risk_rate,
+        100 * r.timeout_rate, r.mean_return, r.mean_cost, n.mean, n.p95, n.max,
+        n.never_recovered_share));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status LocalTrainer::SaveCheckpoint() {
+  proto::Checkpoint checkpoint;
+  *checkpoint.mutable_config() = config_;
+  UBSRL_RETURN_IF_ERROR(algorithm_->Save(checkpoint.mutable_algorithm()));
+  checkpoint.set_env_steps(env_steps_);
+  checkpoint.set_episodes(episodes_);
+  // A resumed run re-seeds its generators from this value, as the running one does now.
+  const uint64_t seed = learn_rng_.NextU64();
+  checkpoint.set_rng_state_seed(seed);
+  UBSRL_RETURN_IF_ERROR(WriteCheckpoint(dir_.checkpoint(), checkpoint));
+  ReseedStreams(seed);
+  last_checkpoint_step_ = env_steps_;
+  return absl::OkStatus();
+}
+
+void LocalTrainer::PrintProgress() {
+  metrics_.clear();
+  algorithm_->AppendMetrics(&metrics_);
+  progress_->Print(Clock::now(), env_steps_, updates_, metrics_);
+}
+
+}  // namespace ubsrl::trainer

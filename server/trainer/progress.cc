@@ -1,0 +1,104 @@
+#include "server/trainer/progress.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+
+namespace ubsrl::trainer {
+namespace {
+
+// The Lagrange multipliers and the SAC entropy weight: what the short line shows.
+bool IsMultiplier(const std::string& name) {
+  return absl::StartsWith(name, "lambda") || absl::StartsWith(name, "lagrange") ||
+         absl::StrContains(name, "alpha");
+}
+
+}  // namespace
+
+std::string FormatDuration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const int64_t s = static_cast<int64_t>(std::llround(seconds));
+  if (s >= 3600) return absl::StrFormat("%dh%02dm", s / 3600, (s % 3600) / 60);
+  if (s >= 60) return absl::StrFormat("%dm%02ds", s / 60, s % 60);
+  return absl::StrFormat("%ds", s);
+}
+
+Progress::Progress(std::FILE* out, bool tty, int64_t total_steps, int64_t start_steps,
+                   int64_t start_updates)
+    : out_(out),
+      tty_(tty),
+      interval_(tty ? std::chrono::milliseconds(500) : std::chrono::seconds(10)),
+      total_steps_(total_steps),
+      start_(Clock::now()),
+      last_(start_),
+      next_(start_ + interval_),
+      start_steps_(start_steps),
+      last_steps_(start_steps),
+      last_updates_(start_updates) {}
+
+void Progress::AddEpisode(double episode_return, double episode_cost, bool success) {
+  recent_[episodes_ % kWindow] = {episode_return, episode_cost, success};
+  ++episodes_;
+}
+
+void Progress::Print(Clock::time_point now, int64_t env_steps, int64_t updates,
+                     const std::vector<algo::Metric>& metrics) {
+  const double dt = std::chrono::duration<double>(now - last_).count();
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  const double steps_per_s = dt > 0 ? (env_steps - last_steps_) / dt : 0.0;
+  const double updates_per_s = dt > 0 ? (updates - last_updates_) / dt : 0.0;
+  const double average = elapsed > 0 ? (env_steps - start_steps_) / elapsed : 0.0;
+  const double eta = average > 0 ? (total_steps_ - env_steps) / average : -1.0;
+
+  std::string episodes = "no episode yet";
+  const int n = static_cast<int>(std::min<int64_t>(episodes_, kWindow));
+  if (n > 0) {
+    double ret = 0, cost = 0, success = 0;
+    for (int k = 0; k < n; ++k) {
+      ret += recent_[k].ret;
+      cost += recent_[k].cost;
+      success += recent_[k].success ? 1 : 0;
+    }
+    episodes = absl::StrFormat("return %.3g cost %.3g success %.0f%% (last %d)", ret / n,
+                               cost / n, 100 * success / n, n);
+  }
+  std::string figures;
+  for (const algo::Metric& m : metrics) {
+    if (tty_ && !IsMultiplier(m.name)) continue;
+    absl::StrAppend(&figures, figures.empty() ? " | " : " ", m.name, " ",
+                    absl::StrFormat("%.3g", m.value));
+  }
+  const std::string line = absl::StrFormat(
+      "step %d/%d (%.1f%%) %.0f steps/s %.1f updates/s | %s%s | ETA %s", env_steps, total_steps_,
+      100.0 * env_steps / std::max<int64_t>(total_steps_, 1), steps_per_s, updates_per_s,
+      episodes, figures, FormatDuration(eta));
+  if (tty_) {
+    std::fprintf(out_, "\r%s\033[K", line.c_str());
+  } else {
+    std::fprintf(out_, "%s\n", line.c_str());
+  }
+  std::fflush(out_);
+  printed_ = true;
+  last_ = now;
+  last_steps_ = env_steps;
+  last_updates_ = updates;
+  next_ = now + interval_;
+}
+
+void Progress::Note(const std::string& line) {
+  if (tty_ && printed_) std::fputs("\r\033[K", out_);
+  std::fprintf(out_, "%s\n", line.c_str());
+  std::fflush(out_);
+  printed_ = false;
+}
+
+void Progress::Finish() {
+  if (tty_ && printed_) std::fputc('\n', out_);
+  std::fflush(out_);
+  printed_ = false;
+}
+
+}  // namespace ubsrl::trainer

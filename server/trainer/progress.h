@@ -1,0 +1,66 @@
+// Training progress on stderr. On a terminal: one status line rewritten in place ("\r")
+// about every 0.5 s; otherwise (a log file, journald): a full line about every 10 s. Shows env
+// steps, steps/s and updates/s since the last line, the mean return, cost and success rate of
+// the recent training episodes, the algorithm's multipliers (all its metrics on full lines)
+// and the ETA at the average speed of this process.
+// Not thread-safe. Due() is O(1) and allocation-free; printing allocates (twice a second).
+#ifndef UBSRL_SERVER_TRAINER_PROGRESS_H_
+#define UBSRL_SERVER_TRAINER_PROGRESS_H_
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "common/algo/algorithm.h"
+
+namespace ubsrl::trainer {
+
+class Progress {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  // `tty` picks the format; `total_steps` is the run's goal, `start_steps`/`start_updates`
+  // the counters this process starts from (non-zero after a resume).
+  Progress(std::FILE* out, bool tty, int64_t total_steps, int64_t start_steps,
+           int64_t start_updates);
+
+  // A finished training episode for the recent window (the last kWindow episodes).
+  void AddEpisode(double episode_return, double episode_cost, bool success);
+
+  // Whether a line is due now.
+  bool Due(Clock::time_point now) const { return now >= next_; }
+  // Prints the line for the current counters and `metrics`, and schedules the next one.
+  void Print(Clock::time_point now, int64_t env_steps, int64_t updates,
+             const std::vector<algo::Metric>& metrics);
+  // A full line of its own (an evaluation result), not overwritten by the status line.
+  void Note(const std::string& line);
+  // Ends the status line on a terminal (so later output starts on a fresh line).
+  void Finish();
+
+ private:
+  static constexpr int kWindow = 20;
+  struct Episode {
+    double ret = 0.0, cost = 0.0;
+    bool success = false;
+  };
+
+  std::FILE* out_;
+  bool tty_;
+  Clock::duration interval_;
+  int64_t total_steps_;
+  Clock::time_point start_, last_, next_;
+  int64_t start_steps_, last_steps_, last_updates_;
+  std::array<Episode, kWindow> recent_;
+  int64_t episodes_ = 0;
+  bool printed_ = false;
+};
+
+// "1h02m", "3m05s", "12s"; "?" for a negative or non-finite duration.
+std::string FormatDuration(double seconds);
+
+}  // namespace ubsrl::trainer
+
+#endif  // UBSRL_SERVER_TRAINER_PROGRESS_H_

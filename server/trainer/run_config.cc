@@ -1,0 +1,93 @@
+#include "server/trainer/run_config.h"
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/strip.h"
+#include "google/protobuf/descriptor.h"
+#include "google/protobuf/message.h"
+#include "google/protobuf/text_format.h"
+#include "google/protobuf/util/field_comparator.h"
+#include "google/protobuf/util/message_differencer.h"
+
+namespace ubsrl::trainer {
+namespace {
+
+using google::protobuf::FieldDescriptor;
+using google::protobuf::Message;
+
+void FillDefaults(Message* message) {
+  const google::protobuf::Descriptor* d = message->GetDescriptor();
+  const google::protobuf::Reflection* r = message->GetReflection();
+  for (int k = 0; k < d->field_count(); ++k) {
+    const FieldDescriptor* f = d->field(k);
+    if (f->is_repeated()) continue;
+    if (f->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE) {
+      FillDefaults(r->MutableMessage(message, f));
+      continue;
+    }
+    if (r->HasField(*message, f)) continue;
+    switch (f->cpp_type()) {
+      case FieldDescriptor::CPPTYPE_INT32: r->SetInt32(message, f, f->default_value_int32()); break;
+      case FieldDescriptor::CPPTYPE_INT64: r->SetInt64(message, f, f->default_value_int64()); break;
+      case FieldDescriptor::CPPTYPE_UINT32:
+        r->SetUInt32(message, f, f->default_value_uint32());
+        break;
+      case FieldDescriptor::CPPTYPE_UINT64:
+        r->SetUInt64(message, f, f->default_value_uint64());
+        break;
+      case FieldDescriptor::CPPTYPE_DOUBLE:
+        r->SetDouble(message, f, f->default_value_double());
+        break;
+      case FieldDescriptor::CPPTYPE_FLOAT: r->SetFloat(message, f, f->default_value_float()); break;
+      case FieldDescriptor::CPPTYPE_BOOL: r->SetBool(message, f, f->default_value_bool()); break;
+      case FieldDescriptor::CPPTYPE_ENUM: r->SetEnum(message, f, f->default_value_enum()); break;
+      case FieldDescriptor::CPPTYPE_STRING:
+        r->SetString(message, f, f->default_value_string());
+        break;
+      case FieldDescriptor::CPPTYPE_MESSAGE: break;
+    }
+  }
+}
+
+}  // namespace
+
+proto::TrainConfig ResolveConfig(const proto::TrainConfig& config, int scenario_robots) {
+  proto::TrainConfig resolved = config;
+  if (resolved.robots() == 0) resolved.set_robots(scenario_robots);
+  FillDefaults(&resolved);
+  return resolved;
+}
+
+absl::Status CheckResumable(const proto::TrainConfig& checkpointed,
+                            const proto::TrainConfig& requested) {
+  std::string report;
+  {
+    // The reporter's output reaches `report` only once the differencer is destroyed.
+    google::protobuf::util::DefaultFieldComparator comparator;
+    comparator.set_treat_nan_as_equal(true);  // sac_target_entropy defaults to nan
+    google::protobuf::util::MessageDifferencer differ;
+    differ.set_field_comparator(&comparator);
+    const google::protobuf::Descriptor* d = proto::TrainConfig::descriptor();
+    for (const char* name : {"steps", "eval_every", "eval_episodes", "checkpoint_every"}) {
+      differ.IgnoreField(d->FindFieldByName(name));
+    }
+    differ.ReportDifferencesToString(&report);
+    if (differ.Compare(checkpointed, requested)) return absl::OkStatus();
+  }
+  // One "modified: field: old -> new" per line; join them onto the error's one line.
+  const std::vector<absl::string_view> lines =
+      absl::StrSplit(absl::StripSuffix(report, "\n"), '\n');
+  return absl::FailedPreconditionError(absl::StrCat(
+      "the config differs from the checkpoint's (only steps, eval_every, eval_episodes and "
+      "checkpoint_every may change on resume): ",
+      absl::StrJoin(lines, "; ")));
+}
+
+std::string ConfigText(const proto::TrainConfig& config) {
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(config, &text);
+  return text;
+}
+
+}  // namespace ubsrl::trainer

@@ -1,0 +1,52 @@
+#include "server/trainer/run_dir.h"
+
+#include <filesystem>
+#include <system_error>
+
+#include "absl/strings/str_cat.h"
+#include "common/status.h"
+#include "server/trainer/atomic_file.h"
+
+namespace ubsrl::trainer {
+
+absl::Status PrepareRunDir(const RunDir& dir, bool resume) {
+  std::error_code error;
+  std::filesystem::create_directories(dir.path, error);
+  if (error) {
+    return absl::PermissionDeniedError(
+        absl::StrCat("cannot create output directory '", dir.path, "': ", error.message()));
+  }
+  if (!std::filesystem::is_directory(dir.path, error)) {
+    return absl::FailedPreconditionError(absl::StrCat("'", dir.path, "' is not a directory"));
+  }
+  const bool has_checkpoint = std::filesystem::exists(dir.checkpoint(), error);
+  if (!resume && has_checkpoint) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("'", dir.path,
+                     "' already holds a checkpoint; resume it or choose another output "
+                     "directory"));
+  }
+  if (resume && !has_checkpoint) {
+    return absl::NotFoundError(absl::StrCat("no checkpoint to resume in '", dir.path, "'"));
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<proto::Checkpoint> ReadCheckpoint(const std::string& path) {
+  UBSRL_ASSIGN_OR_RETURN(const std::string bytes, ReadFile(path));
+  proto::Checkpoint checkpoint;
+  if (!checkpoint.ParseFromString(bytes)) {
+    return absl::DataLossError(absl::StrCat("'", path, "' is not a valid checkpoint"));
+  }
+  return checkpoint;
+}
+
+absl::Status WriteCheckpoint(const std::string& path, const proto::Checkpoint& checkpoint) {
+  std::string bytes;
+  if (!checkpoint.SerializeToString(&bytes)) {
+    return absl::InternalError("cannot serialize the checkpoint");
+  }
+  return WriteFileAtomically(path, bytes);
+}
+
+}  // namespace ubsrl::trainer

@@ -1,0 +1,42 @@
+// The output directory of a training run (--out DIR):
+//   config.pbtxt    the resolved config (text format)
+//   episodes.csv    one row per training episode
+//   eval.csv        one row per evaluation
+//   checkpoint.pb   proto::Checkpoint, replaced atomically
+// A directory holding a checkpoint belongs to a run: it is only reused to resume that run.
+#ifndef UBSRL_SERVER_TRAINER_RUN_DIR_H_
+#define UBSRL_SERVER_TRAINER_RUN_DIR_H_
+
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "ubsrl/checkpoint.pb.h"
+
+namespace ubsrl::trainer {
+
+struct RunDir {
+  explicit RunDir(std::string dir) : path(std::move(dir)) {}
+
+  std::string File(const char* name) const { return path + "/" + name; }
+  std::string config() const { return File("config.pbtxt"); }
+  std::string episodes() const { return File("episodes.csv"); }
+  std::string eval() const { return File("eval.csv"); }
+  std::string checkpoint() const { return File("checkpoint.pb"); }
+
+  std::string path;
+};
+
+// Creates the directory (and its parents) if needed. A new run (`resume` false) refuses a
+// directory that already holds a checkpoint (FailedPrecondition); a resumed run needs one
+// (NotFound).
+absl::Status PrepareRunDir(const RunDir& dir, bool resume);
+
+// Reads checkpoint.pb-style files: NotFound when missing, DataLoss when unparsable.
+absl::StatusOr<proto::Checkpoint> ReadCheckpoint(const std::string& path);
+// Serializes and replaces `path` atomically (WriteFileAtomically).
+absl::Status WriteCheckpoint(const std::string& path, const proto::Checkpoint& checkpoint);
+
+}  // namespace ubsrl::trainer
+
+#endif  // UBSRL_SERVER_TRAINER_RUN_DIR_H_

@@ -1,0 +1,43 @@
+#include "server/trainer/stop_signal.h"
+
+#include <signal.h>
+
+#include <atomic>
+
+#include "common/check.h"
+
+namespace ubsrl::trainer {
+namespace {
+
+std::atomic<bool> stop_requested{false};
+std::atomic<bool> scope_active{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs a lock-free flag");
+
+struct sigaction previous_int, previous_term;
+
+void OnSignal(int) { stop_requested.store(true, std::memory_order_relaxed); }
+
+}  // namespace
+
+StopSignalScope::StopSignalScope() {
+  UBSRL_CHECK(!scope_active.exchange(true), "only one StopSignalScope at a time");
+  stop_requested.store(false, std::memory_order_relaxed);
+  struct sigaction action = {};
+  action.sa_handler = OnSignal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;  // a second signal takes the default action
+  UBSRL_CHECK(sigaction(SIGINT, &action, &previous_int) == 0, "sigaction(SIGINT)");
+  UBSRL_CHECK(sigaction(SIGTERM, &action, &previous_term) == 0, "sigaction(SIGTERM)");
+}
+
+StopSignalScope::~StopSignalScope() {
+  sigaction(SIGINT, &previous_int, nullptr);
+  sigaction(SIGTERM, &previous_term, nullptr);
+  scope_active.store(false);
+}
+
+bool StopRequested() { return stop_requested.load(std::memory_order_relaxed); }
+
+void RequestStop() { stop_requested.store(true, std::memory_order_relaxed); }
+
+}  // namespace ubsrl::trainer

@@ -1,0 +1,28 @@
+// Clean stop on SIGINT/SIGTERM for the training loop: the handler only sets a lock-free
+// atomic flag, which the loop polls once per env step; the loop then writes its final
+// checkpoint and returns. The first signal also restores the default action, so a second
+// Ctrl-C kills a run that does not stop quickly enough.
+#ifndef UBSRL_SERVER_TRAINER_STOP_SIGNAL_H_
+#define UBSRL_SERVER_TRAINER_STOP_SIGNAL_H_
+
+namespace ubsrl::trainer {
+
+// While alive, SIGINT and SIGTERM request a stop instead of ending the process; the previous
+// handlers come back on destruction. One instance at a time (CHECKed). Clears the flag on
+// construction.
+class StopSignalScope {
+ public:
+  StopSignalScope();
+  ~StopSignalScope();
+  StopSignalScope(const StopSignalScope&) = delete;
+  StopSignalScope& operator=(const StopSignalScope&) = delete;
+};
+
+// Whether a stop was requested (by a signal or RequestStop()). Async-signal-safe, O(1).
+bool StopRequested();
+// Requests a stop as a signal would (for tests and embedding code). Async-signal-safe.
+void RequestStop();
+
+}  // namespace ubsrl::trainer
+
+#endif  // UBSRL_SERVER_TRAINER_STOP_SIGNAL_H_

@@ -1,0 +1,179 @@
+// Behaviour of the six algorithms behind the Algorithm interface: construction and config
+// errors, the event trigger's tier switch and store routing (paper Def. 1/2), learning
+// moves the networks, checkpoints restore the policy exactly, and no allocation per update.
+#include <catch2/catch.hpp>
+
+#include <vector>
+
+#include "common/algo/algorithm.h"
+#include "common/algo/transition.h"
+#include "common/rng.h"
+#include "tests/support/alloc_counter.h"
+
+namespace ubsrl::algo {
+namespace {
+
+constexpr int kBatch = 32;
+const EnvDims kDims{.robots = 3, .obs = 6, .state = 9, .action = 2};
+
+proto::AlgorithmConfig Config(const std::string& algo) {
+  proto::AlgorithmConfig c;
+  c.set_algo(algo);
+  c.set_batch_size(kBatch);
+  for (auto* n : {c.mutable_actor(), c.mutable_critic(), c.mutable_lyapunov()}) n->add_hidden(32);
+  c.set_trigger_threshold(0.5);
+  return c;
+}
+
+struct Data {
+  Data() : layout(kDims), rows(layout.width, kBatch), weights(kBatch) {
+    Rng rng(3);
+    for (int b = 0; b < kBatch; ++b) {
+      for (int r = 0; r < layout.width; ++r) rows(r, b) = static_cast<float>(rng.Uniform(-1, 1));
+      rows(layout.done, b) = 0.0f;
+    }
+    weights.setOnes();
+  }
+  Batch batch() const {
+    return {&layout, nn::ConstMatrixMap(rows.data(), layout.width, kBatch),
+            nn::ConstVectorMap(weights.data(), kBatch)};
+  }
+  TransitionLayout layout;
+  nn::Matrix rows;
+  nn::Vector weights;
+};
+
+std::vector<float> Actions(Algorithm& a, const std::vector<float>& obs,
+                           const std::vector<float>& triggers, std::vector<Tier>* tiers) {
+  std::vector<float> act(kDims.robots * kDims.action);
+  Rng rng(1);
+  a.Act(obs, triggers, /*explore=*/false, rng, act, *tiers);
+  return act;
+}
+
+const char* const kAll[] = {"ubsrl", "simplified_ubsrl", "td3", "td3_lag", "sac", "sac_lag"};
+
+}  // namespace
+
+TEST_CASE("unknown algorithms and unusable dimensions are refused", "[algo]") {
+  auto bad = MakeAlgorithm(Config("ppo"), kDims, 1);
+  REQUIRE_FALSE(bad.ok());
+  CHECK(std::string(bad.status().message()).find("algorithm.algo") != std::string::npos);
+  EnvDims zero = kDims;
+  zero.obs = 0;
+  CHECK_FALSE(MakeAlgorithm(Config("td3"), zero, 1).ok());
+}
+
+TEST_CASE("the event trigger switches a robot to the recovery tier (Def. 1/2)", "[algo]") {
+  for (const char* name : {"ubsrl", "simplified_ubsrl"}) {
+    INFO(name);
+    auto a = MakeAlgorithm(Config(name), kDims, 1);
+    REQUIRE(a.ok());
+    CHECK((*a)->uses_unsafe_store());
+    std::vector<float> obs(kDims.robots * kDims.obs, 0.3f);
+    std::vector<Tier> tiers(kDims.robots);
+    Actions(**a, obs, {0.1f, 0.5f, 0.9f}, &tiers);
+    CHECK(tiers[0] == Tier::kEvolution);
+    CHECK(tiers[1] == Tier::kRecovery);  // e >= m
+    CHECK(tiers[2] == Tier::kRecovery);
+    const std::vector<float> safe = {0.0f, 0.2f, 0.4f}, danger = {0.0f, 0.6f, 0.0f};
+    CHECK_FALSE((*a)->RouteToUnsafe(safe, safe));
+    CHECK((*a)->RouteToUnsafe(safe, danger));   // entering danger
+    CHECK((*a)->RouteToUnsafe(danger, safe));   // recovering
+  }
+  for (const char* name : {"td3", "td3_lag", "sac", "sac_lag"}) {
+    INFO(name);
+    auto a = MakeAlgorithm(Config(name), kDims, 1);
+    REQUIRE(a.ok());
+    CHECK_FALSE((*a)->uses_unsafe_store());
+    std::vector<Tier> tiers(kDims.robots);
+    Actions(**a, std::vector<float>(kDims.robots * kDims.obs, 0.3f), {1.0f, 1.0f, 1.0f}, &tiers);
+    for (Tier t : tiers) CHECK(t == Tier::kEvolution);
+    CHECK_FALSE((*a)->RouteToUnsafe(std::vector<float>{1, 1, 1}, std::vector<float>{1, 1, 1}));
+  }
+}
+
+TEST_CASE("updates change the policy, checkpoints restore it exactly", "[algo]") {
+  Data data;
+  for (const char* name : kAll) {
+    INFO(name);
+    auto a = MakeAlgorithm(Config(name), kDims, 7);
+    REQUIRE(a.ok());
+    std::vector<float> obs(kDims.robots * kDims.obs, 0.2f);
+    const std::vector<float> triggers = {0.0f, 0.9f, 0.0f};
+    std::vector<Tier> tiers(kDims.robots);
+    const auto before = Actions(**a, obs, triggers, &tiers);
+    std::vector<float> prio(kBatch);
+    Rng rng(2);
+    for (int k = 0; k < 6; ++k) {
+      (*a)->UpdateSafe(data.batch(), prio, rng);
+      (*a)->UpdateUnsafe(data.batch(), prio, rng);
+    }
+    for (float p : prio) CHECK(std::isfinite(p));
+    (*a)->OnEpisodeEnd(std::vector<double>{40.0, 10.0, 30.0});
+    const auto after = Actions(**a, obs, triggers, &tiers);
+    CHECK(after != before);
+    std::vector<Metric> metrics;
+    (*a)->AppendMetrics(&metrics);
+    CHECK(!metrics.empty());
+    for (const Metric& m : metrics) CHECK(std::isfinite(m.value));
+
+    proto::AlgorithmState state;
+    REQUIRE((*a)->Save(&state).ok());
+    auto b = MakeAlgorithm(Config(name), kDims, 999);  // different initial weights
+    REQUIRE(b.ok());
+    CHECK(Actions(**b, obs, triggers, &tiers) != after);
+    REQUIRE((*b)->Load(state).ok());
+    CHECK(Actions(**b, obs, triggers, &tiers) == after);
+    // A checkpoint of another algorithm is refused with a clear error.
+    auto other = MakeAlgorithm(Config(std::string(name) == "td3" ? "sac" : "td3"), kDims, 1);
+    REQUIRE(other.ok());
+    CHECK_FALSE((*other)->Load(state).ok());
+  }
+}
+
+TEST_CASE("Lagrangian multipliers rise on costly episodes and fall back to zero", "[algo]") {
+  auto a = MakeAlgorithm(Config("td3_lag"), kDims, 1);
+  REQUIRE(a.ok());
+  auto lagrange = [&] {
+    std::vector<Metric> m;
+    (*a)->AppendMetrics(&m);
+    for (const Metric& x : m) {
+      if (x.name == "lagrange") return x.value;
+    }
+    return -1.0;
+  };
+  CHECK(lagrange() == 0.0);
+  (*a)->OnEpisodeEnd(std::vector<double>{100.0, 100.0, 100.0});
+  const double up = lagrange();
+  CHECK(up > 0.0);
+  for (int k = 0; k < 100; ++k) (*a)->OnEpisodeEnd(std::vector<double>{0.0, 0.0, 0.0});
+  CHECK(lagrange() == 0.0);  // projected: never negative
+}
+
+TEST_CASE("updates allocate nothing after warm-up", "[algo][alloc]") {
+  Data data;
+  for (const char* name : kAll) {
+    INFO(name);
+    auto a = MakeAlgorithm(Config(name), kDims, 7);
+    REQUIRE(a.ok());
+    std::vector<float> prio(kBatch), act(kDims.robots * kDims.action);
+    std::vector<float> obs(kDims.robots * kDims.obs, 0.1f), trig = {0.0f, 0.9f, 0.2f};
+    std::vector<Tier> tiers(kDims.robots);
+    Rng rng(4);
+    for (int k = 0; k < 3; ++k) {
+      (*a)->UpdateSafe(data.batch(), prio, rng);
+      (*a)->UpdateUnsafe(data.batch(), prio, rng);
+      (*a)->Act(obs, trig, true, rng, act, tiers);
+    }
+    const uint64_t before = testing::AllocationCount();
+    for (int k = 0; k < 5; ++k) {
+      (*a)->UpdateSafe(data.batch(), prio, rng);
+      (*a)->UpdateUnsafe(data.batch(), prio, rng);
+      (*a)->Act(obs, trig, true, rng, act, tiers);
+    }
+    CHECK(testing::AllocationCount() - before == 0);
+  }
+}
+
+}  // namespace ubsrl::algo

@@ -1,0 +1,223 @@
+// Finite-difference checks of every algorithm tier's critic and actor losses: the gradient
+// an update leaves in a network (gradient-check mode: no optimizer step, no target or
+// multiplier move) must match central differences of the loss the update reports.
+// Method: along a random unit direction d in one network's parameters, compare g . d with
+// (F(theta + h d) - F(theta - h d)) / 2h, h = 1e-3, F evaluated by re-running the update
+// with the same random draws. Float32 throughout, so the tolerance is 3% + 2e-3 absolute.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <functional>
+#include <vector>
+
+#include "common/algo/evolution_tier.h"
+#include "common/algo/recovery_tier.h"
+#include "common/algo/sac_tier.h"
+#include "common/algo/transition.h"
+#include "common/rng.h"
+
+namespace ubsrl::algo {
+namespace {
+
+constexpr int kBatch = 24;
+const EnvDims kDims{.robots = 2, .obs = 5, .state = 7, .action = 2};
+
+proto::AlgorithmConfig SmallConfig() {
+  proto::AlgorithmConfig c;
+  c.set_batch_size(kBatch);
+  c.set_max_grad_norm(0);
+  for (auto* n : {c.mutable_actor(), c.mutable_critic(), c.mutable_lyapunov()}) {
+    n->add_hidden(16);
+    n->add_hidden(16);
+  }
+  c.set_lyapunov_features(4);
+  c.set_lagrange_init(0.7);
+  c.set_lambda_init(0.8);
+  return c;
+}
+
+// A batch of random transitions in the row layout.
+struct RandomBatch {
+  explicit RandomBatch(uint64_t seed) : layout(kDims), data(layout.width, kBatch), w(kBatch) {
+    Rng rng(seed);
+    for (int b = 0; b < kBatch; ++b) {
+      for (int r = 0; r < layout.width; ++r) data(r, b) = static_cast<float>(rng.Uniform(-1, 1));
+      for (int i = 0; i < kDims.robots; ++i) {
+        data(layout.cost + i, b) = rng.Uniform() < 0.4 ? 1.0f : 0.0f;
+        data(layout.trigger + i, b) = static_cast<float>(rng.Uniform());
+        data(layout.next_trigger + i, b) = static_cast<float>(rng.Uniform());
+      }
+      data(layout.done, b) = rng.Uniform() < 0.2 ? 1.0f : 0.0f;
+      w(b) = static_cast<float>(rng.Uniform(0.3, 1.0));
+    }
+  }
+  Batch view() const {
+    return {&layout, nn::ConstMatrixMap(data.data(), layout.width, kBatch),
+            nn::ConstVectorMap(w.data(), kBatch)};
+  }
+  TransitionLayout layout;
+  nn::Matrix data;
+  nn::Vector w;
+};
+
+// Checks d(loss)/d(net params) . d against central differences; `run` performs one
+// gradient-check-mode update (from zeroed gradients) and returns the reported loss;
+// `scale` is d(loss)/d(this network's own loss term).
+void CheckDirectional(nn::Mlp* net, const std::function<double()>& run, double scale) {
+  net->ZeroGrad();
+  run();
+  const nn::Vector g = net->gradients();
+  Rng rng(99);
+  nn::Vector d(g.size());
+  for (Eigen::Index k = 0; k < d.size(); ++k) d(k) = static_cast<float>(rng.Normal());
+  d /= d.norm();
+  const double analytic = g.cast<double>().dot(d.cast<double>()) * scale;
+  const nn::Vector theta = net->parameters();
+  const float h = 1e-3f;
+  net->parameters() = theta + h * d;
+  const double plus = run();
+  net->parameters() = theta - h * d;
+  const double minus = run();
+  net->parameters() = theta;
+  const double numeric = (plus - minus) / (2.0 * h);
+  INFO("analytic " << analytic << " numeric " << numeric);
+  CHECK(std::abs(analytic) > 1e-4);  // the check is not vacuous
+  CHECK(std::abs(analytic - numeric) <= 2e-3 + 0.03 * std::abs(numeric));
+}
+
+}  // namespace
+
+TEST_CASE("MATD3 twin-critic loss gradient", "[algo][gradient]") {
+  Rng init(1);
+  EvolutionTier tier(kDims, SmallConfig(), /*twin=*/true, /*cost_critic=*/false, init);
+  tier.set_apply_updates(false);
+  RandomBatch batch(2);
+  std::vector<float> prio(kBatch);
+  auto run = [&] {
+    Rng rng(5);
+    for (int i = 0; i < kDims.robots; ++i) {
+      tier.critic(i).ZeroGrad();
+      tier.critic2(i).ZeroGrad();
+    }
+    tier.UpdateCritics(batch.view(), prio, rng);
+    return tier.critic_loss();
+  };
+  // critic_loss = (1/I) sum_i (L_i1 + L_i2).
+  for (int i = 0; i < kDims.robots; ++i) {
+    CheckDirectional(&tier.critic(i), run, 1.0 / kDims.robots);
+    CheckDirectional(&tier.critic2(i), run, 1.0 / kDims.robots);
+  }
+}
+
+TEST_CASE("MATD3 actor loss gradient through the centralised critic", "[algo][gradient]") {
+  Rng init(3);
+  EvolutionTier tier(kDims, SmallConfig(), true, false, init);
+  tier.set_apply_updates(false);
+  RandomBatch batch(4);
+  auto run = [&] {
+    for (int i = 0; i < kDims.robots; ++i) tier.actor(i).ZeroGrad();
+    tier.UpdateActors(batch.view());
+    return tier.actor_loss();
+  };
+  for (int i = 0; i < kDims.robots; ++i) CheckDirectional(&tier.actor(i), run, 1.0 / kDims.robots);
+}
+
+TEST_CASE("Simplified (single-critic) and Lagrangian cost-critic gradients", "[algo][gradient]") {
+  Rng init(5);
+  EvolutionTier single(kDims, SmallConfig(), /*twin=*/false, /*cost_critic=*/true, init);
+  single.set_apply_updates(false);
+  RandomBatch batch(6);
+  std::vector<float> prio(kBatch);
+  auto critic_run = [&] {
+    Rng rng(7);
+    single.critic(0).ZeroGrad();
+    single.cost_critic(0).ZeroGrad();
+    single.UpdateCritics(batch.view(), prio, rng);
+    return single.critic_loss();
+  };
+  CheckDirectional(&single.critic(0), critic_run, 1.0 / kDims.robots);
+  auto cost_run = [&] {
+    Rng rng(7);
+    single.critic(0).ZeroGrad();
+    single.cost_critic(0).ZeroGrad();
+    single.UpdateCritics(batch.view(), prio, rng);
+    return single.cost_critic_loss();
+  };
+  CheckDirectional(&single.cost_critic(0), cost_run, 1.0 / kDims.robots);
+}
+
+TEST_CASE("Lyapunov critic loss gradient and non-negativity", "[algo][gradient]") {
+  Rng init(7);
+  EvolutionTier evo(kDims, SmallConfig(), true, false, init);
+  RecoveryTier rec(kDims, SmallConfig(), &evo, init);
+  rec.set_apply_updates(false);
+  RandomBatch batch(8);
+  std::vector<float> prio(kBatch);
+  auto run = [&] {
+    for (int i = 0; i < kDims.robots; ++i) {
+      rec.lyapunov(i).ZeroGrad();
+      rec.rho(i).ZeroGrad();
+    }
+    rec.Update(batch.view(), prio);
+    return rec.lyapunov_loss();
+  };
+  for (int i = 0; i < kDims.robots; ++i) CheckDirectional(&rec.lyapunov(i), run, 1.0 / kDims.robots);
+  // L = sum of squares: never negative, whatever the parameters.
+  Rng rng(1);
+  std::vector<float> s(kDims.state), a(kDims.robots * kDims.action);
+  for (int k = 0; k < 200; ++k) {
+    for (float& x : s) x = static_cast<float>(rng.Uniform(-3, 3));
+    for (float& x : a) x = static_cast<float>(rng.Uniform(-1, 1));
+    CHECK(rec.Lyapunov(k % kDims.robots, s, a) >= 0.0f);
+  }
+}
+
+TEST_CASE("recovery objective (Eq. 17) gradient with both constraints", "[algo][gradient]") {
+  Rng init(9);
+  EvolutionTier evo(kDims, SmallConfig(), true, false, init);
+  RecoveryTier rec(kDims, SmallConfig(), &evo, init);
+  rec.set_apply_updates(false);
+  RandomBatch batch(10);
+  std::vector<float> prio(kBatch);
+  auto run = [&] {
+    for (int i = 0; i < kDims.robots; ++i) {
+      rec.lyapunov(i).ZeroGrad();
+      rec.rho(i).ZeroGrad();
+    }
+    rec.Update(batch.view(), prio);
+    return rec.recovery_loss();
+  };
+  for (int i = 0; i < kDims.robots; ++i) CheckDirectional(&rec.rho(i), run, 1.0 / kDims.robots);
+  // The evolution critic is read, never trained, by the recovery tier.
+  CHECK(evo.critic(0).gradients().norm() == 0.0f);
+}
+
+TEST_CASE("SAC critic and reparameterised actor gradients", "[algo][gradient]") {
+  Rng init(11);
+  SacTier sac(kDims, SmallConfig(), /*cost_critic=*/false, init);
+  sac.set_apply_updates(false);
+  RandomBatch batch(12);
+  std::vector<float> prio(kBatch);
+  auto zero = [&] {
+    for (int i = 0; i < kDims.robots; ++i) {
+      sac.actor(i).ZeroGrad();
+      sac.critic(i).ZeroGrad();
+    }
+  };
+  auto critic_run = [&] {
+    zero();
+    Rng rng(13);
+    sac.Update(batch.view(), prio, rng);
+    return sac.critic_loss();
+  };
+  CheckDirectional(&sac.critic(0), critic_run, 1.0 / kDims.robots);
+  auto actor_run = [&] {
+    zero();
+    Rng rng(13);
+    sac.Update(batch.view(), prio, rng);
+    return sac.actor_loss();
+  };
+  for (int i = 0; i < kDims.robots; ++i) CheckDirectional(&sac.actor(i), actor_run, 1.0 / kDims.robots);
+}
+
+}  // namespace ubsrl::algo

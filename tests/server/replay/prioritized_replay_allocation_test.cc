@@ -1,0 +1,98 @@
+// Insert, Sample and UpdatePriorities must not touch the heap (DESIGN: no allocation in hot
+// loops). This binary replaces the global allocation functions with counting ones.
+#include <catch2/catch.hpp>
+#include <cstddef>
+#include <cstdlib>
+#include <memory>
+#include <new>
+#include <vector>
+
+#include "common/rng.h"
+#include "server/replay/prioritized_replay.h"
+
+namespace {
+size_t g_allocations = 0;
+
+void* CountedAlloc(size_t bytes) {
+  ++g_allocations;
+  if (void* p = std::malloc(bytes == 0 ? 1 : bytes)) return p;
+  throw std::bad_alloc();
+}
+void* CountedAlignedAlloc(size_t bytes, std::align_val_t align) {
+  ++g_allocations;
+  const size_t a = static_cast<size_t>(align);
+  if (void* p = std::aligned_alloc(a, (bytes + a - 1) / a * a)) return p;
+  throw std::bad_alloc();
+}
+}  // namespace
+
+void* operator new(size_t bytes) { return CountedAlloc(bytes); }
+void* operator new[](size_t bytes) { return CountedAlloc(bytes); }
+void* operator new(size_t bytes, const std::nothrow_t&) noexcept {
+  ++g_allocations;
+  return std::malloc(bytes == 0 ? 1 : bytes);
+}
+void* operator new[](size_t bytes, const std::nothrow_t&) noexcept {
+  ++g_allocations;
+  return std::malloc(bytes == 0 ? 1 : bytes);
+}
+void* operator new(size_t bytes, std::align_val_t align) {
+  return CountedAlignedAlloc(bytes, align);
+}
+void* operator new[](size_t bytes, std::align_val_t align) {
+  return CountedAlignedAlloc(bytes, align);
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, size_t) noexcept { std::free(p); }
+void operator delete[](void* p, size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, size_t, std::align_val_t) noexcept { std::free(p); }
+
+namespace ubsrl::replay {
+namespace {
+
+TEST_CASE("replay Insert, Sample and UpdatePriorities do not allocate", "[prioritized_replay]") {
+  constexpr size_t kWidth = 150;
+  constexpr size_t kBatch = 512;
+  ReplayConfig config;
+  config.capacity = 4096;
+  config.batch_size = kBatch;
+  auto created = PrioritizedReplay::Create(config, kWidth);
+  REQUIRE(created.ok());
+  PrioritizedReplay& replay = **created;
+  const std::vector<float> row(kWidth, 0.5f);
+  std::vector<float> td_errors(kBatch, 0.25f);
+  SampleBatch out(kBatch, kWidth);
+  Rng rng(1);
+
+  const size_t before = g_allocations;
+  bool all_ok = true;
+  // Fill, wrap the ring twice, and run sample/update rounds, with and without actor TD errors.
+  for (size_t i = 0; i < 3 * config.capacity; ++i) {
+    const auto id = i % 2 == 0 ? replay.Insert(row) : replay.Insert(row, 0.1f * (i % 13));
+    all_ok = all_ok && id.ok();
+  }
+  for (int round = 0; round < 50; ++round) {
+    all_ok = all_ok && replay.Sample(0.4 + 0.01 * round, rng, out.output()).ok();
+    for (size_t b = 0; b < kBatch; ++b) td_errors[b] = static_cast<float>(rng.Uniform(-2, 2));
+    all_ok = all_ok && replay.Insert(row).ok();  // may make a sampled id stale
+    const auto updated = replay.UpdatePriorities(out.ids(), td_errors);
+    all_ok = all_ok && updated.ok() && *updated <= kBatch;
+  }
+  const size_t allocations = g_allocations - before;
+
+  CHECK(all_ok);
+  CHECK(allocations == 0);
+}
+
+TEST_CASE("the replay allocation counter sees allocations", "[prioritized_replay]") {
+  const size_t before = g_allocations;
+  auto v = std::make_unique<std::vector<int>>(100);
+  CHECK(g_allocations - before == 2);
+}
+
+}  // namespace
+}  // namespace ubsrl::replay
