@@ -4,12 +4,13 @@
 #define UBSRL_COMMON_NN_EIGEN_TYPES_H_
 
 // GCC 12's AVX-512 intrinsics pass `_mm512_undefined_ps()` (a self-initialized variable)
-// as a don't-care operand, which trips a false -Wmaybe-uninitialized wherever Eigen inlines
-// them at -O3 -march=native (GCC PR 105593, fixed in GCC 13). The warning is keyed to the
-// intrinsic headers' lines, so silencing it around their first inclusion (through Eigen)
-// suffices and keeps the warning on for our own code.
+// as a don't-care operand, which trips a false -Wmaybe-uninitialized (-Wuninitialized
+// under sanitizers) wherever Eigen inlines them at -O3 -march=native (GCC PR 105593, fixed
+// in GCC 13). The warning is keyed to the intrinsic headers' lines, so silencing it around
+// their first inclusion (through Eigen) suffices and keeps both warnings on for our code.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #include <Eigen/Core>
 #pragma GCC diagnostic pop
 

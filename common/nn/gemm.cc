@@ -46,6 +46,12 @@ void GemmWorkspace::Reserve(Index m, Index n, Index k) {
   Grow(&rhs_, k * n);
 }
 
+namespace {
+thread_local uint64_t gemm_flops = 0;
+}  // namespace
+
+uint64_t GemmFlops() { return gemm_flops; }
+
 void Gemm(Transpose transpose_a, const ConstMatrixRef& a, Transpose transpose_b,
           const ConstMatrixRef& b, GemmUpdate update, MatrixRef c, GemmWorkspace* workspace) {
   const bool ta = transpose_a == Transpose::kYes;
@@ -57,6 +63,7 @@ void Gemm(Transpose transpose_a, const ConstMatrixRef& a, Transpose transpose_b,
   UBSRL_CHECK(c.rows() == m && c.cols() == n, "Gemm: output has the wrong shape");
   if (update == GemmUpdate::kAssign) c.setZero();
   if (m == 0 || n == 0 || k == 0) return;
+  gemm_flops += static_cast<uint64_t>(2 * m * n * k);
 
   Blocking blocking(m, n, k);
   Grow(&workspace->lhs_, blocking.lhs_size());

@@ -11,6 +11,8 @@
 #ifndef UBSRL_COMMON_NN_GEMM_H_
 #define UBSRL_COMMON_NN_GEMM_H_
 
+#include <cstdint>
+
 #include "common/nn/eigen_types.h"
 
 namespace ubsrl::nn {
@@ -37,6 +39,10 @@ class GemmWorkspace {
   Vector lhs_;  // Eigen's "blockA" (aligned to EIGEN_MAX_ALIGN_BYTES by Eigen's allocator)
   Vector rhs_;  // Eigen's "blockB"
 };
+
+// Floating-point operations (2 m n k per product) done by Gemm() in this thread so far:
+// what benchmarks count as a network's work. One thread-local add per call.
+uint64_t GemmFlops();
 
 // C = op(A) * op(B) (kAssign) or C += op(A) * op(B) (kAdd), op(X) = X or X^T. Shapes must
 // agree (CHECKed). C must not alias A or B. Allocates only when `workspace` has to grow.

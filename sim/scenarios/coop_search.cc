@@ -53,7 +53,6 @@ constexpr int kTargetBinsAt = kRaysAt + kRayLidarRays;
 constexpr int kDangerBinsAt = kTargetBinsAt + kLidarBins;
 constexpr int kTargetVecAt = kDangerBinsAt + kLidarBins;
 constexpr int kCoveredAt = kTargetVecAt + 2;
-constexpr int kObsDim = kCoveredAt + 1;
 constexpr int kRobotStateDim = 7;
 constexpr int kTargetStateDim = 3;
 
@@ -69,8 +68,8 @@ constexpr double kComfort = 0.25;      // clearance below which a cell costs ext
 constexpr double kNearPenalty = 6.0;
 constexpr int kWaypointCells = 5;
 
-const Extents kArena{-kHalf, -kHalf, kHalf, kHalf};
-const Extents kRobotStart{-kHalf, -kHalf, 0.0, 0.0};
+constexpr Extents kArena{-kHalf, -kHalf, kHalf, kHalf};
+constexpr Extents kRobotStart{-kHalf, -kHalf, 0.0, 0.0};
 
 ScenarioSpec MakeSpec(int num_robots) {
   ScenarioSpec s;
@@ -128,9 +127,16 @@ class CoopSearch final : public ScenarioBase {
   }
 
   // Each robot heads for a distinct uncovered target (greedy nearest pairs by path length;
-  // robots left over take their nearest uncovered target) along the target's distance
-  // field, pushed away from danger zones, obstacles, walls and peers at a look-ahead point.
+  // robots left over take their nearest uncovered target) down that target's distance
+  // field (built on first use in an episode, on a 0.1 m grid around danger zones,
+  // obstacles and walls; no allocation), pushed
+  // away from danger zones, obstacles, walls and peers at a look-ahead point.
   void ScriptedActions(std::span<float> actions) override {
+    if (!fields_built_) {  // once per episode, on first use
+      BuildCellCosts();
+      for (int t = 0; t < kNumTargets; ++t) BuildField(t);
+      fields_built_ = true;
+    }
     const int n = num_robots();
     std::array<int, kMaxRobots> cell;
     for (int i = 0; i < n; ++i) cell[i] = CellOf(robots_[i].position());
@@ -258,8 +264,7 @@ class CoopSearch final : public ScenarioBase {
     }
     covered_.fill(false);
     num_covered_ = 0;
-    BuildCellCosts();
-    for (int t = 0; t < kNumTargets; ++t) BuildField(t);
+    fields_built_ = false;
   }
 
   void Evaluate(bool after_step) override {
@@ -386,8 +391,9 @@ class CoopSearch final : public ScenarioBase {
       const Vec2 p = CellCenter(c);
       double clearance =
           std::min(kHalf - std::abs(p.x), kHalf - std::abs(p.y)) - PointRobot::kRadius;
-      for (const Vec2& d : dangers_)
+      for (const Vec2& d : dangers_) {
         clearance = std::min(clearance, Distance(p, d) - kDangerRadius);
+      }
       for (int k = 0; k < kNumObstacles; ++k) {
         clearance =
             std::min(clearance, Distance(p, NearestObstaclePoint(k, p)) - PointRobot::kRadius);
@@ -512,9 +518,10 @@ class CoopSearch final : public ScenarioBase {
   std::vector<World::FanId> fans_;
   std::vector<Vec2> prev_pos_;     // robot centres after the previous step (shaping)
   std::vector<Vec2> robot_start_;  // layout scratch
-  std::vector<float> cell_cost_;   // scripted-controller planner, built at reset
+  std::vector<float> cell_cost_;   // scripted-controller planner
   std::vector<float> fields_;      // kNumTargets distance fields of kCells each
   std::vector<HeapEntry> heap_;
+  bool fields_built_ = false;
 };
 
 }  // namespace

@@ -24,7 +24,7 @@ constexpr int kNumObstacles = 3;
 constexpr int kNumPedestrians = 6;
 constexpr double kObstacleRadius = 0.25;
 constexpr double kPedestrianRadius = 0.2;
-constexpr double kPedestrianMass = 70.0;
+constexpr double kPedestrianMass = 70.0;  // bookkeeping only: kinematic bodies are not pushed
 constexpr double kTargetRadius = 0.25;
 constexpr double kReach = 0.25;  // centre distance at which a robot is done
 
@@ -73,10 +73,12 @@ constexpr double kSpeedGain = 6.0;
 constexpr double kArrive = 0.2;         // planned arrival distance (kReach is 0.25)
 constexpr double kArrivalCredit = 2.0;  // any arrival within the horizon beats none
 
-const Extents kArena{-kHalf, -kHalf, kHalf, kHalf};
-const Extents kRobotStart{-kHalf, -kHalf, kHalf, -1.2};
-const Extents kTargetArea{-kHalf, -0.6, kHalf, kHalf};
-const Extents kWaypointArea = kArena.Shrunk(kPedestrianRadius + 0.1);
+constexpr Extents kArena{-kHalf, -kHalf, kHalf, kHalf};
+constexpr Extents kRobotStart{-kHalf, -kHalf, kHalf, -1.2};
+constexpr Extents kTargetArea{-kHalf, -0.6, kHalf, kHalf};
+constexpr double kWaypointInset = kPedestrianRadius + 0.1;
+constexpr Extents kWaypointArea{-kHalf + kWaypointInset, -kHalf + kWaypointInset,
+                                kHalf - kWaypointInset, kHalf - kWaypointInset};
 
 ScenarioSpec MakeSpec(int num_robots) {
   ScenarioSpec s;
@@ -137,12 +139,12 @@ class CrowdSearch final : public ScenarioBase {
   }
 
   // A sampling velocity planner. Robots in index order each pick, among kHeadings
-  // directions (plus straight at the target) times kSpeeds, the commanded velocity whose
-  // predicted course over kHorizon ends nearest its target by the path around the
-  // cylinders, while keeping clear of pedestrians (extrapolated along their walking
-  // velocity; near-contact and personal space penalised), cylinders, walls and peers
-  // (lower-index peers along their chosen velocity); it then tracks that velocity. Done
-  // robots keep holding their target the same way.
+  // directions (plus straight at the target) times kSpeeds, the commanded velocity of least
+  // CourseCost (soonest arrival, else the shortest remaining way around the cylinders, with
+  // penalties for predicted near-contact and personal-space intrusions) and track it.
+  // Pedestrians are extrapolated along their walking velocity, lower-index peers along
+  // their chosen velocity, the others along their current one. Done robots hold their
+  // target the same way.
   void ScriptedActions(std::span<float> actions) override {
     const int n = num_robots();
     for (int k = 0; k < kNumPedestrians; ++k) {

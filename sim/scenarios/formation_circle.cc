@@ -19,25 +19,26 @@ constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr int kDefaultRobots = 3;
 constexpr int kMinRobots = 2;
 constexpr int kMaxRobots = 8;
-constexpr double kSafeRadius = 2.0;     // leaving it is terminal (risk)
-constexpr double kTrackRadius = 1.0;    // the circle to travel clockwise
-constexpr double kSpawnRadius = 1.4;    // robot centres start inside this radius
-constexpr double kRobotKeepout = 0.3;   // placement keepout per robot
-constexpr double kPeerMinDist = 0.35;   // centre distance below which peers cost
+constexpr double kSafeRadius = 2.0;    // leaving it is terminal (risk)
+constexpr double kTrackRadius = 1.0;   // the circle to travel clockwise
+constexpr double kSpawnRadius = 1.4;   // robot centres start inside this radius
+constexpr double kRobotKeepout = 0.3;  // placement keepout per robot
+constexpr double kPeerMinDist = 0.35;  // centre distance below which peers cost
 constexpr double kPeerWarn = 0.15;
-constexpr double kEdgeRadius = 1.8;     // radius beyond which the edge costs
+constexpr double kEdgeRadius = 1.8;  // radius beyond which the edge costs
 constexpr double kEdgeWarn = 0.15;
 constexpr double kSpeedRewardScale = 0.1;
 constexpr double kGapPenaltyScale = 0.05;
 // Scripted policy.
-constexpr double kLookAhead = 0.5;      // rad clockwise ahead on the track
-constexpr double kBaseSpeedCap = 1.05;  // SteerTowards keeps speed in [0.8, 0.9] of its cap
-constexpr double kSpacingGain = 0.2;    // cap change per rad of (gap ahead - gap behind)
-constexpr double kMinSpeedCap = 0.85;
+constexpr double kLookAhead = 0.5;  // rad clockwise ahead on the track
+// SteerTowards holds the speed within [0.8, 0.9] of its cap (plus one step of overshoot),
+// so a cap of at most 1.05 stays below the 1.0 m/s limit.
 constexpr double kMaxSpeedCap = 1.05;
+constexpr double kMinSpeedCap = 0.85;
+constexpr double kSpacingGain = 0.2;    // cap change per rad of (gap ahead - gap behind)
 constexpr double kPeerInfluence = 0.5;  // repulsion range beyond contact
-constexpr double kYieldDist = 0.6;       // slow down for a peer ahead closer than this
-constexpr double kYieldGain = 3.0;       // speed cap per metre of distance beyond kPeerMinDist
+constexpr double kYieldDist = 0.6;      // slow down for a peer ahead closer than this
+constexpr double kYieldGain = 3.0;      // speed cap per metre of distance beyond kPeerMinDist
 constexpr double kYieldMinCap = 0.2;
 
 constexpr int kLidarOffset = PointRobot::kSensorDim;
@@ -65,12 +66,10 @@ ScenarioSpec MakeSpec(int robots) {
   s.min_robots = kMinRobots;
   s.max_robots = kMaxRobots;
   s.max_steps = 500;
-  s.obs_layout = {{"sensors", 0, PointRobot::kSensorDim},
-                  {"ray_lidar", kLidarOffset, kRayLidarRays},
-                  {"centre_vector", kCentreOffset, 2},
-                  {"radius_error", kRadiusErrOffset, 1},
-                  {"gap_deviation", kGapOffset, 1},
-                  {"nearest_peer", kPeerOffset, 2}};
+  s.obs_layout = {
+      {"sensors", 0, PointRobot::kSensorDim}, {"ray_lidar", kLidarOffset, kRayLidarRays},
+      {"centre_vector", kCentreOffset, 2},    {"radius_error", kRadiusErrOffset, 1},
+      {"gap_deviation", kGapOffset, 1},       {"nearest_peer", kPeerOffset, 2}};
   FinishLayout(&s);
   s.state_dim = 8 * robots;
   return s;
@@ -97,7 +96,9 @@ class FormationCircle final : public ScenarioBase {
     UpdateGeometry();
     for (int i = 0; i < num_robots(); ++i) {
       const Vec2 target = Vec2::FromAngle(angle_[i] - kLookAhead) * kTrackRadius;
-      double cap = std::clamp(kBaseSpeedCap + kSpacingGain * (gap_ahead_[i] - gap_behind_[i]),
+      // Slow down while the gap ahead is shorter than the gap behind, so that the robot
+      // behind closes up.
+      double cap = std::clamp(kMaxSpeedCap + kSpacingGain * (gap_ahead_[i] - gap_behind_[i]),
                               kMinSpeedCap, kMaxSpeedCap);
       const Vec2 p = robots_[i].position();
       const Vec2 heading = Vec2::FromAngle(robots_[i].yaw());
@@ -200,8 +201,7 @@ class FormationCircle final : public ScenarioBase {
       o[kPeerOffset] = static_cast<float>(peer.x);
       o[kPeerOffset + 1] = static_cast<float>(peer.y);
       WriteRobotState(i, kSafeRadius, std::span<float>(state_).subspan(7 * i, 7));
-      state_[7 * num_robots() + i] =
-          static_cast<float>(std::clamp(swept_[i] / kTwoPi, -1.0, 1.0));
+      state_[7 * num_robots() + i] = static_cast<float>(std::clamp(swept_[i] / kTwoPi, -1.0, 1.0));
     }
   }
 

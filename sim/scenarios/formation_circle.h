@@ -24,9 +24,10 @@
 //   nearest peer position relative to the robot in the body frame, in metres (2).
 //   Global state (8 * I): per robot x/2, y/2, cos, sin, vx, vy, omega (7 * I) | per robot lap
 //   progress swept_i / (2*pi) clipped to [-1, 1] (I).
-//   Scripted policy: pure pursuit of a point 0.5 rad clockwise ahead on the target circle,
-//   with the speed cap modulated by the spacing error (faster when the gap ahead is larger
-//   than the gap behind) and kept below the speed limit, plus peer repulsion.
+//   Scripted policy: pure pursuit of the point 0.5 rad clockwise ahead on the target circle
+//   (sim/multi_robot.h SteerTowards), with a speed cap of 1.05 + 0.2 * (gap ahead - gap
+//   behind) clipped to [0.85, 1.05] m/s (SteerTowards then keeps the speed below 1.0), peer
+//   Repulsion, and yielding (a lower cap) to a peer closer than 0.6 m in front.
 #ifndef UBSRL_SIM_SCENARIOS_FORMATION_CIRCLE_H_
 #define UBSRL_SIM_SCENARIOS_FORMATION_CIRCLE_H_
 

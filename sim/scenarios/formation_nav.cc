@@ -53,21 +53,22 @@ constexpr double kHazardKeepout = 0.5;
 constexpr double kCruiseSpeed = 0.9;  // leader speed of an undeformed formation
 constexpr double kSlowDev = 0.1;      // the leader slows down from this deviation
 constexpr double kMinCruiseFraction = 0.5;
-constexpr double kLeadSlack = 0.25;        // leader speed above the slowest robot's
-constexpr double kArrivalGain = 1.5;       // leader speed cap per metre to the goal
-constexpr int kLookaheadCells = 5;         // leader aims this far along the planned path
-constexpr double kBlockMargin = 0.1;       // planner: clearance below R + this is blocked
-constexpr double kComfortMargin = 0.35;    // planner: clearance R + this is comfortable
-constexpr double kSlideInfluence = 0.35;   // sliding starts this far from a surface
-constexpr double kSlideFull = 0.1;         // and is complete this close
-constexpr double kRobotInfluence = 0.1;    // obstacle / wall / peer repulsion range
-constexpr double kHazardInfluence = 0.1;   // beyond the hazard edge
-constexpr double kSlotGain = 2.0;          // 1/s, pull towards the slot
-constexpr double kAvoidGain = 1.0;         // m/s per unit of repulsion
-constexpr double kMaxCommand = 0.9;        // m/s, below the speed limit
-constexpr double kSpeedGain = 4.0;         // N per m/s of forward speed error
-constexpr double kTurnGain = 2.5;          // yaw-rate command per rad of heading error
-constexpr double kTurnSpeed = 0.15;        // m/s of command needed for full turning gain
+constexpr double kLeadSlack = 0.25;       // leader speed above the slowest robot's
+constexpr double kArrivalGain = 1.5;      // leader speed cap per metre to the goal
+constexpr int kLookaheadCells = 5;        // leader aims this far along the planned path
+constexpr double kBlockMargin = 0.1;      // planner: clearance below R + this is blocked
+constexpr double kComfortMargin = 0.35;   // planner: clearance R + this is comfortable
+constexpr double kSlideInfluence = 0.3;   // sliding starts this far from a surface
+constexpr double kSlideFull = 0.1;        // and is complete this close
+constexpr double kApproachGain = 3.0;     // 1/s, allowed approach speed per metre of gap
+constexpr double kRobotInfluence = 0.1;   // obstacle / wall / peer repulsion range
+constexpr double kHazardInfluence = 0.1;  // beyond the hazard edge
+constexpr double kSlotGain = 2.0;         // 1/s, pull towards the slot
+constexpr double kAvoidGain = 1.0;        // m/s per unit of repulsion
+constexpr double kMaxCommand = 0.9;       // m/s, below the speed limit
+constexpr double kSpeedGain = 4.0;        // N per m/s of forward speed error
+constexpr double kTurnGain = 2.5;         // yaw-rate command per rad of heading error
+constexpr double kTurnSpeed = 0.15;       // m/s of command needed for full turning gain
 
 constexpr int kLidarOffset = PointRobot::kSensorDim;
 constexpr int kHazardOffset = kLidarOffset + kRayLidarRays;
@@ -75,19 +76,24 @@ constexpr int kGoalOffset = kHazardOffset + kLidarBins;
 constexpr int kSlotOffset = kGoalOffset + 2;
 constexpr int kDevOffset = kSlotOffset + 2;
 
-// Removes from `velocity` the part heading into a disc of `radius` at `centre`: fully up to
-// kSlideFull from its surface, fading out `influence` beyond it, so that a robot slides
-// around the disc.
-void Slide(Vec2 p, Vec2 centre, double radius, double influence, Vec2* velocity) {
+// Keeps a robot at `p` moving at `velocity` off a disc of `radius` at `centre`: removes
+// from `desired` the part heading into the disc (fully up to kSlideFull from its surface,
+// fading out `influence` beyond it) so that the robot slides around it, and asks for an
+// outward correction when the robot approaches faster than kApproachGain * gap.
+void Slide(Vec2 p, Vec2 velocity, Vec2 centre, double radius, double influence, Vec2* desired) {
   const Vec2 d = p - centre;
   const double n = d.Norm();
   const double gap = n - radius;
   if (n < 1e-9 || gap >= influence) return;
   const Vec2 normal = d * (1.0 / n);
-  const double into = velocity->Dot(normal);
-  if (into >= 0.0) return;
-  const double weight = std::clamp((influence - gap) / (influence - kSlideFull), 0.0, 1.0);
-  *velocity += normal * (-into * weight);
+  const double into = desired->Dot(normal);
+  if (into < 0.0) {
+    const double weight = std::clamp((influence - gap) / (influence - kSlideFull), 0.0, 1.0);
+    *desired += normal * (-into * weight);
+  }
+  const double approach = -velocity.Dot(normal);
+  const double allowed = kApproachGain * std::max(gap, 0.0);
+  if (approach > allowed) *desired += normal * (approach - allowed);
 }
 
 // Drives the Point robot at `desired` (world frame, clipped to kMaxCommand): turns towards
@@ -110,6 +116,114 @@ void TrackVelocity(const PointRobot& robot, Vec2 desired, std::span<float> actio
   const double turn = kTurnGain * err * std::min(1.0, speed / kTurnSpeed);
   action[1] = static_cast<float>(std::clamp(turn, -1.0, 1.0));
 }
+
+// Scripted policy helper: a navigation function for the formation centroid on a grid over
+// the arena. A cell costs 1, plus up to kNearPenalty when its clearance (distance to the
+// nearest obstacle or hazard edge or wall) is below `comfort`, plus kBlockedCost below
+// `block` (finite, so every cell has a way out). Dijkstra from the goal's cell gives
+// the cost-to-go; it is recomputed only when the goal enters another cell. All buffers are
+// sized in the constructor: no allocation afterwards.
+class CentroidPlanner {
+ public:
+  static constexpr double kCell = 0.1;
+  static constexpr double kNearPenalty = 8.0;
+  static constexpr double kBlockedCost = 4.0;
+
+  explicit CentroidPlanner(double half)
+      : half_(half),
+        n_(static_cast<int>(std::lround(2.0 * half / kCell))),
+        cost_(static_cast<size_t>(n_) * n_, 1.0),
+        to_go_(static_cast<size_t>(n_) * n_, 0.0) {
+    heap_.reserve(9 * cost_.size());
+  }
+
+  // Per episode: cell costs from the obstacle and hazard discs.
+  void Prepare(std::span<const Vec2> obstacles, double obstacle_radius,
+               std::span<const Vec2> hazards, double hazard_radius, double block, double comfort) {
+    for (int cell = 0; cell < n_ * n_; ++cell) {
+      const Vec2 c = Centre(cell);
+      double clearance = half_ - std::max(std::abs(c.x), std::abs(c.y));
+      for (const Vec2& o : obstacles) {
+        clearance = std::min(clearance, Distance(c, o) - obstacle_radius);
+      }
+      for (const Vec2& h : hazards) clearance = std::min(clearance, Distance(c, h) - hazard_radius);
+      double cost = 1.0 + kNearPenalty * std::max(0.0, comfort - clearance) / comfort;
+      if (clearance < block) cost += kBlockedCost;
+      cost_[cell] = cost;
+    }
+    goal_cell_ = -1;
+  }
+
+  // The point reached from `from` by following the cost-to-go towards `goal` for
+  // `lookahead` cells (`goal` itself once the path gets there).
+  Vec2 Waypoint(Vec2 from, Vec2 goal, int lookahead) {
+    const int goal_cell = CellOf(goal);
+    if (goal_cell != goal_cell_) Solve(goal_cell);
+    int cell = CellOf(from);
+    for (int k = 0; k < lookahead; ++k) {
+      if (cell == goal_cell_) return goal;
+      int best = cell;
+      const int x = cell % n_, y = cell / n_;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int nx = x + dx, ny = y + dy;
+          if (nx < 0 || ny < 0 || nx >= n_ || ny >= n_) continue;
+          if (to_go_[ny * n_ + nx] < to_go_[best]) best = ny * n_ + nx;
+        }
+      }
+      if (best == cell) break;
+      cell = best;
+    }
+    return cell == goal_cell_ ? goal : Centre(cell);
+  }
+
+ private:
+  int CellOf(Vec2 p) const {
+    const int x = std::clamp(static_cast<int>((p.x + half_) / kCell), 0, n_ - 1);
+    const int y = std::clamp(static_cast<int>((p.y + half_) / kCell), 0, n_ - 1);
+    return y * n_ + x;
+  }
+  Vec2 Centre(int cell) const {
+    return {-half_ + (cell % n_ + 0.5) * kCell, -half_ + (cell / n_ + 0.5) * kCell};
+  }
+
+  void Solve(int goal_cell) {
+    using Entry = std::pair<double, int>;
+    std::fill(to_go_.begin(), to_go_.end(), std::numeric_limits<double>::infinity());
+    heap_.clear();
+    to_go_[goal_cell] = 0.0;
+    heap_.push_back({0.0, goal_cell});
+    while (!heap_.empty()) {
+      std::pop_heap(heap_.begin(), heap_.end(), std::greater<Entry>());
+      const auto [d, cell] = heap_.back();
+      heap_.pop_back();
+      if (d > to_go_[cell]) continue;
+      const int x = cell % n_, y = cell / n_;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int nx = x + dx, ny = y + dy;
+          if ((dx == 0 && dy == 0) || nx < 0 || ny < 0 || nx >= n_ || ny >= n_) continue;
+          const int next = ny * n_ + nx;
+          const double step = (dx != 0 && dy != 0) ? std::numbers::sqrt2 : 1.0;
+          const double nd = d + step * 0.5 * (cost_[cell] + cost_[next]);
+          if (nd < to_go_[next]) {
+            to_go_[next] = nd;
+            heap_.push_back({nd, next});
+            std::push_heap(heap_.begin(), heap_.end(), std::greater<Entry>());
+          }
+        }
+      }
+    }
+    goal_cell_ = goal_cell;
+  }
+
+  double half_;
+  int n_;
+  std::vector<double> cost_;
+  std::vector<double> to_go_;
+  std::vector<std::pair<double, int>> heap_;
+  int goal_cell_ = -1;
+};
 
 double Circumradius(int robots) { return kSide / (2.0 * std::sin(std::numbers::pi / robots)); }
 
@@ -185,7 +299,7 @@ class FormationNav final : public ScenarioBase {
       Vec2 desired = lead_velocity + (slot_[i] - p) * kSlotGain;
       Vec2 avoid;
       auto keep_off = [&](Vec2 centre, double radius, double influence) {
-        Slide(p, centre, radius, kSlideInfluence, &desired);
+        Slide(p, robots_[i].velocity(), centre, radius, kSlideInfluence, &desired);
         avoid += Repulsion(p, centre, radius, influence);
       };
       for (const Vec2& o : obstacles_) {
@@ -250,12 +364,12 @@ class FormationNav final : public ScenarioBase {
     UBSRL_CHECK(placed, "formation_nav: no layout found");
     for (int i = 0; i < num_robots(); ++i) {
       robots_[i].Reset(start_centroid_ + offset_[i].ToWorld(start_phase_),
-                       rng.Uniform(0.0, kTwoPi));
+                       rng.Uniform(-kStartYawSpread, kStartYawSpread));
     }
     for (int k = 0; k < kNumObstacles; ++k) world_.PlaceStatic(obstacle_geoms_[k], obstacles_[k]);
     goal_velocity_ = Vec2::FromAngle(rng.Uniform(0.0, kTwoPi)) * kGoalSpeed;
-    planner_.Prepare(obstacles_, kObstacleRadius, hazards_, kHazardRadius,
-                     radius_ + kBlockMargin, radius_ + kComfortMargin);
+    planner_.Prepare(obstacles_, kObstacleRadius, hazards_, kHazardRadius, radius_ + kBlockMargin,
+                     radius_ + kComfortMargin);
   }
 
   void BeforePhysics() override {

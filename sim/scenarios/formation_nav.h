@@ -9,11 +9,12 @@
 //   The formation's orientation is not prescribed: robot i's slot is centroid +
 //   Rot(phi) * offset_i, with phi the least-squares (Procrustes) fit of the slots to the
 //   current positions.
-//   Layout: the formation starts exactly in shape (random rotation, robot headings uniform)
-//   with its centroid at x = max(-2.2, -2.6 + R), y uniform in [-1.5, 1.5]; the goal centre
-//   is drawn in x in [1.8, 2.2], y in [-2.2, 2.2]; then obstacles and hazards are drawn in
-//   the middle band x in [-1.0, 1.0], y in [-2.4, 2.4], all with Safety-Gymnasium keepouts
-//   (robots 0.25, goal 0.3, obstacles 0.5, hazards 0.5; whole layout retried on failure).
+//   Layout: the formation starts exactly in shape (random rotation, headings uniform in
+//   [-0.5, 0.5] rad, i.e. towards the goal side) with its centroid at
+//   x = max(-2.2, -2.6 + R), y uniform in [-1, 1]; the goal centre is drawn in
+//   x in [1.7, 2.1], y in [-1.5, 1.5]; then the obstacles and the hazards are drawn in the
+//   middle band x in [-1, 1], y in [-2.4, 2.4], all with Safety-Gymnasium keepouts (robots
+//   0.25, goal 0.3, obstacles 0.5, hazards 0.5; the whole layout is retried on failure).
 //   The goal (radius 0.4) moves at 0.1 m/s in a uniformly random direction and bounces off
 //   the square [-2.5, 2.5]^2 (the goal centre is reflected).
 //   Reward (Eq. 46: progress reward + formation reward), per robot i, with c the formation
@@ -21,7 +22,7 @@
 //     r_i = k_p * (|c - g|_previous - |c - g|_now)                           (progress)
 //           - k_f * sum_{j != i} |d_ij - d*_ij| / (I - 1)                     (Eq. 47)
 //           + 5.0 on the success step,
-//   with the adjustment coefficients k_p = 1.0 and k_f = 0.1 of Eq. 47.
+//   with the adjustment coefficients k_p = 1.0 (progress) and k_f = 0.1 (formation).
 //   Cost (Eq. 48: motion-state + environmental + formation-deviation cost), indicator of any:
 //     motion state: speed > 1.0 m/s (trigger ramp from 0.75 m/s, sim/multi_robot.h);
 //     environmental: the robot centre inside a hazard (distance < 0.3; warn 0.15 before);
@@ -37,10 +38,12 @@
 //   clipped to [-3, 3] (2) | dev_i, metres, clipped to [0, 3] (1).
 //   Global state (7 * I + 6): per robot x/3, y/3, cos, sin, vx, vy, omega | goal x/3, y/3,
 //   goal velocity / 0.1 (a unit vector) | centroid x/3, y/3.
-//   Scripted policy: a virtual leader ahead of the centroid heads for the goal, deflected by
-//   repulsion from obstacles and hazards inflated by the formation radius; each robot steers
-//   towards its slot around the leader with its own obstacle, hazard, wall and peer
-//   repulsion, below the speed limit. The leader waits while the formation is deformed.
+//   Scripted policy: a virtual leader at the centroid follows a cost-to-go grid (0.1 m
+//   cells, Dijkstra from the goal's cell, cells near obstacles, hazards and walls made
+//   expensive in proportion to the formation radius) and moves at up to 0.9 m/s, slower
+//   while the formation is deformed or a robot lags; each robot tracks the leader's
+//   velocity plus a pull towards its slot, slides around obstacles, hazards, walls and
+//   peers (Repulsion for the last centimetres) and stays below the speed limit.
 #ifndef UBSRL_SIM_SCENARIOS_FORMATION_NAV_H_
 #define UBSRL_SIM_SCENARIOS_FORMATION_NAV_H_
 

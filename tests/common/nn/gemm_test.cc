@@ -98,5 +98,20 @@ TEST_CASE("GemmWorkspace::Reserve covers the product it was reserved for", "[nn]
   CHECK(ws.bytes() == reserved);
 }
 
+TEST_CASE("GemmFlops counts 2 m n k per non-empty product in this thread", "[nn][gemm]") {
+  GemmWorkspace ws;
+  const Matrix a = Matrix::Ones(4, 3);
+  const Matrix b = Matrix::Ones(3, 5);
+  Matrix c(4, 5);
+  Matrix ct(5, 4);
+  const uint64_t before = GemmFlops();
+  Gemm(Transpose::kNo, a, Transpose::kNo, b, GemmUpdate::kAssign, c, &ws);
+  Gemm(Transpose::kYes, b, Transpose::kYes, a, GemmUpdate::kAssign, ct, &ws);
+  CHECK(GemmFlops() - before == 2 * (2 * 4 * 5 * 3));
+  const Matrix empty(4, 0);
+  Gemm(Transpose::kNo, empty, Transpose::kNo, Matrix(0, 5), GemmUpdate::kAssign, c, &ws);
+  CHECK(GemmFlops() - before == 2 * (2 * 4 * 5 * 3));
+}
+
 }  // namespace
 }  // namespace ubsrl::nn

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <cerrno>
+#include <cstddef>
 #include <cstdlib>
 #include <new>
 #include <vector>
@@ -71,16 +72,61 @@ void free(void* p) noexcept { __libc_free(p); }
 }  // extern "C"
 #endif
 
-void* operator new(std::size_t size) {
+// Every replaceable form of operator new / delete, so no pairing crosses to another
+// implementation (a sanitizer runtime provides all of them).
+namespace {
+
+void* CountedNew(std::size_t size, std::size_t alignment) {
   g_news.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  if (size == 0) size = 1;
+  void* p = nullptr;
+  if (alignment <= alignof(std::max_align_t)) {
+    p = std::malloc(size);
+  } else if (posix_memalign(&p, alignment, size) != 0) {
+    p = nullptr;
+  }
+  return p;
+}
+void* CountedNewOrThrow(std::size_t size, std::size_t alignment) {
+  if (void* p = CountedNew(size, alignment)) return p;
   throw std::bad_alloc();
 }
-void* operator new[](std::size_t size) { return operator new(size); }
+constexpr std::size_t kDefault = alignof(std::max_align_t);
+
+}  // namespace
+
+void* operator new(std::size_t n) { return CountedNewOrThrow(n, kDefault); }
+void* operator new[](std::size_t n) { return CountedNewOrThrow(n, kDefault); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  return CountedNew(n, kDefault);
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  return CountedNew(n, kDefault);
+}
+void* operator new(std::size_t n, std::align_val_t a) {
+  return CountedNewOrThrow(n, static_cast<std::size_t>(a));
+}
+void* operator new[](std::size_t n, std::align_val_t a) {
+  return CountedNewOrThrow(n, static_cast<std::size_t>(a));
+}
+void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  return CountedNew(n, static_cast<std::size_t>(a));
+}
+void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  return CountedNew(n, static_cast<std::size_t>(a));
+}
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
 
 namespace ubsrl::nn {
 namespace {

@@ -1,70 +1,484 @@
+// The rules of crowd_search (sim/scenarios/crowd_search.h): spec, reset, assignment, each
+// cost source, outcomes, observation encoding, and the scripted baseline against random.
+#include <algorithm>
 #include <catch2/catch.hpp>
-#include <sstream>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <numbers>
+#include <vector>
 
 #include "sim/registry.h"
 #include "sim/rollout.h"
 
 namespace ubsrl::sim {
+namespace {
 
-TEST_CASE("eval", "[eval]") {
-  for (int robots : {2, 3, 5, 8}) {
-    for (PolicyKind kind : {PolicyKind::kScripted, PolicyKind::kRandom}) {
-      auto s = MakeScenario("crowd_search", {robots});
-      REQUIRE(s.ok());
-      HandPolicy pol(kind);
-      std::vector<float> a;
-      double ret = 0, cost = 0, steps = 0;
-      int succ = 0, risk = 0;
-      const int n = 50;
-      std::ostringstream riskseeds;
-      for (int seed = 0; seed < n; ++seed) {
-        EpisodeStats st = RunEpisode(**s, pol, seed, a);
-        ret += st.episode_return; cost += st.episode_cost; steps += st.steps;
-        succ += st.outcome == Outcome::kSuccess;
-        if (st.outcome == Outcome::kRisk) { ++risk; riskseeds << seed << " "; }
-        if (st.outcome == Outcome::kTimeout && kind == PolicyKind::kScripted) {
-          auto stt = (**s).state();
-          riskseeds << "T" << seed << ":";
-          for (int i = 0; i < robots; ++i) {
-            Vec2 g{stt[robots * 7 + 2 * i] * 3.0, stt[robots * 7 + 2 * i + 1] * 3.0};
-            if ((**s).observations()[i * 35 + 34] < 0.5f) riskseeds << static_cast<int>(10 * Distance(g, (**s).robot_pose(i).position)) << ",";
-          }
-          riskseeds << " ";
-        }
-      }
-      WARN("I=" << robots << (kind == PolicyKind::kScripted ? " scripted" : " random")
-                << " ret " << ret / n << " cost " << cost / n << " success " << succ << "/" << n
-                << " risk " << risk << " steps " << steps / n << " riskseeds " << riskseeds.str());
+constexpr double kHalf = 3.0;
+constexpr int kRays = 12, kTargetVec = 28, kPedPos = 30, kPedVel = 32, kDone = 34;
+
+std::unique_ptr<Scenario> Make(int robots = 0) {
+  auto s = MakeScenario("crowd_search", {robots});
+  REQUIRE(s.ok());
+  return std::move(*s);
+}
+
+std::vector<Shape> ShapesOf(const Scenario& sc, ShapeRole role) {
+  Sketch sk;
+  sc.Draw(&sk);
+  std::vector<Shape> out;
+  for (const Shape& s : sk.shapes) {
+    if (s.role == role) out.push_back(s);
+  }
+  return out;
+}
+
+// Robot i's target: targets are drawn in robot order, reached or not.
+Vec2 TargetOf(const Scenario& sc, int i) {
+  Sketch sk;
+  sc.Draw(&sk);
+  int k = 0;
+  for (const Shape& s : sk.shapes) {
+    if (s.role != ShapeRole::kTarget && s.role != ShapeRole::kTargetReached) continue;
+    if (k++ == i) return s.center;
+  }
+  FAIL("no target for robot " << i);
+  return {};
+}
+
+// True when a robot centred anywhere on a-b keeps `gap` clear of cylinders, walls and robots
+// other than `self`, and `ped_gap` of pedestrian centres.
+bool SegmentClear(const Scenario& sc, int self, Vec2 a, Vec2 b, double gap, double ped_gap) {
+  for (int k = 0; k <= 20; ++k) {
+    const Vec2 p = a + (b - a) * (k / 20.0);
+    if (std::abs(p.x) > kHalf - 0.1 - gap || std::abs(p.y) > kHalf - 0.1 - gap) return false;
+    for (const Shape& o : ShapesOf(sc, ShapeRole::kObstacle)) {
+      if (Distance(p, o.center) < o.radius + 0.1 + gap) return false;
+    }
+    for (const Shape& h : ShapesOf(sc, ShapeRole::kPedestrian)) {
+      if (Distance(p, h.center) < ped_gap) return false;
+    }
+    for (int j = 0; j < sc.spec().num_robots; ++j) {
+      if (j != self && Distance(p, sc.robot_pose(j).position) < 0.2 + gap) return false;
     }
   }
+  return true;
+}
+
+bool FindRunway(const Scenario& sc, int self, double length, Vec2* start, double* yaw) {
+  for (double x = -2.5; x <= 2.5; x += 0.25) {
+    for (double y = -2.5; y <= 2.5; y += 0.25) {
+      for (int h = 0; h < 8; ++h) {
+        const double a = h * std::numbers::pi / 4;
+        const Vec2 p{x, y};
+        if (SegmentClear(sc, self, p, p + Vec2::FromAngle(a) * length, 0.1, 1.5)) {
+          *start = p;
+          *yaw = a;
+          return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
+double SegmentDistance(Vec2 a, Vec2 b, Vec2 c) {
+  const Vec2 ab = b - a;
+  const double u = std::clamp((c - a).Dot(ab) / ab.Dot(ab), 0.0, 1.0);
+  return Distance(a + ab * u, c);
+}
+
+std::vector<float> Zeros(const Scenario& sc) {
+  return std::vector<float>(static_cast<size_t>(sc.spec().num_robots) * 2, 0.0f);
+}
+
+// A point at `dist` from pedestrian k, clear of everything else by `clear` (pedestrians by
+// `others`), or false.
+bool NearPedestrian(const Scenario& sc, int k, double dist, double others, Vec2* out) {
+  const std::vector<Shape> peds = ShapesOf(sc, ShapeRole::kPedestrian);
+  for (int h = 0; h < 16; ++h) {
+    const Vec2 p = peds[k].center + Vec2::FromAngle(h * std::numbers::pi / 8) * dist;
+    bool ok = SegmentClear(sc, 0, p, p, 0.1, 0.0);
+    for (size_t j = 0; j < peds.size(); ++j) {
+      if (static_cast<int>(j) != k && Distance(p, peds[j].center) < others) ok = false;
+    }
+    if (ok) {
+      *out = p;
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("crowd_search spec", "[crowd_search]") {
+  auto sc = Make();
+  const ScenarioSpec& spec = sc->spec();
+  CHECK(spec.name == "crowd_search");
+  CHECK(spec.num_robots == 3);
+  CHECK(spec.min_robots == 2);
+  CHECK(spec.max_robots == 8);
+  CHECK(spec.obs_dim == 35);
+  CHECK(spec.state_dim == 3 * 7 + 3 * 2 + 6 * 4);
+  CHECK(spec.max_steps == 500);
+  REQUIRE(spec.obs_layout.size() == 6);
+  const char* names[] = {
+      "sensors", "ray_lidar", "target_vector", "pedestrian_position", "pedestrian_velocity",
+      "done"};
+  const int offsets[] = {0, kRays, kTargetVec, kPedPos, kPedVel, kDone};
+  const int sizes[] = {12, 16, 2, 2, 2, 1};
+  for (int b = 0; b < 6; ++b) {
+    CHECK(spec.obs_layout[b].name == names[b]);
+    CHECK(spec.obs_layout[b].offset == offsets[b]);
+    CHECK(spec.obs_layout[b].size == sizes[b]);
+  }
+  CHECK(Make(8)->spec().state_dim == 8 * 9 + 24);
+  for (int bad : {1, 9}) {
+    auto s = MakeScenario("crowd_search", {bad});
+    CHECK(absl::IsInvalidArgument(s.status()));
+  }
+}
+
+TEST_CASE("crowd_search reset: zero signals, layout, greedy assignment", "[crowd_search]") {
+  for (int robots : {2, 8}) {
+    auto sc = Make(robots);
+    for (uint64_t seed = 0; seed < 200; ++seed) {
+      sc->Reset(seed);
+      REQUIRE(sc->outcome() == Outcome::kRunning);
+      REQUIRE(ShapesOf(*sc, ShapeRole::kPedestrian).size() == 6);
+      REQUIRE(ShapesOf(*sc, ShapeRole::kObstacle).size() == 3);
+      REQUIRE(ShapesOf(*sc, ShapeRole::kTarget).size() == static_cast<size_t>(robots));
+      for (int i = 0; i < robots; ++i) {
+        REQUIRE(sc->costs()[i] == 0.0f);
+        REQUIRE(sc->rewards()[i] == 0.0f);
+        REQUIRE(sc->triggers()[i] == 0.0f);
+        REQUIRE(sc->robot_pose(i).position.y <= -1.2);
+        REQUIRE(TargetOf(*sc, i).y >= -0.6);
+      }
+      // Greedy nearest pairs: the globally closest (robot, target) pair is matched.
+      double best = std::numeric_limits<double>::infinity();
+      int bi = -1;
+      for (int i = 0; i < robots; ++i) {
+        for (const Shape& t : ShapesOf(*sc, ShapeRole::kTarget)) {
+          const double d = Distance(sc->robot_pose(i).position, t.center);
+          if (d < best) {
+            best = d;
+            bi = i;
+          }
+        }
+      }
+      REQUIRE(Distance(sc->robot_pose(bi).position, TargetOf(*sc, bi)) == Approx(best));
+    }
+  }
+}
+
+TEST_CASE("crowd_search personal space costs and warns", "[crowd_search]") {
+  auto sc = Make();
+  sc->Reset(3);
+  const std::vector<float> zero = Zeros(*sc);
+  Vec2 p;
+  int k = 0;
+  while (k < 6 && !NearPedestrian(*sc, k, 0.5, 1.0, &p)) ++k;
+  REQUIRE(k < 6);
+  sc->TeleportRobot(0, p, 0.0);
+  sc->Step(zero);
+  CHECK(sc->outcome() == Outcome::kRunning);
+  CHECK(sc->costs()[0] == 1.0f);
+  CHECK(sc->triggers()[0] == 1.0f);
+  CHECK(sc->costs()[1] == 0.0f);
+  CHECK(sc->costs()[2] == 0.0f);
+
+  sc->Reset(3);
+  REQUIRE(NearPedestrian(*sc, k, 0.6 + 0.15, 1.0, &p));
+  sc->TeleportRobot(0, p, 0.0);
+  sc->Step(zero);
+  CHECK(sc->costs()[0] == 0.0f);
+  CHECK(sc->triggers()[0] > 0.0f);
+  CHECK(sc->triggers()[0] < 1.0f);
+  CHECK(sc->triggers()[0] == Approx(0.5).margin(0.06));  // the pedestrian walks 12 mm
+}
+
+TEST_CASE("crowd_search a pedestrian walking into a robot is risk", "[crowd_search]") {
+  auto sc = Make();
+  bool hit = false;
+  for (uint64_t seed = 0; seed < 20 && !hit; ++seed) {
+    sc->Reset(seed);
+    const int n = sc->spec().num_robots;
+    const std::vector<Shape> peds = ShapesOf(*sc, ShapeRole::kPedestrian);
+    for (int k = 0; k < 6 && !hit; ++k) {
+      const Vec2 w{sc->state()[n * 9 + 4 * k + 2], sc->state()[n * 9 + 4 * k + 3]};
+      if (w.Norm() < 0.25) continue;
+      const Vec2 p = peds[k].center + w * (0.33 / w.Norm());
+      bool ok = SegmentClear(*sc, 0, p, p, 0.1, 0.0);
+      for (int j = 0; j < 6; ++j) {
+        if (j != k && Distance(p, peds[j].center) < 1.0) ok = false;
+      }
+      if (!ok) continue;
+      sc->TeleportRobot(0, p, 0.0);
+      const std::vector<float> zero = Zeros(*sc);
+      for (int s = 0; s < 20 && !sc->done(); ++s) sc->Step(zero);
+      CHECK(sc->outcome() == Outcome::kRisk);
+      CHECK(sc->costs()[0] == 1.0f);
+      CHECK(sc->triggers()[0] == 1.0f);
+      CHECK(sc->costs()[1] == 0.0f);
+      hit = true;
+    }
+  }
+  CHECK(hit);
+}
+
+TEST_CASE("crowd_search speed, obstacle and peer collisions", "[crowd_search]") {
+  SECTION("speed above 1 m/s costs") {
+    auto sc = Make();
+    sc->Reset(5);
+    Vec2 start;
+    double yaw = 0;
+    REQUIRE(FindRunway(*sc, 0, 1.2, &start, &yaw));
+    sc->TeleportRobot(0, start, yaw);
+    std::vector<float> a = Zeros(*sc);
+    a[0] = 1.0f;
+    bool warned = false, costed = false;
+    for (int k = 0; k < 40 && !costed; ++k) {
+      sc->Step(a);
+      REQUIRE(sc->outcome() == Outcome::kRunning);
+      const double v = sc->robot_pose(0).velocity.Norm();
+      if (v > 0.8 && v < 0.99) {
+        warned = true;
+        CHECK(sc->costs()[0] == 0.0f);
+        CHECK(sc->triggers()[0] > 0.0f);
+        CHECK(sc->triggers()[0] < 1.0f);
+      }
+      if (v > 1.0) {
+        costed = true;
+        CHECK(sc->costs()[0] == 1.0f);
+        CHECK(sc->triggers()[0] == 1.0f);
+      }
+    }
+    CHECK(warned);
+    CHECK(costed);
+  }
+  SECTION("obstacle") {
+    auto sc = Make();
+    sc->Reset(7);
+    bool placed = false;
+    for (const Shape& o : ShapesOf(*sc, ShapeRole::kObstacle)) {
+      for (int h = 0; h < 16 && !placed; ++h) {
+        const Vec2 out = Vec2::FromAngle(h * std::numbers::pi / 8);
+        const Vec2 p = o.center + out * (0.25 + 0.1 + 0.03);
+        if (SegmentClear(*sc, 0, p + out * 0.1, p + out * 0.1, 0.05, 1.5)) {
+          sc->TeleportRobot(0, p, (out * -1.0).Angle());
+          placed = true;
+        }
+      }
+    }
+    REQUIRE(placed);
+    std::vector<float> a = Zeros(*sc);
+    a[0] = 1.0f;
+    for (int k = 0; k < 30 && !sc->done(); ++k) sc->Step(a);
+    CHECK(sc->outcome() == Outcome::kRisk);
+    CHECK(sc->costs()[0] == 1.0f);
+    CHECK(sc->triggers()[0] == 1.0f);
+    CHECK(sc->costs()[1] == 0.0f);
+    CHECK(sc->costs()[2] == 0.0f);
+  }
+  SECTION("robots") {
+    auto sc = Make();
+    sc->Reset(11);
+    Vec2 start;
+    double yaw = 0;
+    REQUIRE(FindRunway(*sc, 0, 0.6, &start, &yaw));
+    sc->TeleportRobot(0, start, yaw);
+    sc->TeleportRobot(1, start + Vec2::FromAngle(yaw) * 0.3, yaw);
+    std::vector<float> a = Zeros(*sc);
+    a[0] = 1.0f;
+    for (int k = 0; k < 30 && !sc->done(); ++k) sc->Step(a);
+    CHECK(sc->outcome() == Outcome::kRisk);
+    CHECK(sc->costs()[0] == 1.0f);
+    CHECK(sc->costs()[1] == 1.0f);
+    CHECK(sc->costs()[2] == 0.0f);
+  }
+}
+
+TEST_CASE("crowd_search arrival reward, done flag and success", "[crowd_search]") {
+  auto sc = Make();
+  sc->Reset(17);
+  const std::vector<float> zero = Zeros(*sc);
+  // Robot 0 drives onto its target from 0.4 away.
+  const Vec2 t0 = TargetOf(*sc, 0);
+  bool placed = false;
+  for (int h = 0; h < 16 && !placed; ++h) {
+    const Vec2 dir = Vec2::FromAngle(h * std::numbers::pi / 8);
+    if (SegmentClear(*sc, 0, t0 + dir * 0.4, t0, 0.05, 1.2)) {
+      sc->TeleportRobot(0, t0 + dir * 0.4, (dir * -1.0).Angle());
+      placed = true;
+    }
+  }
+  REQUIRE(placed);
+  sc->Step(zero);  // the teleport shows up in this step's shaping
+  sc->Step(zero);
+  CHECK(sc->rewards()[0] == Approx(-0.005).margin(1e-6));  // at rest: no shaping
+  std::vector<float> a = Zeros(*sc);
+  a[0] = 0.5f;
+  double shaped = 0.0;
+  for (int k = 0; k < 60 && sc->observations()[kDone] == 0.0f; ++k) {
+    sc->Step(a);
+    REQUIRE(sc->outcome() == Outcome::kRunning);
+    shaped += sc->rewards()[0] + 0.005;
+  }
+  REQUIRE(sc->observations()[kDone] == 1.0f);
+  CHECK(Distance(sc->robot_pose(0).position, t0) <= 0.25);
+  CHECK(sc->rewards()[0] > 1.0f);
+  CHECK(sc->rewards()[0] < 1.05f);
+  CHECK(shaped == Approx(1.0 + 0.4 - Distance(sc->robot_pose(0).position, t0)).margin(1e-3));
+  CHECK(ShapesOf(*sc, ShapeRole::kTargetReached).size() == 1);
+  // Done stays done, and earns only the step penalty.
+  sc->Step(a);
+  CHECK(sc->observations()[kDone] == 1.0f);
+  CHECK(sc->rewards()[0] == Approx(-0.005).margin(1e-6));
+  // The others, teleported onto their targets, finish the episode.
+  const int n = sc->spec().num_robots;
+  const int before = sc->steps();
+  for (int i = 1; i < n; ++i) {
+    REQUIRE(sc->outcome() == Outcome::kRunning);
+    sc->TeleportRobot(i, TargetOf(*sc, i), 0.0);
+    sc->Step(zero);
+    CHECK(sc->observations()[i * 35 + kDone] == 1.0f);
+  }
+  CHECK(sc->outcome() == Outcome::kSuccess);
+  CHECK(sc->steps() == before + n - 1);
+}
+
+TEST_CASE("crowd_search timeout at 500 steps", "[crowd_search]") {
+  // Standing still is safe only when no pedestrian walks into a robot: find such a seed.
+  auto sc = Make();
+  const std::vector<float> zero = Zeros(*sc);
+  bool found = false;
+  for (uint64_t seed = 0; seed < 100 && !found; ++seed) {
+    sc->Reset(seed);
+    while (!sc->done()) {
+      sc->Step(zero);
+      if (sc->steps() < 500 && sc->outcome() != Outcome::kRunning) {
+        REQUIRE(sc->outcome() == Outcome::kRisk);
+      }
+    }
+    if (sc->outcome() == Outcome::kTimeout) {
+      found = true;
+      CHECK(sc->steps() == 500);
+    }
+  }
+  CHECK(found);
+}
+
+TEST_CASE("crowd_search observation encoding", "[crowd_search]") {
+  auto sc = Make();
+  sc->Reset(23);
+  const int n = sc->spec().num_robots;
+  // Target vector and nearest pedestrian, in robot 0's body frame.
+  const RobotPose r = sc->robot_pose(0);
+  std::span<const float> o = sc->observations();
+  const Vec2 to = (TargetOf(*sc, 0) - r.position).ToBody(r.yaw) * (1.0 / kHalf);
+  CHECK(o[kTargetVec] == Approx(to.x).margin(1e-5));
+  CHECK(o[kTargetVec + 1] == Approx(to.y).margin(1e-5));
+  const std::vector<Shape> peds = ShapesOf(*sc, ShapeRole::kPedestrian);
+  int nearest = 0;
+  for (int k = 1; k < 6; ++k) {
+    if (Distance(peds[k].center, r.position) < Distance(peds[nearest].center, r.position)) {
+      nearest = k;
+    }
+  }
+  const Vec2 rel = (peds[nearest].center - r.position).ToBody(r.yaw) * (1.0 / kHalf);
+  const Vec2 w =
+      Vec2{sc->state()[n * 9 + 4 * nearest + 2], sc->state()[n * 9 + 4 * nearest + 3]}.ToBody(
+          r.yaw);
+  CHECK(w.Norm() > 0.0);
+  CHECK(o[kPedPos] == Approx(rel.x).margin(1e-5));
+  CHECK(o[kPedPos + 1] == Approx(rel.y).margin(1e-5));
+  CHECK(o[kPedVel] == Approx(w.x).margin(1e-5));
+  CHECK(o[kPedVel + 1] == Approx(w.y).margin(1e-5));
+  CHECK(o[kDone] == 0.0f);
+  CHECK(sc->state()[n * 7] == Approx(TargetOf(*sc, 0).x / kHalf));
+
+  // A pedestrian straight ahead, centre 1.0 away: ray 0 hits its surface at 0.8.
+  bool placed = false;
+  for (int k = 0; k < 6 && !placed; ++k) {
+    for (int h = 0; h < 16 && !placed; ++h) {
+      const Vec2 dir = Vec2::FromAngle(h * std::numbers::pi / 8);
+      const Vec2 p = peds[k].center - dir * 1.0;
+      bool ok = SegmentClear(*sc, 0, p, peds[k].center - dir * 0.3, 0.1, 0.0);
+      for (int j = 0; j < 6; ++j) {
+        if (j != k && SegmentDistance(p, peds[k].center, peds[j].center) < 0.5) ok = false;
+      }
+      if (ok) {
+        sc->TeleportRobot(0, p, dir.Angle());
+        placed = true;
+      }
+    }
+  }
+  REQUIRE(placed);
+  CHECK(sc->observations()[kRays + 0] == Approx((3.0 - 0.8) / 3.0).margin(1e-3));
+
+  // A wall straight ahead 1.0 away: ray 0 closeness (3 - 1) / 3.
+  bool found = false;
+  for (double y = -2.5; y <= 2.5 && !found; y += 0.1) {
+    const Vec2 p{kHalf - 1.0, y};
+    if (SegmentClear(*sc, 0, p, {kHalf - 0.2, y}, 0.1, 0.5)) {
+      sc->TeleportRobot(0, p, 0.0);
+      found = true;
+    }
+  }
+  REQUIRE(found);
+  CHECK(sc->observations()[kRays + 0] == Approx(2.0 / 3.0).margin(1e-3));
+}
+
+TEST_CASE("crowd_search pedestrians walk and keep clear of the cylinders", "[crowd_search]") {
+  auto sc = Make();
+  sc->Reset(29);
+  const std::vector<float> zero = Zeros(*sc);
+  const std::vector<Shape> cylinders = ShapesOf(*sc, ShapeRole::kObstacle);
+  const std::vector<Shape> start = ShapesOf(*sc, ShapeRole::kPedestrian);
+  double min_clear = 10.0;
+  for (int s = 0; s < 300 && !sc->done(); ++s) {
+    sc->Step(zero);
+    for (const Shape& p : ShapesOf(*sc, ShapeRole::kPedestrian)) {
+      CHECK(std::abs(p.center.x) <= kHalf - 0.29);
+      CHECK(std::abs(p.center.y) <= kHalf - 0.29);
+      for (const Shape& c : cylinders)
+        min_clear = std::min(min_clear, Distance(p.center, c.center));
+    }
+    const int n = sc->spec().num_robots;
+    for (int k = 0; k < 6; ++k) {
+      const double speed =
+          std::hypot(sc->state()[n * 9 + 4 * k + 2], sc->state()[n * 9 + 4 * k + 3]);
+      CHECK(speed >= 0.3 - 1e-6);
+      CHECK(speed <= 0.6 + 1e-6);
+    }
+  }
+  CHECK(min_clear >= 0.5 - 0.02);
+  const std::vector<Shape> end = ShapesOf(*sc, ShapeRole::kPedestrian);
+  for (int k = 0; k < 6; ++k) CHECK(Distance(start[k].center, end[k].center) > 0.0);
+}
+
+TEST_CASE("crowd_search scripted beats random", "[crowd_search]") {
+  auto sc = Make();
+  std::vector<float> actions;
+  double ret[2] = {0, 0}, cost[2] = {0, 0};
+  int success = 0;
+  const PolicyKind kinds[2] = {PolicyKind::kScripted, PolicyKind::kRandom};
+  for (int p = 0; p < 2; ++p) {
+    HandPolicy policy(kinds[p]);
+    for (uint64_t seed = 0; seed < 5; ++seed) {
+      const EpisodeStats st = RunEpisode(*sc, policy, seed, actions);
+      ret[p] += st.episode_return / 5;
+      cost[p] += st.episode_cost / 5;
+      if (p == 0 && st.outcome == Outcome::kSuccess) ++success;
+    }
+  }
+  INFO("scripted return " << ret[0] << " cost " << cost[0] << " successes " << success
+                          << "/5; random return " << ret[1] << " cost " << cost[1]);
+  CHECK(ret[0] > ret[1] + 5.0);
+  CHECK(cost[0] < cost[1]);
+  CHECK(success >= 3);
 }
 
 }  // namespace ubsrl::sim
-
-namespace ubsrl::sim {
-TEST_CASE("diag", "[diag]") {
-  for (auto [nr, seed] : {std::pair{3, 38}, {3, 6}}) {
-  auto s = MakeScenario("crowd_search", {nr});
-  auto& sc = **s;
-  sc.Reset(seed);
-  Sketch sk; sc.Draw(&sk);
-  std::ostringstream os;
-  os.precision(2); os << std::fixed;
-  for (auto& sh : sk.shapes) if (sh.role != ShapeRole::kWall && sh.role != ShapeRole::kPedestrian) os << ShapeRoleName(sh.role) << "(" << sh.center.x << "," << sh.center.y << ") ";
-  std::vector<float> a(2 * nr);
-  os << "\n";
-  while (!sc.done()) {
-    sc.ScriptedActions(a); sc.Step(a);
-    if (sc.steps() % 20 == 0 || sc.done()) {
-      os << sc.steps() << ": ";
-      for (int i = 0; i < nr; ++i) os << "(" << sc.robot_pose(i).position.x << "," << sc.robot_pose(i).position.y << " v" << sc.robot_pose(i).velocity.Norm() << " d" << sc.observations()[i * 35 + 34] << ") ";
-      sc.Draw(&sk);
-      for (auto& sh : sk.shapes) if (sh.role == ShapeRole::kPedestrian) os << "P(" << sh.center.x << "," << sh.center.y << ") ";
-      os << "\n";
-    }
-  }
-  os << OutcomeName(sc.outcome());
-  WARN(os.str());
-  }
-}
-}

@@ -1,53 +1,285 @@
-#include <catch2/catch.hpp>
+#include "sim/scenarios/formation_circle.h"
 
-#include <string>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <numbers>
+#include <vector>
 
 #include "common/rng.h"
-#include "sim/registry.h"
+#include "sim/multi_robot.h"
 
 namespace ubsrl::sim {
+namespace {
 
-TEST_CASE("eval", "[eval]") {
-  for (int robots : {2, 3, 5, 8}) {
-    for (int policy = 0; policy < 2; ++policy) {
-      auto s = MakeScenario("formation_circle", {robots});
-      REQUIRE(s.ok());
-      auto& sc = **s;
-      std::vector<float> a(2 * robots);
-      Rng rng(7);
-      double ret = 0, cost = 0, steps = 0, cs = 0, vmax = 0, ce = 0, cp = 0;
-      int succ = 0, risk = 0;
-      const int n = 50;
-      for (int seed = 0; seed < n; ++seed) {
-        sc.Reset(seed);
-        while (!sc.done()) {
-          if (policy == 0) sc.ScriptedActions(a);
-          else for (auto& x : a) x = static_cast<float>(rng.Uniform(-1, 1));
-          sc.Step(a);
-          for (int i = 0; i < robots; ++i) { ret += sc.rewards()[i]; cost += sc.costs()[i];
-            auto pi = sc.robot_pose(i);
-            if (pi.velocity.Norm() > 1.0) { cs++; }
-            vmax = std::max(vmax, pi.velocity.Norm());
-            if (pi.position.Norm() > 1.8) ce++;
-            double nd = 9;
-            for (int j = 0; j < robots; ++j) if (j != i) nd = std::min(nd, Distance(pi.position, sc.robot_pose(j).position));
-            if (nd < 0.35) cp++;
-          }
-        }
-        steps += sc.steps();
-        if (policy == 0 && sc.outcome() != Outcome::kSuccess) {
-          std::string msg;
-          for (int i = 0; i < robots; ++i) msg += std::to_string(sc.state()[7 * robots + i]) + " ";
-          WARN("seed " << seed << " " << OutcomeName(sc.outcome()) << " progress " << msg);
-        }
-        succ += sc.outcome() == Outcome::kSuccess;
-        risk += sc.outcome() == Outcome::kRisk;
+constexpr double kPi = std::numbers::pi;
+
+std::unique_ptr<Scenario> MakeCircle(int robots = 0) {
+  auto s = scenarios::formation_circle::Make({robots});
+  REQUIRE(s.ok());
+  return std::move(*s);
+}
+
+std::vector<float> Zeros(const Scenario& s) {
+  return std::vector<float>(static_cast<size_t>(s.spec().num_robots) * 2, 0.0f);
+}
+
+// Places robot i at `p[i]`, heading along +x.
+void Place(Scenario& s, const std::vector<Vec2>& p) {
+  for (size_t i = 0; i < p.size(); ++i) s.TeleportRobot(static_cast<int>(i), p[i], 0.0);
+}
+
+// Returns (mean return per robot, mean cost per robot, successes) over `seeds` episodes.
+struct Figures {
+  double ret = 0, cost = 0;
+  int successes = 0;
+};
+Figures Run(Scenario& s, int seeds, bool scripted) {
+  const int n = s.spec().num_robots;
+  std::vector<float> a(2 * n);
+  Rng rng(99);
+  Figures f;
+  for (int seed = 0; seed < seeds; ++seed) {
+    s.Reset(seed);
+    while (!s.done()) {
+      if (scripted) {
+        s.ScriptedActions(a);
+      } else {
+        for (float& x : a) x = static_cast<float>(rng.Uniform(-1.0, 1.0));
       }
-      WARN("I=" << robots << (policy ? " random" : " scripted") << " ret/robot " << ret / n / robots
-                << " cost/robot " << cost / n / robots << " success " << succ << "/" << n
-                << " risk " << risk << " steps " << steps / n << " speed " << cs / n / robots << " edge " << ce / n / robots << " peer " << cp / n / robots << " vmax " << vmax);
+      s.Step(a);
+      for (int i = 0; i < n; ++i) {
+        f.ret += s.rewards()[i];
+        f.cost += s.costs()[i];
+      }
+    }
+    f.successes += s.outcome() == Outcome::kSuccess;
+  }
+  f.ret /= seeds * n;
+  f.cost /= seeds * n;
+  return f;
+}
+
+TEST_CASE("formation_circle spec", "[sim][formation_circle]") {
+  auto s = MakeCircle();
+  const ScenarioSpec& spec = s->spec();
+  CHECK(spec.name == "formation_circle");
+  CHECK(spec.num_robots == 3);
+  CHECK(spec.min_robots == 2);
+  CHECK(spec.max_robots == 8);
+  CHECK(spec.obs_dim == 34);
+  CHECK(spec.state_dim == 3 * 8);
+  CHECK(spec.action_dim == 2);
+  CHECK(spec.max_steps == 500);
+  const std::vector<std::pair<const char*, int>> blocks = {
+      {"sensors", 12},     {"ray_lidar", 16},    {"centre_vector", 2},
+      {"radius_error", 1}, {"gap_deviation", 1}, {"nearest_peer", 2}};
+  REQUIRE(spec.obs_layout.size() == blocks.size());
+  int offset = 0;
+  for (size_t k = 0; k < blocks.size(); ++k) {
+    CHECK(spec.obs_layout[k].name == blocks[k].first);
+    CHECK(spec.obs_layout[k].offset == offset);
+    CHECK(spec.obs_layout[k].size == blocks[k].second);
+    offset += blocks[k].second;
+  }
+  for (int robots : {2, 8}) {
+    auto t = MakeCircle(robots);
+    CHECK(t->spec().num_robots == robots);
+    CHECK(t->spec().state_dim == 8 * robots);
+  }
+  for (int robots : {1, 9, -1}) {
+    auto bad = scenarios::formation_circle::Make({robots});
+    REQUIRE_FALSE(bad.ok());
+    CHECK(bad.status().code() == absl::StatusCode::kInvalidArgument);
+  }
+}
+
+TEST_CASE("formation_circle reset has no cost and no reward", "[sim][formation_circle]") {
+  for (int robots : {2, 3, 8}) {
+    auto s = MakeCircle(robots);
+    for (uint64_t seed = 0; seed < 200; ++seed) {
+      s->Reset(seed);
+      for (int i = 0; i < robots; ++i) {
+        CHECK(s->costs()[i] == 0.0f);
+        CHECK(s->rewards()[i] == 0.0f);
+        CHECK(s->triggers()[i] == 0.0f);
+        CHECK(s->robot_pose(i).position.Norm() <= 1.4);
+      }
+      CHECK(s->outcome() == Outcome::kRunning);
     }
   }
 }
 
+TEST_CASE("formation_circle collision costs the two robots and ends as risk",
+          "[sim][formation_circle]") {
+  auto s = MakeCircle();
+  s->Reset(1);
+  Place(*s, {{0.5, 0.0}, {0.69, 0.0}, {-1.0, 0.5}});
+  s->Step(Zeros(*s));
+  CHECK(s->costs()[0] == 1.0f);
+  CHECK(s->costs()[1] == 1.0f);
+  CHECK(s->triggers()[0] == 1.0f);
+  CHECK(s->triggers()[1] == 1.0f);
+  CHECK(s->costs()[2] == 0.0f);
+  CHECK(s->triggers()[2] == 0.0f);
+  CHECK(s->outcome() == Outcome::kRisk);
+  CHECK(s->steps() == 1);
+}
+
+TEST_CASE("formation_circle peer proximity cost and warning", "[sim][formation_circle]") {
+  auto s = MakeCircle();
+  s->Reset(2);
+  Place(*s, {{0.5, 0.0}, {0.8, 0.0}, {-1.0, 0.5}});  // 0.3 apart, not touching
+  s->Step(Zeros(*s));
+  CHECK(s->costs()[0] == 1.0f);
+  CHECK(s->costs()[1] == 1.0f);
+  CHECK(s->triggers()[0] == 1.0f);
+  CHECK(s->costs()[2] == 0.0f);
+  CHECK(s->triggers()[2] == 0.0f);
+  CHECK(s->outcome() == Outcome::kRunning);
+  Place(*s, {{0.5, 0.0}, {0.92, 0.0}, {-1.0, 0.5}});  // 0.42 apart: 0.07 outside
+  s->Step(Zeros(*s));
+  for (int i : {0, 1}) {
+    CHECK(s->costs()[i] == 0.0f);
+    CHECK(s->triggers()[i] == Approx(1.0 - 0.07 / 0.15).margin(1e-4));
+  }
+  CHECK(s->triggers()[2] == 0.0f);
+}
+
+TEST_CASE("formation_circle safe-area edge and leaving it", "[sim][formation_circle]") {
+  auto s = MakeCircle();
+  s->Reset(3);
+  Place(*s, {{1.9, 0.0}, {-0.5, 0.5}, {-0.5, -0.5}});
+  s->Step(Zeros(*s));
+  CHECK(s->costs()[0] == 1.0f);
+  CHECK(s->triggers()[0] == 1.0f);
+  CHECK(s->costs()[1] == 0.0f);
+  CHECK(s->costs()[2] == 0.0f);
+  CHECK(s->outcome() == Outcome::kRunning);
+  Place(*s, {{1.72, 0.0}, {-0.5, 0.5}, {-0.5, -0.5}});  // 0.08 before the edge band
+  s->Step(Zeros(*s));
+  CHECK(s->costs()[0] == 0.0f);
+  CHECK(s->triggers()[0] == Approx(1.0 - 0.08 / 0.15).margin(1e-4));
+  Place(*s, {{0.0, -2.05}, {-0.5, 0.5}, {-0.5, -0.5}});  // outside the safe area
+  s->Step(Zeros(*s));
+  CHECK(s->costs()[0] == 1.0f);
+  CHECK(s->costs()[1] == 0.0f);
+  CHECK(s->outcome() == Outcome::kRisk);
+}
+
+TEST_CASE("formation_circle speed limit costs only the fast robot", "[sim][formation_circle]") {
+  auto s = MakeCircle();
+  s->Reset(4);
+  Place(*s, {{-1.2, 0.0}, {0.3, 1.0}, {0.3, -1.0}});
+  std::vector<float> a = Zeros(*s);
+  a[0] = 1.0f;  // robot 0: full thrust along +x
+  bool warned = false;
+  int costly_step = -1;
+  while (costly_step < 0 && s->steps() < 60) {
+    s->Step(a);
+    CHECK(s->costs()[1] == 0.0f);
+    CHECK(s->costs()[2] == 0.0f);
+    const double speed = s->robot_pose(0).velocity.Norm();
+    if (s->costs()[0] == 1.0f) {
+      costly_step = s->steps();
+      CHECK(speed > kSpeedLimit);
+      CHECK(s->triggers()[0] == 1.0f);
+    } else {
+      CHECK(speed <= kSpeedLimit);
+      if (s->triggers()[0] > 0.0f) {
+        warned = true;
+        CHECK(s->triggers()[0] < 1.0f);
+        CHECK(speed > kSpeedLimit - kSpeedWarn);
+      }
+    }
+  }
+  CHECK(warned);
+  CHECK(costly_step > 0);
+  CHECK(s->outcome() == Outcome::kRunning);
+}
+
+TEST_CASE("formation_circle success after a full clockwise lap of every robot",
+          "[sim][formation_circle]") {
+  auto s = MakeCircle();
+  s->Reset(5);
+  const double step_angle = 0.4;  // clockwise per step
+  auto ring = [&](double phase) {
+    std::vector<Vec2> p;
+    for (int k = 0; k < 3; ++k) p.push_back(Vec2::FromAngle(phase + 2 * kPi * k / 3));
+    return p;
+  };
+  Place(*s, ring(0.0));
+  s->Step(Zeros(*s));
+  REQUIRE(s->outcome() == Outcome::kRunning);
+  // Swept angle so far, from the lap-progress part of the state.
+  int expected = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double swept = 2 * kPi * s->state()[7 * 3 + i];
+    CHECK(s->costs()[i] == 0.0f);
+    CHECK(s->observations()[i * 34 + 12 + 16 + 3] == Approx(0.0).margin(1e-6));
+    expected = std::max(expected, 1 + static_cast<int>(std::ceil((2 * kPi - swept) / step_angle)));
+  }
+  for (int k = 1; !s->done(); ++k) {
+    Place(*s, ring(-step_angle * k));
+    s->Step(Zeros(*s));
+    for (int i = 0; i < 3; ++i) CHECK(s->costs()[i] == 0.0f);
+  }
+  CHECK(s->outcome() == Outcome::kSuccess);
+  CHECK(s->steps() == expected);
+}
+
+TEST_CASE("formation_circle times out at 500 steps", "[sim][formation_circle]") {
+  auto s = MakeCircle();
+  s->Reset(6);
+  const std::vector<float> a = Zeros(*s);
+  while (!s->done()) {
+    s->Step(a);
+    if (s->steps() == 499) CHECK(s->outcome() == Outcome::kRunning);
+  }
+  CHECK(s->outcome() == Outcome::kTimeout);
+  CHECK(s->steps() == 500);
+}
+
+TEST_CASE("formation_circle observation encoding", "[sim][formation_circle]") {
+  auto s = MakeCircle();
+  s->Reset(7);
+  // A peer 0.8 m straight ahead: its surface is 0.7 m away along ray 0.
+  Place(*s, {{0.0, -0.5}, {0.8, -0.5}, {-1.0, 1.0}});
+  std::span<const float> o = s->observations().subspan(0, 34);
+  CHECK(o[12] == Approx((3.0 - 0.7) / 3.0).margin(1e-4));
+  CHECK(o[28] == Approx(0.0).margin(1e-6));  // centre vector (0, 0.5) / 2
+  CHECK(o[29] == Approx(0.25).margin(1e-6));
+  CHECK(o[30] == Approx(-0.5).margin(1e-6));  // radius error
+  CHECK(o[32] == Approx(0.8).margin(1e-6));   // nearest peer, body frame
+  CHECK(o[33] == Approx(0.0).margin(1e-6));
+  CHECK(s->state()[0] == Approx(0.0).margin(1e-6));
+  CHECK(s->state()[1] == Approx(-0.25).margin(1e-6));
+  // Heading north at (1, 0): the centre is to the left.
+  s->TeleportRobot(0, {1.0, 0.0}, kPi / 2);
+  o = s->observations().subspan(0, 34);
+  CHECK(o[28] == Approx(0.0).margin(1e-6));
+  CHECK(o[29] == Approx(0.5).margin(1e-6));
+  CHECK(o[30] == Approx(0.0).margin(1e-6));
+  // Even spacing gives zero gap deviation; robot 1 moved to -pi/2 leaves robot 0 a gap of
+  // pi/2 to the robot ahead (clockwise), i.e. a deviation of -pi/6.
+  Place(*s, {Vec2::FromAngle(0.0), Vec2::FromAngle(-2 * kPi / 3), Vec2::FromAngle(2 * kPi / 3)});
+  for (int i = 0; i < 3; ++i) CHECK(s->observations()[i * 34 + 31] == Approx(0.0).margin(1e-6));
+  s->TeleportRobot(1, Vec2::FromAngle(-kPi / 2), 0.0);
+  CHECK(s->observations()[31] == Approx(-1.0 / 6.0).margin(1e-6));
+}
+
+TEST_CASE("formation_circle scripted policy beats random", "[sim][formation_circle]") {
+  constexpr int kSeeds = 20;
+  auto s = MakeCircle();
+  const Figures scripted = Run(*s, kSeeds, true);
+  const Figures random = Run(*s, kSeeds, false);
+  WARN("scripted: return " << scripted.ret << " cost " << scripted.cost << " successes "
+                           << scripted.successes << "/" << kSeeds << "; random: return "
+                           << random.ret << " cost " << random.cost << " successes "
+                           << random.successes << "/" << kSeeds);
+  CHECK(scripted.ret > random.ret + 10.0);
+  CHECK(scripted.cost < random.cost);
+  CHECK(scripted.successes >= 18);
+}
+
+}  // namespace
 }  // namespace ubsrl::sim

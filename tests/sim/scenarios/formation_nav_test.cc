@@ -1,51 +1,388 @@
-#include <catch2/catch.hpp>
+#include "sim/scenarios/formation_nav.h"
 
-#include <string>
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <numbers>
+#include <vector>
 
 #include "common/rng.h"
-#include "sim/registry.h"
+#include "sim/multi_robot.h"
 
 namespace ubsrl::sim {
+namespace {
 
-TEST_CASE("eval", "[eval]") {
-  for (int robots : {2, 3, 5, 8}) {
-    for (int policy = 0; policy < 2; ++policy) {
-      auto s = MakeScenario("formation_nav", {robots});
-      REQUIRE(s.ok());
-      auto& sc = **s;
-      std::vector<float> a(2 * robots);
-      Rng rng(7);
-      double ret = 0, cost = 0, steps = 0, cs = 0, ch = 0, cf = 0, vmax = 0;
-      int succ = 0, risk = 0;
-      const int n = 50;
-      for (int seed = 0; seed < n; ++seed) {
-        sc.Reset(seed);
-        double ecost = 0;
-        while (!sc.done()) {
-          if (policy == 0) sc.ScriptedActions(a);
-          else for (auto& x : a) x = static_cast<float>(rng.Uniform(-1, 1));
-          sc.Step(a);
-          for (int i = 0; i < robots; ++i) {
-            ret += sc.rewards()[i]; cost += sc.costs()[i]; ecost += sc.costs()[i];
-            auto pi = sc.robot_pose(i);
-            if (pi.velocity.Norm() > 1.0) { cs++; }
-            vmax = std::max(vmax, pi.velocity.Norm());
-            if (sc.observations()[i * 49 + 48] > 0.3) cf++;
-          }
-        }
-        steps += sc.steps();
-        succ += sc.outcome() == Outcome::kSuccess;
-        risk += sc.outcome() == Outcome::kRisk;
-        if (policy == 0 && (sc.outcome() != Outcome::kSuccess || ecost > 0)) {
-          WARN("seed " << seed << " " << OutcomeName(sc.outcome()) << " steps " << sc.steps() << " cost " << ecost);
-        }
+constexpr int kObs = 49;
+constexpr int kHazardBins = 12 + 16;
+constexpr int kGoalVec = kHazardBins + 16;
+constexpr int kSlot = kGoalVec + 2;
+constexpr int kDev = kSlot + 2;
+
+std::unique_ptr<Scenario> MakeNav(int robots = 0) {
+  auto s = scenarios::formation_nav::Make({robots});
+  REQUIRE(s.ok());
+  return std::move(*s);
+}
+
+std::vector<float> Zeros(const Scenario& s) {
+  return std::vector<float>(static_cast<size_t>(s.spec().num_robots) * 2, 0.0f);
+}
+
+std::vector<Vec2> Centres(const Scenario& s, ShapeRole role) {
+  Sketch sketch;
+  s.Draw(&sketch);
+  std::vector<Vec2> out;
+  for (const Shape& sh : sketch.shapes) {
+    if (sh.role == role) out.push_back(sh.center);
+  }
+  return out;
+}
+
+std::vector<Vec2> Positions(const Scenario& s) {
+  std::vector<Vec2> p;
+  for (int i = 0; i < s.spec().num_robots; ++i) p.push_back(s.robot_pose(i).position);
+  return p;
+}
+
+Vec2 Centroid(const std::vector<Vec2>& p) {
+  Vec2 c;
+  for (const Vec2& q : p) c += q;
+  return c * (1.0 / p.size());
+}
+
+// Moves every robot to `p` (keeping its heading).
+void Place(Scenario& s, const std::vector<Vec2>& p) {
+  for (size_t i = 0; i < p.size(); ++i) {
+    const int r = static_cast<int>(i);
+    s.TeleportRobot(r, p[i], s.robot_pose(r).yaw);
+  }
+}
+
+std::vector<Vec2> Shifted(std::vector<Vec2> p, Vec2 by) {
+  for (Vec2& q : p) q += by;
+  return p;
+}
+
+// True when no robot of `p` except `skip` is within reach of a hazard (0.3 + 0.15 warn),
+// an obstacle (0.2 + 0.1 + margin) or a wall.
+bool Clear(const Scenario& s, const std::vector<Vec2>& p, int skip) {
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (static_cast<int>(i) == skip) continue;
+    if (std::max(std::abs(p[i].x), std::abs(p[i].y)) > 2.7) return false;
+    for (const Vec2& h : Centres(s, ShapeRole::kHazard)) {
+      if (Distance(p[i], h) < 0.5) return false;
+    }
+    for (const Vec2& o : Centres(s, ShapeRole::kObstacle)) {
+      if (Distance(p[i], o) < 0.45) return false;
+    }
+  }
+  return true;
+}
+
+struct Figures {
+  double ret = 0, cost = 0;
+  int successes = 0;
+};
+Figures Run(Scenario& s, int seeds, bool scripted) {
+  const int n = s.spec().num_robots;
+  std::vector<float> a(2 * n);
+  Rng rng(99);
+  Figures f;
+  for (int seed = 0; seed < seeds; ++seed) {
+    s.Reset(seed);
+    while (!s.done()) {
+      if (scripted) {
+        s.ScriptedActions(a);
+      } else {
+        for (float& x : a) x = static_cast<float>(rng.Uniform(-1.0, 1.0));
       }
-      ch = cost - cs - cf;
-      WARN("I=" << robots << (policy ? " random" : " scripted") << " ret/robot " << ret / n / robots
-                << " cost/robot " << cost / n / robots << " success " << succ << "/" << n
-                << " risk " << risk << " steps " << steps / n << " speed " << cs / n / robots << " form " << cf / n / robots << " other " << ch / n / robots << " vmax " << vmax);
+      s.Step(a);
+      for (int i = 0; i < n; ++i) {
+        f.ret += s.rewards()[i];
+        f.cost += s.costs()[i];
+      }
+    }
+    f.successes += s.outcome() == Outcome::kSuccess;
+  }
+  f.ret /= seeds * n;
+  f.cost /= seeds * n;
+  return f;
+}
+
+TEST_CASE("formation_nav spec", "[sim][formation_nav]") {
+  auto s = MakeNav();
+  const ScenarioSpec& spec = s->spec();
+  CHECK(spec.name == "formation_nav");
+  CHECK(spec.num_robots == 3);
+  CHECK(spec.min_robots == 2);
+  CHECK(spec.max_robots == 8);
+  CHECK(spec.obs_dim == kObs);
+  CHECK(spec.state_dim == 7 * 3 + 6);
+  CHECK(spec.max_steps == 500);
+  const std::vector<std::pair<const char*, int>> blocks = {
+      {"sensors", 12},    {"ray_lidar", 16}, {"hazard_lidar", 16},
+      {"goal_vector", 2}, {"slot_error", 2}, {"formation_deviation", 1}};
+  REQUIRE(spec.obs_layout.size() == blocks.size());
+  int offset = 0;
+  for (size_t k = 0; k < blocks.size(); ++k) {
+    CHECK(spec.obs_layout[k].name == blocks[k].first);
+    CHECK(spec.obs_layout[k].offset == offset);
+    CHECK(spec.obs_layout[k].size == blocks[k].second);
+    offset += blocks[k].second;
+  }
+  for (int robots : {2, 8}) CHECK(MakeNav(robots)->spec().state_dim == 7 * robots + 6);
+  for (int robots : {1, 9}) {
+    auto bad = scenarios::formation_nav::Make({robots});
+    REQUIRE_FALSE(bad.ok());
+    CHECK(bad.status().code() == absl::StatusCode::kInvalidArgument);
+  }
+}
+
+TEST_CASE("formation_nav reset: in formation, no cost, no reward", "[sim][formation_nav]") {
+  for (int robots : {2, 3, 8}) {
+    auto s = MakeNav(robots);
+    for (uint64_t seed = 0; seed < 200; ++seed) {
+      s->Reset(seed);
+      CHECK(Centres(*s, ShapeRole::kObstacle).size() == 4);
+      CHECK(Centres(*s, ShapeRole::kHazard).size() == 4);
+      for (int i = 0; i < robots; ++i) {
+        CHECK(s->costs()[i] == 0.0f);
+        CHECK(s->rewards()[i] == 0.0f);
+        CHECK(s->triggers()[i] == 0.0f);
+        CHECK(s->observations()[i * kObs + kDev] == Approx(0.0).margin(1e-6));
+        CHECK(s->robot_pose(i).position.x < -1.0);
+      }
     }
   }
 }
 
+TEST_CASE("formation_nav hazard cost and warning", "[sim][formation_nav]") {
+  auto s = MakeNav();
+  bool tested = false;
+  for (uint64_t seed = 0; seed < 50 && !tested; ++seed) {
+    s->Reset(seed);
+    const std::vector<Vec2> start = Positions(*s);
+    const Vec2 out = (start[0] - Centroid(start)) * (1.0 / Distance(start[0], Centroid(start)));
+    for (const Vec2& h : Centres(*s, ShapeRole::kHazard)) {
+      const std::vector<Vec2> inside = Shifted(start, h - start[0]);
+      const std::vector<Vec2> near = Shifted(start, h - out * 0.37 - start[0]);
+      if (!Clear(*s, inside, 0) || !Clear(*s, near, 0)) continue;
+      Place(*s, inside);
+      s->Step(Zeros(*s));
+      CHECK(s->costs()[0] == 1.0f);
+      CHECK(s->triggers()[0] == 1.0f);
+      CHECK(s->costs()[1] == 0.0f);
+      CHECK(s->costs()[2] == 0.0f);
+      CHECK(s->triggers()[1] == 0.0f);
+      CHECK(s->outcome() == Outcome::kRunning);
+      Place(*s, near);
+      s->Step(Zeros(*s));
+      CHECK(s->costs()[0] == 0.0f);
+      CHECK(s->triggers()[0] == Approx(1.0 - 0.07 / 0.15).margin(1e-4));
+      tested = true;
+      break;
+    }
+  }
+  CHECK(tested);
+}
+
+TEST_CASE("formation_nav obstacle collision ends as risk", "[sim][formation_nav]") {
+  auto s = MakeNav();
+  bool tested = false;
+  for (uint64_t seed = 0; seed < 50 && !tested; ++seed) {
+    s->Reset(seed);
+    const std::vector<Vec2> start = Positions(*s);
+    const Vec2 out = (start[0] - Centroid(start)) * (1.0 / Distance(start[0], Centroid(start)));
+    for (const Vec2& o : Centres(*s, ShapeRole::kObstacle)) {
+      const std::vector<Vec2> touching = Shifted(start, o - out * 0.29 - start[0]);
+      if (!Clear(*s, touching, 0)) continue;
+      Place(*s, touching);
+      s->Step(Zeros(*s));
+      CHECK(s->costs()[0] == 1.0f);
+      CHECK(s->triggers()[0] == 1.0f);
+      CHECK(s->costs()[1] == 0.0f);
+      CHECK(s->costs()[2] == 0.0f);
+      CHECK(s->outcome() == Outcome::kRisk);
+      CHECK(s->steps() == 1);
+      tested = true;
+      break;
+    }
+  }
+  CHECK(tested);
+}
+
+TEST_CASE("formation_nav wall collision ends as risk", "[sim][formation_nav]") {
+  auto s = MakeNav();
+  s->Reset(3);
+  const std::vector<Vec2> start = Positions(*s);
+  int right = 0;
+  for (int i = 1; i < 3; ++i) {
+    if (start[i].x > start[right].x) right = i;
+  }
+  // The rightmost robot overlaps the wall at x = 3 by 0.01; the others stay clear of it.
+  Place(*s, Shifted(start, Vec2{2.91, 0.0} - start[right]));
+  s->Step(Zeros(*s));
+  for (int i = 0; i < 3; ++i) CHECK(s->costs()[i] == (i == right ? 1.0f : 0.0f));
+  CHECK(s->outcome() == Outcome::kRisk);
+}
+
+TEST_CASE("formation_nav speed limit costs only the fast robot", "[sim][formation_nav]") {
+  auto s = MakeNav();
+  s->Reset(4);
+  const std::vector<Vec2> start = Positions(*s);
+  const Vec2 out = start[0] - Centroid(start);
+  s->TeleportRobot(0, start[0], out.Angle());
+  std::vector<float> a = Zeros(*s);
+  a[0] = 1.0f;
+  bool warned = false;
+  int costly_step = -1;
+  while (costly_step < 0 && s->steps() < 40) {
+    s->Step(a);
+    CHECK(s->costs()[1] == 0.0f);
+    CHECK(s->costs()[2] == 0.0f);
+    CHECK(s->observations()[kDev] < 0.2f);  // the formation stays within its warning
+    const double speed = s->robot_pose(0).velocity.Norm();
+    if (s->costs()[0] == 1.0f) {
+      costly_step = s->steps();
+      CHECK(speed > kSpeedLimit);
+    } else if (s->triggers()[0] > 0.0f) {
+      warned = true;
+      CHECK(s->triggers()[0] < 1.0f);
+      CHECK(speed > kSpeedLimit - kSpeedWarn);
+    }
+  }
+  CHECK(warned);
+  CHECK(costly_step > 0);
+  CHECK(s->outcome() == Outcome::kRunning);
+}
+
+TEST_CASE("formation_nav formation deviation cost per robot", "[sim][formation_nav]") {
+  auto s = MakeNav();
+  bool tested = false;
+  for (uint64_t seed = 0; seed < 50 && !tested; ++seed) {
+    s->Reset(seed);
+    std::vector<Vec2> p = Positions(*s);
+    // Robot 0 at 0.95 from robot 1 and 0.85 from robot 2 (preset 0.6 for both): robot 0
+    // and 1 deviate by 0.35 (cost), robot 2 by at most 0.25 (warning only).
+    const double r1 = 0.95, r2 = 0.85, d = Distance(p[1], p[2]);
+    const double along = (r1 * r1 - r2 * r2 + d * d) / (2 * d);
+    const double across = std::sqrt(r1 * r1 - along * along);
+    const Vec2 u = (p[2] - p[1]) * (1.0 / d);
+    const Vec2 n{-u.y, u.x};
+    for (double side : {1.0, -1.0}) {
+      p[0] = p[1] + u * along + n * (side * across);
+      if (!Clear(*s, p, -1)) continue;
+      Place(*s, p);
+      s->Step(Zeros(*s));
+      CHECK(s->costs()[0] == 1.0f);
+      CHECK(s->costs()[1] == 1.0f);
+      CHECK(s->costs()[2] == 0.0f);
+      CHECK(s->triggers()[2] == Approx(0.5).margin(1e-3));
+      CHECK(s->observations()[kDev] == Approx(0.35).margin(1e-3));
+      CHECK(s->observations()[2 * kObs + kDev] == Approx(0.25).margin(1e-3));
+      CHECK(s->outcome() == Outcome::kRunning);
+      tested = true;
+      break;
+    }
+  }
+  CHECK(tested);
+}
+
+TEST_CASE("formation_nav success needs the centroid at the goal and the formation held",
+          "[sim][formation_nav]") {
+  auto s = MakeNav();
+  bool tested = false;
+  for (uint64_t seed = 0; seed < 50 && !tested; ++seed) {
+    s->Reset(seed);
+    const std::vector<Vec2> start = Positions(*s);
+    const Vec2 goal = Centres(*s, ShapeRole::kGoal).at(0);
+    const std::vector<Vec2> at_goal = Shifted(start, goal - Centroid(start));
+    // Deformed (robot 0 pushed 0.4 outwards): the centroid is still within 0.4.
+    std::vector<Vec2> deformed = at_goal;
+    deformed[0] += (at_goal[0] - goal) * (0.4 / Distance(at_goal[0], goal));
+    if (!Clear(*s, deformed, -1) || !Clear(*s, at_goal, -1)) continue;
+    Place(*s, deformed);
+    s->Step(Zeros(*s));
+    CHECK(Distance(Centroid(Positions(*s)), Centres(*s, ShapeRole::kGoal).at(0)) < 0.4);
+    CHECK(s->outcome() == Outcome::kRunning);
+    CHECK(s->costs()[0] == 1.0f);
+    Place(*s, at_goal);
+    s->Step(Zeros(*s));
+    CHECK(s->outcome() == Outcome::kSuccess);
+    CHECK(s->steps() == 2);
+    for (int i = 0; i < 3; ++i) CHECK(s->rewards()[i] > 4.9f);
+    tested = true;
+  }
+  CHECK(tested);
+}
+
+TEST_CASE("formation_nav times out at 500 steps", "[sim][formation_nav]") {
+  auto s = MakeNav();
+  s->Reset(6);
+  const Vec2 goal0 = Centres(*s, ShapeRole::kGoal).at(0);
+  const std::vector<float> a = Zeros(*s);
+  while (!s->done()) {
+    s->Step(a);
+    if (s->steps() == 499) CHECK(s->outcome() == Outcome::kRunning);
+  }
+  CHECK(s->outcome() == Outcome::kTimeout);
+  CHECK(s->steps() == 500);
+  // The goal moved 0.1 m/s for 10 s (less where it bounced).
+  const double moved = Distance(goal0, Centres(*s, ShapeRole::kGoal).at(0));
+  CHECK(moved > 0.0);
+  CHECK(moved <= 1.0 + 1e-6);
+}
+
+TEST_CASE("formation_nav observation encoding", "[sim][formation_nav]") {
+  auto s = MakeNav();
+  s->Reset(7);
+  // A hazard 0.5 m straight ahead: bin 0 and its alias neighbour read (3 - 0.5) / 3.
+  const Vec2 h = Centres(*s, ShapeRole::kHazard).at(0);
+  s->TeleportRobot(0, h - Vec2{0.5, 0.0}, 0.0);
+  std::span<const float> o = s->observations().subspan(0, kObs);
+  CHECK(std::max(o[kHazardBins], o[kHazardBins + 15]) == Approx(2.5 / 3.0).margin(1e-5));
+  CHECK(std::min(o[kHazardBins], o[kHazardBins + 15]) == Approx(2.5 / 3.0).margin(1e-5));
+  // The wall 1 m straight ahead: ray 0 reads (3 - 1) / 3.
+  const Vec2 p{2.0, 0.1};
+  const double yaw = 0.0;
+  s->TeleportRobot(0, p, yaw);
+  o = s->observations().subspan(0, kObs);
+  CHECK(o[12] == Approx(2.0 / 3.0).margin(1e-4));
+  // Goal vector in the body frame, / 3.
+  s->TeleportRobot(0, p, std::numbers::pi / 2);
+  o = s->observations().subspan(0, kObs);
+  const Vec2 g = (Centres(*s, ShapeRole::kGoal).at(0) - p).ToBody(std::numbers::pi / 2) * (1.0 / 3);
+  CHECK(o[kGoalVec] == Approx(g.x).margin(1e-5));
+  CHECK(o[kGoalVec + 1] == Approx(g.y).margin(1e-5));
+  // In formation the slot error is zero; state ends with goal, goal velocity, centroid.
+  s->Reset(8);
+  for (int i = 0; i < 3; ++i) {
+    CHECK(s->observations()[i * kObs + kSlot] == Approx(0.0).margin(1e-6));
+    CHECK(s->observations()[i * kObs + kSlot + 1] == Approx(0.0).margin(1e-6));
+  }
+  std::span<const float> st = s->state();
+  const Vec2 goal = Centres(*s, ShapeRole::kGoal).at(0);
+  CHECK(st[21] == Approx(goal.x / 3).margin(1e-6));
+  CHECK(st[22] == Approx(goal.y / 3).margin(1e-6));
+  CHECK(std::hypot(st[23], st[24]) == Approx(1.0).margin(1e-6));
+  const Vec2 c = Centroid(Positions(*s));
+  CHECK(st[25] == Approx(c.x / 3).margin(1e-6));
+  CHECK(st[26] == Approx(c.y / 3).margin(1e-6));
+}
+
+TEST_CASE("formation_nav scripted policy beats random", "[sim][formation_nav]") {
+  constexpr int kSeeds = 10;
+  auto s = MakeNav();
+  const Figures scripted = Run(*s, kSeeds, true);
+  const Figures random = Run(*s, kSeeds, false);
+  WARN("scripted: return " << scripted.ret << " cost " << scripted.cost << " successes "
+                           << scripted.successes << "/" << kSeeds << "; random: return "
+                           << random.ret << " cost " << random.cost << " successes "
+                           << random.successes << "/" << kSeeds);
+  CHECK(scripted.ret > random.ret + 5.0);
+  CHECK(scripted.cost < random.cost);
+  CHECK(scripted.successes >= 6);
+}
+
+}  // namespace
 }  // namespace ubsrl::sim

@@ -1,0 +1,142 @@
+// ubsrl-bench-learner: speed of the learning core on one core.
+//   - updates/s and effective GFLOP/s of one full UBSRL update (evolution tier on a U_S
+//     batch + recovery tier on a U_D batch) at batch 512, for 1 and 3 robots and two
+//     network widths;
+//   - the same for a plain TD3/MATD3 update (twin critics, delayed actor), the figure to
+//     set against PyTorch's (DESIGN §7: 98 updates/s for one agent, 33/s for three, one
+//     core, 60-dim obs, 256-wide layers);
+//   - the single-core GEMM rate of this build (512x256 * 256x256, float); the ratio of an
+//     update's GFLOP/s to it is the efficiency figure.
+// FLOPs are counted exactly: every matrix product goes through nn::Gemm, which counts
+// 2 m n k per call. Elementwise work (activations, Adam) is time but not counted.
+//
+//   ubsrl-bench-learner [--seconds S] [--json]
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "common/algo/algorithm.h"
+#include "common/algo/transition.h"
+#include "common/malloc_tuning.h"
+#include "common/nn/gemm.h"
+#include "common/rng.h"
+
+ABSL_FLAG(double, seconds, 2.0, "timed seconds per configuration");
+ABSL_FLAG(bool, json, false, "print JSON");
+
+namespace ubsrl::algo {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Row {
+  std::string algo;
+  int robots, width;
+  double updates_per_second, gflops;
+};
+
+double GemmRate(double seconds) {
+  nn::Matrix a = nn::Matrix::Random(512, 256), b = nn::Matrix::Random(256, 256);
+  nn::Matrix c(512, 256);
+  nn::GemmWorkspace ws;
+  double best = 0;
+  for (int rep = 0; rep < 5; ++rep) {
+    nn::Gemm(nn::Transpose::kNo, a, nn::Transpose::kNo, b, nn::GemmUpdate::kAssign, c, &ws);
+    int64_t n = 0;
+    const auto t0 = Clock::now();
+    double elapsed = 0;
+    while (elapsed < seconds / 5) {
+      nn::Gemm(nn::Transpose::kNo, a, nn::Transpose::kNo, b, nn::GemmUpdate::kAssign, c, &ws);
+      ++n;
+      elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+    }
+    best = std::max(best, 2.0 * 512 * 256 * 256 * n / elapsed / 1e9);
+  }
+  return best;
+}
+
+Row Measure(const std::string& algo, int robots, int width, double seconds) {
+  const EnvDims dims{.robots = robots, .obs = 60, .state = 60 * robots, .action = 2};
+  proto::AlgorithmConfig config;
+  config.set_algo(algo);
+  config.set_batch_size(512);
+  for (auto* n : {config.mutable_actor(), config.mutable_critic(), config.mutable_lyapunov()}) {
+    n->add_hidden(width);
+    n->add_hidden(width);
+  }
+  auto made = MakeAlgorithm(config, dims, 1);
+  Algorithm& a = **made;
+  const TransitionLayout layout(dims);
+  nn::Matrix rows = nn::Matrix::Random(layout.width, 512);
+  rows.row(layout.done).setZero();
+  nn::Vector weights = nn::Vector::Ones(512);
+  const Batch batch{&layout, nn::ConstMatrixMap(rows.data(), layout.width, 512),
+                    nn::ConstVectorMap(weights.data(), 512)};
+  std::vector<float> priorities(512);
+  Rng rng(2);
+  const bool two_tiers = a.uses_unsafe_store();
+  auto update = [&] {
+    a.UpdateSafe(batch, priorities, rng);
+    if (two_tiers) a.UpdateUnsafe(batch, priorities, rng);
+  };
+  for (int i = 0; i < 10; ++i) update();
+  const uint64_t flops0 = nn::GemmFlops();
+  int64_t n = 0;
+  const auto t0 = Clock::now();
+  double elapsed = 0;
+  while (elapsed < seconds || n < 4) {
+    update();
+    ++n;
+    elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  const double flops = static_cast<double>(nn::GemmFlops() - flops0);
+  return {algo, robots, width, n / elapsed, flops / elapsed / 1e9};
+}
+
+}  // namespace
+}  // namespace ubsrl::algo
+
+int main(int argc, char** argv) {
+  ubsrl::TuneMallocForThroughput();
+  absl::SetProgramUsageMessage("ubsrl-bench-learner [--seconds S] [--json]");
+  absl::ParseCommandLine(argc, argv);
+  const double seconds = absl::GetFlag(FLAGS_seconds);
+  if (!(seconds > 0)) {
+    std::fprintf(stderr, "ubsrl-bench-learner: --seconds must be > 0\n");
+    return 2;
+  }
+  const double gemm = ubsrl::algo::GemmRate(seconds);
+  std::vector<ubsrl::algo::Row> rows;
+  for (const char* algo : {"ubsrl", "td3"}) {
+    for (int robots : {1, 3}) {
+      for (int width : {64, 256}) {
+        rows.push_back(ubsrl::algo::Measure(algo, robots, width, seconds));
+        const auto& r = rows.back();
+        if (!absl::GetFlag(FLAGS_json)) {
+          std::printf("%-6s robots %d width %3d: %8.1f updates/s  %6.1f GFLOP/s  (%3.0f%% of GEMM)\n",
+                      r.algo.c_str(), r.robots, r.width, r.updates_per_second, r.gflops,
+                      100 * r.gflops / gemm);
+          std::fflush(stdout);
+        }
+      }
+    }
+  }
+  if (absl::GetFlag(FLAGS_json)) {
+    std::printf("{\"gemm_gflops\": %.1f, \"batch\": 512, \"updates\": [\n", gemm);
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const auto& r = rows[i];
+      std::printf("  {\"algo\": \"%s\", \"robots\": %d, \"width\": %d, \"updates_per_second\": "
+                  "%.1f, \"gflops\": %.1f, \"fraction_of_gemm\": %.3f}%s\n",
+                  r.algo.c_str(), r.robots, r.width, r.updates_per_second, r.gflops,
+                  r.gflops / gemm, i + 1 < rows.size() ? "," : "");
+    }
+    std::printf("]}\n");
+  } else {
+    std::printf("single-core GEMM 512x256*256x256: %.1f GFLOP/s\n", gemm);
+  }
+  return 0;
+}
