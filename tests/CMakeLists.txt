@@ -1,7 +1,7 @@
-# Counts heap allocations (C++ and ODE) in the test binaries that link it.
+# Counts heap allocations (operator new and malloc) in the test binaries that link it.
 add_library(ubsrl_test_alloc_counter STATIC ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cc)
 target_include_directories(ubsrl_test_alloc_counter PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ubsrl_test_alloc_counter PUBLIC PkgConfig::ODE)
+
 
 add_subdirectory(sim)
 foreach(dir common/nn common/algo server/replay server/trainer server/tool)

@@ -198,7 +198,7 @@ TEST_CASE("robots stay on the plane and upright", "[contract]") {
 }
 
 TEST_CASE("Step() performs no heap allocation after reset", "[contract][alloc]") {
-  testing::CountOdeAllocations();
+  REQUIRE(testing::CountsMalloc());  // ODE allocates with malloc
   for (const std::string& name : ScenarioNames()) {
     INFO(name);
     auto s = Make(name);

@@ -19,114 +19,8 @@
 #include "common/nn/sum_of_squares.h"
 #include "common/nn/target_update.h"
 #include "tests/common/nn/gradient_check.h"
+#include "tests/support/alloc_counter.h"
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define UBSRL_NN_TEST_COUNTS_MALLOC 0
-#else
-#define UBSRL_NN_TEST_COUNTS_MALLOC 1
-#endif
-
-namespace {
-
-std::atomic<long> g_news{0};
-std::atomic<long> g_mallocs{0};
-
-}  // namespace
-
-#if UBSRL_NN_TEST_COUNTS_MALLOC
-extern "C" {
-void* __libc_malloc(size_t size);
-void* __libc_calloc(size_t count, size_t size);
-void* __libc_realloc(void* p, size_t size);
-void* __libc_memalign(size_t alignment, size_t size);
-void __libc_free(void* p);
-
-void* malloc(size_t size) noexcept {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(size);
-}
-void* calloc(size_t count, size_t size) noexcept {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(count, size);
-}
-void* realloc(void* p, size_t size) noexcept {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(p, size);
-}
-void* memalign(size_t alignment, size_t size) noexcept {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_memalign(alignment, size);
-}
-void* aligned_alloc(size_t alignment, size_t size) noexcept {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_memalign(alignment, size);
-}
-int posix_memalign(void** out, size_t alignment, size_t size) noexcept {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  void* p = __libc_memalign(alignment, size);
-  if (p == nullptr) return ENOMEM;
-  *out = p;
-  return 0;
-}
-void free(void* p) noexcept { __libc_free(p); }
-}  // extern "C"
-#endif
-
-// Every replaceable form of operator new / delete, so no pairing crosses to another
-// implementation (a sanitizer runtime provides all of them).
-namespace {
-
-void* CountedNew(std::size_t size, std::size_t alignment) {
-  g_news.fetch_add(1, std::memory_order_relaxed);
-  if (size == 0) size = 1;
-  void* p = nullptr;
-  if (alignment <= alignof(std::max_align_t)) {
-    p = std::malloc(size);
-  } else if (posix_memalign(&p, alignment, size) != 0) {
-    p = nullptr;
-  }
-  return p;
-}
-void* CountedNewOrThrow(std::size_t size, std::size_t alignment) {
-  if (void* p = CountedNew(size, alignment)) return p;
-  throw std::bad_alloc();
-}
-constexpr std::size_t kDefault = alignof(std::max_align_t);
-
-}  // namespace
-
-void* operator new(std::size_t n) { return CountedNewOrThrow(n, kDefault); }
-void* operator new[](std::size_t n) { return CountedNewOrThrow(n, kDefault); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  return CountedNew(n, kDefault);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  return CountedNew(n, kDefault);
-}
-void* operator new(std::size_t n, std::align_val_t a) {
-  return CountedNewOrThrow(n, static_cast<std::size_t>(a));
-}
-void* operator new[](std::size_t n, std::align_val_t a) {
-  return CountedNewOrThrow(n, static_cast<std::size_t>(a));
-}
-void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  return CountedNew(n, static_cast<std::size_t>(a));
-}
-void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  return CountedNew(n, static_cast<std::size_t>(a));
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
 
 namespace ubsrl::nn {
 namespace {
@@ -136,12 +30,12 @@ using testing::RandomMatrix;
 // Allocations (new, malloc) since construction.
 class AllocationCounter {
  public:
-  long news() const { return g_news.load() - news_; }
-  long mallocs() const { return g_mallocs.load() - mallocs_; }
+  long news() const { return static_cast<long>(ubsrl::testing::NewCount()) - news_; }
+  long mallocs() const { return static_cast<long>(ubsrl::testing::MallocCount()) - mallocs_; }
 
  private:
-  long news_ = g_news.load();
-  long mallocs_ = g_mallocs.load();
+  long news_ = static_cast<long>(ubsrl::testing::NewCount());
+  long mallocs_ = static_cast<long>(ubsrl::testing::MallocCount());
 };
 
 constexpr int kBatch = 512;
@@ -212,7 +106,7 @@ TEST_CASE("The counter sees Eigen's own product allocations", "[nn][allocation]"
   Matrix c(256, 512);
   const AllocationCounter counter;
   c.noalias() = a * b;
-  if (UBSRL_NN_TEST_COUNTS_MALLOC) CHECK(counter.mallocs() > 0);
+  if (ubsrl::testing::CountsMalloc()) CHECK(counter.mallocs() > 0);
   CHECK(counter.news() == 0);
 }
 
@@ -249,7 +143,7 @@ TEST_CASE("A network grown by a larger batch allocates only on that first call",
   {
     const AllocationCounter counter;
     net.Forward(x);
-    if (UBSRL_NN_TEST_COUNTS_MALLOC) CHECK(counter.mallocs() > 0);
+    if (ubsrl::testing::CountsMalloc()) CHECK(counter.mallocs() > 0);
   }
   net.Backward(dy);
   const AllocationCounter counter;
