@@ -120,7 +120,8 @@ absl::Status ValidateAlgorithmFields(const proto::AlgorithmConfig& c) {
                absl::StrFormat("in [0, algorithm.lambda_max = %g]", c.lambda_max()),
                c.lambda_init());
   }
-  UBSRL_RETURN_IF_ERROR(InClosedUnit("algorithm.critic_unsafe_fraction", c.critic_unsafe_fraction()));
+  UBSRL_RETURN_IF_ERROR(
+      InClosedUnit("algorithm.critic_unsafe_fraction", c.critic_unsafe_fraction()));
 
   UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.cost_limit", c.cost_limit()));
   UBSRL_RETURN_IF_ERROR(Positive("algorithm.lagrange_lr", c.lagrange_lr()));
@@ -143,7 +144,8 @@ class FirstErrorCollector : public google::protobuf::io::ErrorCollector {
 
   void AddError(int line, google::protobuf::io::ColumnNumber column,
                 const std::string& message) override {
-    if (first_.empty()) first_ = absl::StrFormat("%s:%d:%d: %s", path_, line + 1, column + 1, message);
+    if (first_.empty())
+      first_ = absl::StrFormat("%s:%d:%d: %s", path_, line + 1, column + 1, message);
   }
   const std::string& first() const { return first_; }
 
@@ -155,8 +157,8 @@ class FirstErrorCollector : public google::protobuf::io::ErrorCollector {
 }  // namespace
 
 const std::vector<std::string>& AlgorithmNames() {
-  static const auto* names = new std::vector<std::string>{"ubsrl", "simplified_ubsrl", "td3",
-                                                          "sac",   "td3_lag",          "sac_lag"};
+  static const auto* names =
+      new std::vector<std::string>{"ubsrl", "simplified_ubsrl", "td3", "sac", "td3_lag", "sac_lag"};
   return *names;
 }
 

@@ -38,7 +38,8 @@ RecoveryTier::RecoveryTier(const EnvDims& dims, const proto::AlgorithmConfig& co
       dl_(1, config.batch_size()),
       l_sa_(dims.robots, config.batch_size()),
       action_grad_(dims.action, config.batch_size()),
-      own_action_(dims.action, config.batch_size()) {
+      own_action_(dims.action, config.batch_size()),
+      mask_(1, config.batch_size()) {
   const int joint = dims.state + dims.robots * dims.action;
   for (int i = 0; i < dims.robots; ++i) {
     robots_.push_back(
@@ -94,7 +95,13 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     // l_i = c_i + gamma_c (1 - d) L_i'(s', a')  (Eq. 22).
     auto lt = head_.Forward(r.lyap_target.Forward(next_in_.view()));
     auto cost = batch.cost(i);
-    for (int b = 0; b < n; ++b) target[b] = cost(b) + gamma_c * (1.0f - done(b)) * lt(0, b);
+    auto next_trigger = batch.next_trigger(i);
+    for (int b = 0; b < n; ++b) {
+      // Bootstrap only while robot i is still in danger at s': L_i is the discounted cost
+      // until the robot is back in the safe set, the horizon of the UUB recovery.
+      const float in_danger = next_trigger(b) >= m ? 1.0f : 0.0f;
+      target[b] = cost(b) + gamma_c * (1.0f - done(b)) * in_danger * lt(0, b);
+    }
     auto h = r.lyap.Forward(in_.view());
     auto l = head_.Forward(h);
     for (int b = 0; b < n; ++b) l_sa_(i, b) = l(0, b);
@@ -108,6 +115,17 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
   double actor_loss = 0, c1_sum = 0, c2_sum = 0;
   for (int i = 0; i < dims_.robots; ++i) {
     RobotNets& r = *robots_[i];
+    // J(rho_i) is an expectation over the states where rho_i acts: robot i in danger.
+    auto trigger = batch.trigger(i);
+    auto next_trigger = batch.next_trigger(i);
+    int acting = 0;
+    for (int b = 0; b < n; ++b) {
+      const bool in_danger = trigger(b) >= m;
+      mask_(0, b) = in_danger ? 1.0f : 0.0f;
+      acting += in_danger ? 1 : 0;
+    }
+    if (acting == 0) continue;
+    const float inv = 1.0f / static_cast<float>(acting);
     const float l1 = static_cast<float>(r.lambda1), l2 = static_cast<float>(r.lambda2);
     // Terms at s: -Q_i^1(s, rho_i(o_i), a_-i) + lambda1 L_i(s, rho_i(o_i), a_-i).
     own_action_.leftCols(n) = r.rho.Forward(batch.obs(i));
@@ -116,16 +134,19 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     x_in_.action(i) = own_action_.leftCols(n);
     nn::Mlp& critic = evolution_->critic(i);
     auto q = critic.Forward(x_in_.view());
-    for (int b = 0; b < n; ++b) actor_loss -= q(0, b) / n;
-    dy_.leftCols(n).setConstant(-1.0f / static_cast<float>(n));
+    for (int b = 0; b < n; ++b) {
+      actor_loss -= mask_(0, b) * q(0, b) * inv;
+      dy_(0, b) = -mask_(0, b) * inv;
+    }
     auto dxq = critic.Backward(nn::ConstMatrixMap(dy_.data(), 1, n), nn::Backprop::kInputOnly);
     action_grad_.leftCols(n) = dxq.middleRows(x_in_.action_row(i), dims_.action);
     auto h1 = r.lyap.Forward(x_in_.view());
     auto lx = head_.Forward(h1);
     double c1 = 0;
-    for (int b = 0; b < n; ++b) c1 += lx(0, b) - bound;
-    c1 /= n;
-    dl_.leftCols(n).setConstant(l1 / static_cast<float>(n));
+    for (int b = 0; b < n; ++b) {
+      c1 += mask_(0, b) * (lx(0, b) - bound) * inv;
+      dl_(0, b) = l1 * mask_(0, b) * inv;
+    }
     auto dh1 = head_.Backward(h1, nn::ConstMatrixMap(dl_.data(), 1, n));
     auto dxl = r.lyap.Backward(dh1, nn::Backprop::kInputOnly);
     action_grad_.leftCols(n) += dxl.middleRows(x_in_.action_row(i), dims_.action);
@@ -133,7 +154,8 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
                    nn::Backprop::kParametersOnly);
 
     // Term at s': lambda2 (L_i(s', rho_i(o'_i), a'_-i) - L_i(s, a) + alpha c_i), the
-    // sampled UUB decrease condition.
+    // sampled UUB decrease condition; L at s' counts only while robot i is still in danger
+    // (as in the critic's target).
     own_action_.leftCols(n) = r.rho.Forward(batch.next_obs(i));
     x_in_.SetState(batch.next_state());
     x_in_.SetActions(next_in_.actions());
@@ -142,9 +164,11 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     auto ly = head_.Forward(h2);
     auto cost = batch.cost(i);
     double c2 = 0;
-    for (int b = 0; b < n; ++b) c2 += ly(0, b) - l_sa_(i, b) + alpha * cost(b);
-    c2 /= n;
-    dl_.leftCols(n).setConstant(l2 / static_cast<float>(n));
+    for (int b = 0; b < n; ++b) {
+      const float still = next_trigger(b) >= m ? 1.0f : 0.0f;
+      c2 += mask_(0, b) * (still * ly(0, b) - l_sa_(i, b) + alpha * cost(b)) * inv;
+      dl_(0, b) = l2 * mask_(0, b) * still * inv;
+    }
     auto dh2 = head_.Backward(h2, nn::ConstMatrixMap(dl_.data(), 1, n));
     auto dxl2 = r.lyap.Backward(dh2, nn::Backprop::kInputOnly);
     action_grad_.leftCols(n) = dxl2.middleRows(x_in_.action_row(i), dims_.action);

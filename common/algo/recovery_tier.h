@@ -1,14 +1,19 @@
 // The recovery tier of UBSRL (paper §"Safe recovery strategy" and "Network architecture
 // optimization", Eqs. 14-19, 21-22; DESIGN §4), trained on the unsafe store U_D:
 //   Lyapunov safety-cost critic  L_i(s, a) = sum_j h_j(s, a)^2 >= 0 (LAC's construction)
-//     target  l_i = c_i + gamma_c (1 - d) L_i'(s', a')                      (Eq. 22)
+//     target  l_i = c_i + gamma_c (1 - d) [e'_i >= m] L_i'(s', a')          (Eq. 22)
+//     The indicator [e'_i >= m] (robot i still in danger at s') is our reading: L_i is the
+//     discounted cost until the robot is back in the safe set, the horizon over which UUB
+//     promises recovery; U_D holds no safe-set states to bootstrap L from.
 //     loss    importance-weighted MSE of L_i(s, a) against l_i              (Eq. 21)
 //     a'_k is what robot k would do at s': its target recovery actor rho_k' when its
 //     trigger at s' is >= m, else its target evolution actor mu_k'.
-//   recovery actor rho_i(o_i), minimising on U_D (Eq. 17; the two constraints of DESIGN §4)
+//   recovery actor rho_i(o_i), minimising over the U_D samples where robot i is in danger
+//   (e_i >= m, where rho_i acts) (Eq. 17; the two constraints of DESIGN §4)
 //     J = E[ -Q_i^1(s, rho_i(o_i), a_-i)
 //            + lambda1_i (L_i(s, rho_i(o_i), a_-i) - k m)                   (cost bound)
-//            + lambda2_i (L_i(s', rho_i(o'_i), a'_-i) - L_i(s, a) + alpha c_i) ]  (UUB decrease)
+//            + lambda2_i ([e'_i >= m] L_i(s', rho_i(o'_i), a'_-i) - L_i(s, a) + alpha c_i) ]
+//                                                                         (UUB decrease)
 //     with Q_i^1 the evolution tier's critic (read, not trained here).
 //   multipliers by projected gradient ascent on the constraint values (Eq. 19):
 //     lambda <- clip(lambda + eta * mean(constraint), 0, lambda_max).
@@ -80,7 +85,7 @@ class RecoveryTier {
   std::vector<std::unique_ptr<RobotNets>> robots_;
   nn::SumOfSquaresHead head_;
   JointInput in_, next_in_, x_in_;
-  nn::Matrix target_, grad_, td_, dy_, dl_, l_sa_, action_grad_, own_action_;
+  nn::Matrix target_, grad_, td_, dy_, dl_, l_sa_, action_grad_, own_action_, mask_;
   double lyap_loss_ = 0, actor_loss_ = 0, cost_constraint_ = 0, decrease_constraint_ = 0;
 };
 

@@ -1,5 +1,7 @@
 #include "server/tool/flags.h"
 
+#include <set>
+
 #include "absl/flags/flag.h"
 
 ABSL_FLAG(std::string, scenario, "", "scenario name (see `ubsrl scenarios`)");
@@ -18,3 +20,27 @@ ABSL_FLAG(int64_t, steps, 0, "train: env steps of the whole run (joint transitio
 ABSL_FLAG(std::string, out, "", "train: output directory (config, CSV logs, checkpoint)");
 ABSL_FLAG(std::string, config, "", "train: experiment config in protobuf text format");
 ABSL_FLAG(bool, resume, false, "train: continue the run checkpointed in --out");
+
+namespace ubsrl::tool {
+namespace {
+
+std::set<std::string, std::less<>>& GivenFlags() {
+  static auto* given = new std::set<std::string, std::less<>>;
+  return *given;
+}
+
+}  // namespace
+
+void RecordGivenFlags(int argc, char** argv) {
+  for (int k = 1; k < argc; ++k) {
+    std::string_view arg = argv[k];
+    if (arg == "--") break;
+    if (arg.size() < 2 || arg[0] != '-') continue;
+    arg.remove_prefix(arg[1] == '-' ? 2 : 1);
+    GivenFlags().emplace(arg.substr(0, arg.find('=')));
+  }
+}
+
+bool FlagGiven(std::string_view name) { return GivenFlags().contains(name); }
+
+}  // namespace ubsrl::tool

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "absl/flags/declare.h"
 
@@ -21,5 +22,16 @@ ABSL_DECLARE_FLAG(int64_t, steps);
 ABSL_DECLARE_FLAG(std::string, out);
 ABSL_DECLARE_FLAG(std::string, config);
 ABSL_DECLARE_FLAG(bool, resume);
+
+namespace ubsrl::tool {
+
+// Remembers which flags argv names (`--name`, `-name`, `--name=value`; up to a lone "--"), so
+// that a flag given with its default value still overrides a config file. Call once in main()
+// with the unparsed arguments.
+void RecordGivenFlags(int argc, char** argv);
+// Whether flag `name` was on the command line recorded by RecordGivenFlags().
+bool FlagGiven(std::string_view name);
+
+}  // namespace ubsrl::tool
 
 #endif  // UBSRL_SERVER_TOOL_FLAGS_H_

@@ -7,6 +7,7 @@
 #include "absl/flags/usage.h"
 #include "common/malloc_tuning.h"
 #include "server/tool/commands.h"
+#include "server/tool/flags.h"
 #include "server/tool/train_command.h"
 
 namespace {
@@ -29,6 +30,7 @@ constexpr const char* kUsage =
 int main(int argc, char** argv) {
   ubsrl::TuneMallocForThroughput();
   absl::SetProgramUsageMessage(kUsage);
+  ubsrl::tool::RecordGivenFlags(argc, argv);
   std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
   std::vector<std::string> args(positional.begin() + 1, positional.end());
   if (args.empty()) {

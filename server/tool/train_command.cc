@@ -3,9 +3,7 @@
 #include <cstdio>
 #include <string>
 
-#include "absl/flags/commandlineflag.h"
 #include "absl/flags/flag.h"
-#include "absl/flags/reflection.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/str_format.h"
 #include "common/algo/config_validation.h"
@@ -17,11 +15,6 @@
 namespace ubsrl::tool {
 namespace {
 
-bool Given(const char* flag) {
-  const absl::CommandLineFlag* f = absl::FindCommandLineFlag(flag);
-  return f != nullptr && f->IsSpecifiedOnCommandLine();
-}
-
 // The config file, the checkpoint's config or the defaults, with the given flags on top.
 absl::StatusOr<proto::TrainConfig> BuildConfig(const std::string& out, bool resume) {
   proto::TrainConfig config;
@@ -32,17 +25,20 @@ absl::StatusOr<proto::TrainConfig> BuildConfig(const std::string& out, bool resu
     config = *std::move(loaded);
   } else if (resume) {
     auto checkpoint = trainer::ReadCheckpoint(trainer::RunDir(out).checkpoint());
+    if (absl::IsNotFound(checkpoint.status())) {
+      return absl::NotFoundError(absl::StrFormat("--resume: no checkpoint in '%s'", out));
+    }
     if (!checkpoint.ok()) {
       return absl::Status(checkpoint.status().code(),
                           absl::StrFormat("--resume: %s", checkpoint.status().message()));
     }
     config = checkpoint->config();
   }
-  if (Given("scenario")) config.set_scenario(absl::GetFlag(FLAGS_scenario));
-  if (Given("robots")) config.set_robots(absl::GetFlag(FLAGS_robots));
-  if (Given("seed")) config.set_seed(absl::GetFlag(FLAGS_seed));
-  if (Given("steps")) config.set_steps(absl::GetFlag(FLAGS_steps));
-  if (Given("algo")) config.mutable_algorithm()->set_algo(absl::GetFlag(FLAGS_algo));
+  if (FlagGiven("scenario")) config.set_scenario(absl::GetFlag(FLAGS_scenario));
+  if (FlagGiven("robots")) config.set_robots(absl::GetFlag(FLAGS_robots));
+  if (FlagGiven("seed")) config.set_seed(absl::GetFlag(FLAGS_seed));
+  if (FlagGiven("steps")) config.set_steps(absl::GetFlag(FLAGS_steps));
+  if (FlagGiven("algo")) config.mutable_algorithm()->set_algo(absl::GetFlag(FLAGS_algo));
   return config;
 }
 
@@ -79,8 +75,8 @@ int TrainCommand(const std::vector<std::string>& args) {
   trainer::LocalTrainer& t = **made;
   const proto::TrainConfig& c = t.config();
   std::printf("%s %s on %s (%d robot(s)), %lld env steps, seed %llu, output %s\n",
-              resume ? "resuming" : "training", c.algorithm().algo().c_str(),
-              c.scenario().c_str(), c.robots(), static_cast<long long>(c.steps()),
+              resume ? "resuming" : "training", c.algorithm().algo().c_str(), c.scenario().c_str(),
+              c.robots(), static_cast<long long>(c.steps()),
               static_cast<unsigned long long>(c.seed()), out.c_str());
   std::fflush(stdout);
   auto result = t.Run();
@@ -88,10 +84,14 @@ int TrainCommand(const std::vector<std::string>& args) {
     PrintError("training failed: " + std::string(result.status().message()));
     return kExitFailure;
   }
-  std::printf("%s at env step %lld: %lld episodes, %lld updates in %.1f s; checkpoint %s\n",
-              result->stopped ? "stopped" : "done", static_cast<long long>(result->env_steps),
-              static_cast<long long>(result->episodes), static_cast<long long>(result->updates),
-              result->seconds, trainer::RunDir(out).checkpoint().c_str());
+  std::printf(
+      "%s at env step %lld: %lld episodes, %lld safe + %lld unsafe updates (%lld transitions "
+      "to the unsafe store) in %.1f s; checkpoint %s\n",
+      result->stopped ? "stopped" : "done", static_cast<long long>(result->env_steps),
+      static_cast<long long>(result->episodes), static_cast<long long>(result->safe_updates),
+      static_cast<long long>(result->unsafe_updates),
+      static_cast<long long>(result->unsafe_transitions), result->seconds,
+      trainer::RunDir(out).checkpoint().c_str());
   if (result->last_eval.has_value()) {
     const trainer::EvalResult& e = *result->last_eval;
     std::printf("last evaluation: success %s, risk %s, timeout %s, return %.3f, cost %.2f\n",

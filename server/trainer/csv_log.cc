@@ -29,8 +29,8 @@ absl::Status KeepThroughStep(const std::string& path, const std::string& header,
   for (absl::string_view line : absl::StrSplit(*text, '\n', absl::SkipEmpty())) {
     if (first) {
       if (line != header) {
-        return absl::FailedPreconditionError(absl::StrCat(
-            path, " has the columns '", line, "'; this run writes '", header, "'"));
+        return absl::FailedPreconditionError(
+            absl::StrCat(path, " has the columns '", line, "'; this run writes '", header, "'"));
       }
       first = false;
     } else {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iterator>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -21,12 +22,19 @@ namespace {
 
 using Clock = Progress::Clock;
 
-const std::vector<std::string> kEpisodeColumns = {"step",  "episode", "return",      "cost",
-                                                  "steps", "outcome", "wall_seconds"};
-const std::vector<std::string> kEvalColumns = {
-    "step",          "success_rate",  "risk_rate",    "timeout_rate",
-    "mean_return",   "mean_cost",     "recovery_mean", "recovery_p95",
-    "recovery_max",  "never_recovered_share",         "trigger_decrease_share"};
+constexpr const char* kEpisodeColumns[] = {"step",  "episode", "return",      "cost",
+                                           "steps", "outcome", "wall_seconds"};
+constexpr const char* kEvalColumns[] = {"step",
+                                        "success_rate",
+                                        "risk_rate",
+                                        "timeout_rate",
+                                        "mean_return",
+                                        "mean_cost",
+                                        "recovery_mean",
+                                        "recovery_p95",
+                                        "recovery_max",
+                                        "never_recovered_share",
+                                        "trigger_decrease_share"};
 
 absl::Status WithContext(absl::string_view context, const absl::Status& status) {
   if (status.ok()) return status;
@@ -56,10 +64,9 @@ absl::StatusOr<std::unique_ptr<LocalTrainer>> LocalTrainer::Create(
     UBSRL_ASSIGN_OR_RETURN(checkpoint, ReadCheckpoint(dir.checkpoint()));
     UBSRL_RETURN_IF_ERROR(CheckResumable(checkpoint->config(), resolved));
   }
-  UBSRL_ASSIGN_OR_RETURN(
-      std::unique_ptr<algo::Algorithm> algorithm,
-      algo::MakeAlgorithm(resolved.algorithm(), dims,
-                          StreamSeed(resolved.seed(), SeedStream::kAlgorithm)));
+  UBSRL_ASSIGN_OR_RETURN(std::unique_ptr<algo::Algorithm> algorithm,
+                         algo::MakeAlgorithm(resolved.algorithm(), dims,
+                                             StreamSeed(resolved.seed(), SeedStream::kAlgorithm)));
   std::unique_ptr<LocalTrainer> trainer(
       new LocalTrainer(resolved, options, std::move(env), std::move(algorithm)));
   UBSRL_RETURN_IF_ERROR(trainer->Init(checkpoint ? &*checkpoint : nullptr));
@@ -109,22 +116,23 @@ absl::Status LocalTrainer::Init(const proto::Checkpoint* checkpoint) {
                                                          a.batch_size(), layout_, anneal));
   }
   if (config_.eval_episodes() > 0) {
-    UBSRL_ASSIGN_OR_RETURN(
-        std::unique_ptr<sim::Scenario> eval_env,
-        sim::MakeScenario(config_.scenario(), {.num_robots = config_.robots()}));
+    UBSRL_ASSIGN_OR_RETURN(std::unique_ptr<sim::Scenario> eval_env,
+                           sim::MakeScenario(config_.scenario(), {.num_robots = config_.robots()}));
     evaluator_ = std::make_unique<Evaluator>(std::move(eval_env), config_.eval_episodes(),
                                              config_.seed(), threshold_);
   }
 
   algorithm_->AppendMetrics(&metrics_);
-  std::vector<std::string> eval_columns = kEvalColumns;
+  const std::vector<std::string> episode_columns(std::begin(kEpisodeColumns),
+                                                 std::end(kEpisodeColumns));
+  std::vector<std::string> eval_columns(std::begin(kEvalColumns), std::end(kEvalColumns));
   for (const algo::Metric& m : metrics_) {
     metric_columns_.push_back(m.name);
     eval_columns.push_back(m.name);
   }
   const bool resume = checkpoint != nullptr;
   UBSRL_ASSIGN_OR_RETURN(episodes_log_,
-                         CsvLog::Open(dir_.episodes(), kEpisodeColumns, resume, env_steps_));
+                         CsvLog::Open(dir_.episodes(), episode_columns, resume, env_steps_));
   UBSRL_ASSIGN_OR_RETURN(eval_log_, CsvLog::Open(dir_.eval(), eval_columns, resume, env_steps_));
   if (resume && eval_log_->resumed_last_step() == env_steps_) last_eval_step_ = env_steps_;
   UBSRL_RETURN_IF_ERROR(WriteFileAtomically(dir_.config(), ConfigText(config_)));
@@ -144,7 +152,6 @@ absl::StatusOr<TrainResult> LocalTrainer::Run() {
   std::optional<StopSignalScope> signals;
   if (options_.handle_signals) signals.emplace();
   const Clock::time_point start = Clock::now();
-  const int64_t start_updates = updates_;
 
   StartEpisode();
   while (env_steps_ < config_.steps() && !StopRequested()) {
@@ -166,7 +173,9 @@ absl::StatusOr<TrainResult> LocalTrainer::Run() {
   }
   result.env_steps = env_steps_;
   result.episodes = episodes_;
-  result.updates = updates_ - start_updates;
+  result.safe_updates = safe_->updates();
+  result.unsafe_updates = unsafe_ != nullptr ? unsafe_->updates() : 0;
+  result.unsafe_transitions = unsafe_transitions_;
   result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   result.last_eval = last_eval_;
   return result;
@@ -221,10 +230,9 @@ absl::Status LocalTrainer::EnvStep() {
                         .done = terminal,
                         .tiers = tiers_},
                        row_);
-  StoreLearner& store =
-      unsafe_ != nullptr && algorithm_->RouteToUnsafe(triggers_, env_->triggers()) ? *unsafe_
-                                                                                   : *safe_;
-  UBSRL_RETURN_IF_ERROR(store.Insert(row_));
+  const bool unsafe = unsafe_ != nullptr && algorithm_->RouteToUnsafe(triggers_, env_->triggers());
+  unsafe_transitions_ += unsafe ? 1 : 0;
+  UBSRL_RETURN_IF_ERROR((unsafe ? *unsafe_ : *safe_).Insert(row_));
   if (!env_->done()) {
     CopyCurrentState();
     return absl::OkStatus();
@@ -256,13 +264,9 @@ absl::Status LocalTrainer::EndEpisode() {
 absl::Status LocalTrainer::UpdateRound() {
   const uint64_t schedule_step = static_cast<uint64_t>(env_steps_ - config_.update_after());
   for (int r = 0; r < config_.updates_per_round(); ++r) {
-    UBSRL_ASSIGN_OR_RETURN(const bool safe_trained,
-                           safe_->TrainStep(*algorithm_, schedule_step, learn_rng_));
-    updates_ += safe_trained ? 1 : 0;
+    UBSRL_RETURN_IF_ERROR(safe_->TrainStep(*algorithm_, schedule_step, learn_rng_).status());
     if (unsafe_ != nullptr) {
-      UBSRL_ASSIGN_OR_RETURN(const bool unsafe_trained,
-                             unsafe_->TrainStep(*algorithm_, schedule_step, learn_rng_));
-      updates_ += unsafe_trained ? 1 : 0;
+      UBSRL_RETURN_IF_ERROR(unsafe_->TrainStep(*algorithm_, schedule_step, learn_rng_).status());
     }
   }
   return absl::OkStatus();
@@ -323,7 +327,8 @@ absl::Status LocalTrainer::SaveCheckpoint() {
 void LocalTrainer::PrintProgress() {
   metrics_.clear();
   algorithm_->AppendMetrics(&metrics_);
-  progress_->Print(Clock::now(), env_steps_, updates_, metrics_);
+  const int64_t updates = safe_->updates() + (unsafe_ != nullptr ? unsafe_->updates() : 0);
+  progress_->Print(Clock::now(), env_steps_, updates, metrics_);
 }
 
 }  // namespace ubsrl::trainer

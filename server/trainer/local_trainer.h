@@ -57,11 +57,13 @@ struct LocalTrainerOptions {
 };
 
 struct TrainResult {
-  int64_t env_steps = 0;      // total, including steps before a resume
-  int64_t episodes = 0;       // completed training episodes, total
-  int64_t updates = 0;        // gradient steps of this process, both stores
-  bool stopped = false;       // ended early by a stop request
-  double seconds = 0.0;       // wall time of Run()
+  int64_t env_steps = 0;           // total, including steps before a resume
+  int64_t episodes = 0;            // completed training episodes, total
+  int64_t safe_updates = 0;        // gradient steps of this process on U_S
+  int64_t unsafe_updates = 0;      // and on U_D
+  int64_t unsafe_transitions = 0;  // of this process's transitions, those routed to U_D
+  bool stopped = false;            // ended early by a stop request
+  double seconds = 0.0;            // wall time of Run()
   std::optional<EvalResult> last_eval;
 };
 
@@ -111,7 +113,7 @@ class LocalTrainer {
   std::vector<algo::Metric> metrics_;
 
   Rng act_rng_, learn_rng_;
-  int64_t env_steps_ = 0, episodes_ = 0, updates_ = 0;
+  int64_t env_steps_ = 0, episodes_ = 0, unsafe_transitions_ = 0;
   int64_t last_eval_step_ = -1, last_checkpoint_step_ = -1;
   std::optional<EvalResult> last_eval_;
 

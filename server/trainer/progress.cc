@@ -32,10 +32,8 @@ Progress::Progress(std::FILE* out, bool tty, int64_t total_steps, int64_t start_
       tty_(tty),
       interval_(tty ? std::chrono::milliseconds(500) : std::chrono::seconds(10)),
       total_steps_(total_steps),
-      start_(Clock::now()),
-      last_(start_),
-      next_(start_ + interval_),
-      start_steps_(start_steps),
+      last_(Clock::now()),
+      next_(last_ + interval_),
       last_steps_(start_steps),
       last_updates_(start_updates) {}
 
@@ -47,11 +45,12 @@ void Progress::AddEpisode(double episode_return, double episode_cost, bool succe
 void Progress::Print(Clock::time_point now, int64_t env_steps, int64_t updates,
                      const std::vector<algo::Metric>& metrics) {
   const double dt = std::chrono::duration<double>(now - last_).count();
-  const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double steps_per_s = dt > 0 ? (env_steps - last_steps_) / dt : 0.0;
   const double updates_per_s = dt > 0 ? (updates - last_updates_) / dt : 0.0;
-  const double average = elapsed > 0 ? (env_steps - start_steps_) / elapsed : 0.0;
-  const double eta = average > 0 ? (total_steps_ - env_steps) / average : -1.0;
+  smoothed_steps_per_s_ =
+      smoothed_steps_per_s_ > 0 ? 0.7 * smoothed_steps_per_s_ + 0.3 * steps_per_s : steps_per_s;
+  const double eta =
+      smoothed_steps_per_s_ > 0 ? (total_steps_ - env_steps) / smoothed_steps_per_s_ : -1.0;
 
   std::string episodes = "no episode yet";
   const int n = static_cast<int>(std::min<int64_t>(episodes_, kWindow));
@@ -62,8 +61,8 @@ void Progress::Print(Clock::time_point now, int64_t env_steps, int64_t updates,
       cost += recent_[k].cost;
       success += recent_[k].success ? 1 : 0;
     }
-    episodes = absl::StrFormat("return %.3g cost %.3g success %.0f%% (last %d)", ret / n,
-                               cost / n, 100 * success / n, n);
+    episodes = absl::StrFormat("return %.3g cost %.3g success %.0f%% (last %d)", ret / n, cost / n,
+                               100 * success / n, n);
   }
   std::string figures;
   for (const algo::Metric& m : metrics) {
@@ -71,10 +70,10 @@ void Progress::Print(Clock::time_point now, int64_t env_steps, int64_t updates,
     absl::StrAppend(&figures, figures.empty() ? " | " : " ", m.name, " ",
                     absl::StrFormat("%.3g", m.value));
   }
-  const std::string line = absl::StrFormat(
-      "step %d/%d (%.1f%%) %.0f steps/s %.1f updates/s | %s%s | ETA %s", env_steps, total_steps_,
-      100.0 * env_steps / std::max<int64_t>(total_steps_, 1), steps_per_s, updates_per_s,
-      episodes, figures, FormatDuration(eta));
+  const std::string line =
+      absl::StrFormat("step %d/%d (%.1f%%) %.0f steps/s %.1f updates/s | %s%s | ETA %s", env_steps,
+                      total_steps_, 100.0 * env_steps / std::max<int64_t>(total_steps_, 1),
+                      steps_per_s, updates_per_s, episodes, figures, FormatDuration(eta));
   if (tty_) {
     std::fprintf(out_, "\r%s\033[K", line.c_str());
   } else {

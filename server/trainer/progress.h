@@ -2,7 +2,8 @@
 // about every 0.5 s; otherwise (a log file, journald): a full line about every 10 s. Shows env
 // steps, steps/s and updates/s since the last line, the mean return, cost and success rate of
 // the recent training episodes, the algorithm's multipliers (all its metrics on full lines)
-// and the ETA at the average speed of this process.
+// and the ETA at a moving average of the speed (weight 0.3 on the latest interval, so the fast
+// random warm-up does not linger in it).
 // Not thread-safe. Due() is O(1) and allocation-free; printing allocates (twice a second).
 #ifndef UBSRL_SERVER_TRAINER_PROGRESS_H_
 #define UBSRL_SERVER_TRAINER_PROGRESS_H_
@@ -51,8 +52,9 @@ class Progress {
   bool tty_;
   Clock::duration interval_;
   int64_t total_steps_;
-  Clock::time_point start_, last_, next_;
-  int64_t start_steps_, last_steps_, last_updates_;
+  Clock::time_point last_, next_;
+  int64_t last_steps_, last_updates_;
+  double smoothed_steps_per_s_ = 0.0;
   std::array<Episode, kWindow> recent_;
   int64_t episodes_ = 0;
   bool printed_ = false;

@@ -28,8 +28,12 @@ void FillDefaults(Message* message) {
     }
     if (r->HasField(*message, f)) continue;
     switch (f->cpp_type()) {
-      case FieldDescriptor::CPPTYPE_INT32: r->SetInt32(message, f, f->default_value_int32()); break;
-      case FieldDescriptor::CPPTYPE_INT64: r->SetInt64(message, f, f->default_value_int64()); break;
+      case FieldDescriptor::CPPTYPE_INT32:
+        r->SetInt32(message, f, f->default_value_int32());
+        break;
+      case FieldDescriptor::CPPTYPE_INT64:
+        r->SetInt64(message, f, f->default_value_int64());
+        break;
       case FieldDescriptor::CPPTYPE_UINT32:
         r->SetUInt32(message, f, f->default_value_uint32());
         break;
@@ -39,13 +43,20 @@ void FillDefaults(Message* message) {
       case FieldDescriptor::CPPTYPE_DOUBLE:
         r->SetDouble(message, f, f->default_value_double());
         break;
-      case FieldDescriptor::CPPTYPE_FLOAT: r->SetFloat(message, f, f->default_value_float()); break;
-      case FieldDescriptor::CPPTYPE_BOOL: r->SetBool(message, f, f->default_value_bool()); break;
-      case FieldDescriptor::CPPTYPE_ENUM: r->SetEnum(message, f, f->default_value_enum()); break;
+      case FieldDescriptor::CPPTYPE_FLOAT:
+        r->SetFloat(message, f, f->default_value_float());
+        break;
+      case FieldDescriptor::CPPTYPE_BOOL:
+        r->SetBool(message, f, f->default_value_bool());
+        break;
+      case FieldDescriptor::CPPTYPE_ENUM:
+        r->SetEnum(message, f, f->default_value_enum());
+        break;
       case FieldDescriptor::CPPTYPE_STRING:
         r->SetString(message, f, f->default_value_string());
         break;
-      case FieldDescriptor::CPPTYPE_MESSAGE: break;
+      case FieldDescriptor::CPPTYPE_MESSAGE:
+        break;
     }
   }
 }
@@ -72,6 +83,7 @@ absl::Status CheckResumable(const proto::TrainConfig& checkpointed,
     for (const char* name : {"steps", "eval_every", "eval_episodes", "checkpoint_every"}) {
       differ.IgnoreField(d->FindFieldByName(name));
     }
+    differ.set_report_ignores(false);
     differ.ReportDifferencesToString(&report);
     if (differ.Compare(checkpointed, requested)) return absl::OkStatus();
   }

@@ -30,8 +30,8 @@ absl::StatusOr<std::unique_ptr<StoreLearner>> StoreLearner::Create(
   config.eps = replay.eps();
   auto store = replay::PrioritizedReplay::Create(config, static_cast<size_t>(layout.width));
   if (!store.ok()) return Prefixed(kind, store.status());
-  return std::unique_ptr<StoreLearner>(new StoreLearner(
-      kind, *std::move(store), batch_size, layout, replay::BetaSchedule(config)));
+  return std::unique_ptr<StoreLearner>(
+      new StoreLearner(kind, *std::move(store), batch_size, layout, replay::BetaSchedule(config)));
 }
 
 StoreLearner::StoreLearner(StoreKind kind, std::unique_ptr<replay::PrioritizedReplay> replay,

@@ -30,9 +30,11 @@ class StoreLearner {
   // sampling `batch_size` rows per step with beta annealed from replay.beta0 to 1 over
   // `beta_anneal_steps` schedule steps (see TrainStep). InvalidArgument naming the field of a
   // bad replay config.
-  static absl::StatusOr<std::unique_ptr<StoreLearner>> Create(
-      StoreKind kind, const proto::ReplayConfig& replay, int batch_size,
-      const algo::TransitionLayout& layout, uint64_t beta_anneal_steps);
+  static absl::StatusOr<std::unique_ptr<StoreLearner>> Create(StoreKind kind,
+                                                              const proto::ReplayConfig& replay,
+                                                              int batch_size,
+                                                              const algo::TransitionLayout& layout,
+                                                              uint64_t beta_anneal_steps);
 
   // Adds one packed transition (layout.width floats) with the store's max priority.
   absl::Status Insert(std::span<const float> row);

@@ -1,0 +1,274 @@
+#include "server/trainer/local_trainer.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_split.h"
+#include "common/algo/config_validation.h"
+#include "server/trainer/run_config.h"
+#include "server/trainer/run_dir.h"
+#include "server/trainer/stop_signal.h"
+
+namespace ubsrl::trainer {
+namespace {
+
+// A small, fast run: td3 on circle, 3000 env steps = 6 episodes, tiny networks and batch.
+proto::TrainConfig SmallConfig(const std::string& algo = "td3") {
+  proto::TrainConfig c;
+  c.set_scenario("circle");
+  c.set_seed(7);
+  c.set_steps(3000);
+  c.set_start_steps(1000);
+  c.set_update_after(1000);
+  c.set_eval_every(1500);
+  c.set_eval_episodes(2);
+  c.set_checkpoint_every(1000);
+  proto::AlgorithmConfig* a = c.mutable_algorithm();
+  a->set_algo(algo);
+  a->set_batch_size(64);
+  for (proto::NetworkConfig* n : {a->mutable_actor(), a->mutable_critic(), a->mutable_lyapunov()}) {
+    n->add_hidden(32);
+    n->add_hidden(32);
+  }
+  a->mutable_safe_replay()->set_capacity(10000);
+  a->mutable_unsafe_replay()->set_capacity(10000);
+  return c;
+}
+
+// A fresh directory under the temp dir, removed at the end of the test.
+struct TempDir {
+  explicit TempDir(const std::string& name)
+      : path((std::filesystem::temp_directory_path() /
+              ("ubsrl_trainer_" + std::to_string(::getpid()) + "_" + name))
+                 .string()) {
+    std::filesystem::remove_all(path);
+  }
+  ~TempDir() { std::filesystem::remove_all(path); }
+  std::string path;
+};
+
+LocalTrainerOptions Options(const std::string& dir, bool resume = false) {
+  return {.out_dir = dir, .resume = resume, .progress = nullptr};
+}
+
+// CSV rows as fields, without the header (returned separately).
+std::vector<std::vector<std::string>> ReadCsv(const std::string& path, std::string* header) {
+  std::ifstream f(path);
+  std::string line;
+  std::getline(f, line);
+  *header = line;
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(f, line)) rows.push_back(absl::StrSplit(line, ','));
+  return rows;
+}
+
+double Number(const std::string& field) {
+  double v = 0;
+  REQUIRE(absl::SimpleAtod(field, &v));
+  return v;
+}
+
+absl::StatusOr<TrainResult> Train(const proto::TrainConfig& c, const LocalTrainerOptions& o) {
+  auto trainer = LocalTrainer::Create(c, o);
+  if (!trainer.ok()) return trainer.status();
+  return (*trainer)->Run();
+}
+
+TEST_CASE("A short td3 run writes its logs, config and checkpoint", "[trainer][local]") {
+  TempDir dir("td3");
+  const auto result = Train(SmallConfig(), Options(dir.path));
+  REQUIRE(result.ok());
+  CHECK(result->env_steps == 3000);
+  CHECK(result->episodes == 6);
+  CHECK(result->safe_updates == 1001);  // every 2nd step from step 1000 through 3000
+  CHECK(result->unsafe_updates == 0);
+  CHECK(result->unsafe_transitions == 0);  // td3 keeps one store
+  CHECK_FALSE(result->stopped);
+  REQUIRE(result->last_eval.has_value());
+  const RunDir run(dir.path);
+
+  std::string header;
+  const auto episodes = ReadCsv(run.episodes(), &header);
+  CHECK(header == "step,episode,return,cost,steps,outcome,wall_seconds");
+  REQUIRE(episodes.size() == 6);
+  for (size_t k = 0; k < episodes.size(); ++k) {
+    REQUIRE(episodes[k].size() == 7);
+    CHECK(Number(episodes[k][0]) == 500.0 * (k + 1));
+    CHECK(Number(episodes[k][1]) == k + 1.0);
+    CHECK(Number(episodes[k][3]) >= 0.0);
+    CHECK(Number(episodes[k][4]) == 500);
+    const std::string& outcome = episodes[k][5];
+    CHECK((outcome == "success" || outcome == "risk" || outcome == "timeout"));
+    CHECK(Number(episodes[k][6]) >= 0.0);
+  }
+
+  const auto evals = ReadCsv(run.eval(), &header);
+  CHECK(header.rfind("step,success_rate,risk_rate,timeout_rate,mean_return,mean_cost,recovery_mean,"
+                     "recovery_p95,recovery_max,never_recovered_share,trigger_decrease_share,",
+                     0) == 0);
+  CHECK(header.find("critic_loss") != std::string::npos);
+  REQUIRE(evals.size() == 2);
+  CHECK(Number(evals[0][0]) == 1500);
+  CHECK(Number(evals[1][0]) == 3000);
+  for (const auto& row : evals) {
+    CHECK(Number(row[1]) + Number(row[2]) + Number(row[3]) == Approx(1.0));
+    CHECK(Number(row[5]) >= 0.0);
+  }
+
+  const auto config = algo::LoadTrainConfig(run.config());
+  REQUIRE(config.ok());
+  CHECK(config->robots() == 1);
+  CHECK(config->algorithm().has_gamma());  // defaults written out
+  CHECK(CheckResumable(ResolveConfig(SmallConfig(), 1), *config).ok());
+
+  const auto checkpoint = ReadCheckpoint(run.checkpoint());
+  REQUIRE(checkpoint.ok());
+  CHECK(checkpoint->env_steps() == 3000);
+  CHECK(checkpoint->episodes() == 6);
+  CHECK(checkpoint->config().steps() == 3000);
+  CHECK(checkpoint->algorithm().algo() == "td3");
+  CHECK(checkpoint->algorithm().networks_size() > 0);
+  CHECK_FALSE(std::filesystem::exists(run.checkpoint() + ".tmp"));
+}
+
+TEST_CASE("Runs are reproducible from the config", "[trainer][local]") {
+  TempDir a("repro_a"), b("repro_b");
+  REQUIRE(Train(SmallConfig(), Options(a.path)).ok());
+  REQUIRE(Train(SmallConfig(), Options(b.path)).ok());
+  std::string header;
+  const auto ea = ReadCsv(RunDir(a.path).episodes(), &header);
+  const auto eb = ReadCsv(RunDir(b.path).episodes(), &header);
+  REQUIRE(ea.size() == eb.size());
+  for (size_t k = 0; k < ea.size(); ++k) {
+    CHECK(std::vector(ea[k].begin(), ea[k].end() - 1) ==
+          std::vector(eb[k].begin(), eb[k].end() - 1));  // all but the wall time
+  }
+  const auto ca = ReadCheckpoint(RunDir(a.path).checkpoint());
+  const auto cb = ReadCheckpoint(RunDir(b.path).checkpoint());
+  REQUIRE((ca.ok() && cb.ok()));
+  CHECK(ca->SerializeAsString() == cb->SerializeAsString());
+}
+
+TEST_CASE("Resume continues from the checkpoint", "[trainer][local]") {
+  TempDir dir("resume");
+  REQUIRE(Train(SmallConfig(), Options(dir.path)).ok());
+  const RunDir run(dir.path);
+  const auto saved = ReadCheckpoint(run.checkpoint());
+  REQUIRE(saved.ok());
+
+  SECTION("a new run refuses the directory") {
+    const auto again = LocalTrainer::Create(SmallConfig(), Options(dir.path));
+    CHECK(absl::IsFailedPrecondition(again.status()));
+  }
+  SECTION("a different experiment may not resume it") {
+    proto::TrainConfig other = SmallConfig();
+    other.mutable_algorithm()->set_batch_size(32);
+    const auto resumed = LocalTrainer::Create(other, Options(dir.path, true));
+    REQUIRE(absl::IsFailedPrecondition(resumed.status()));
+    CHECK(std::string(resumed.status().message()).find("algorithm.batch_size") !=
+          std::string::npos);
+  }
+  SECTION("a longer run continues the counters, the networks and the logs") {
+    proto::TrainConfig longer = SmallConfig();
+    longer.set_steps(4500);
+    auto trainer = LocalTrainer::Create(longer, Options(dir.path, true));
+    REQUIRE(trainer.ok());
+    proto::AlgorithmState loaded;
+    REQUIRE((*trainer)->algorithm().Save(&loaded).ok());
+    CHECK(loaded.SerializeAsString() == saved->algorithm().SerializeAsString());
+
+    const auto result = (*trainer)->Run();
+    REQUIRE(result.ok());
+    CHECK(result->env_steps == 4500);
+    CHECK(result->episodes == 9);
+    CHECK(result->safe_updates > 0);  // the store refilled to a batch and training went on
+    std::string header;
+    const auto episodes = ReadCsv(run.episodes(), &header);
+    REQUIRE(episodes.size() == 9);
+    CHECK(episodes[6][1] == "7");
+    CHECK(Number(episodes[8][0]) == 4500);
+    const auto evals = ReadCsv(run.eval(), &header);
+    REQUIRE(evals.size() == 3);
+    CHECK(evals[2][0] == "4500");
+    const auto checkpoint = ReadCheckpoint(run.checkpoint());
+    REQUIRE(checkpoint.ok());
+    CHECK(checkpoint->env_steps() == 4500);
+    CHECK(checkpoint->episodes() == 9);
+  }
+}
+
+TEST_CASE("Resume needs a checkpoint", "[trainer][local]") {
+  TempDir dir("no_checkpoint");
+  CHECK(absl::IsNotFound(LocalTrainer::Create(SmallConfig(), Options(dir.path, true)).status()));
+}
+
+TEST_CASE("Bad configs are refused before anything runs", "[trainer][local]") {
+  TempDir dir("bad");
+  proto::TrainConfig c = SmallConfig();
+  c.mutable_algorithm()->set_actor_lr(-1);
+  auto made = LocalTrainer::Create(c, Options(dir.path));
+  REQUIRE(absl::IsInvalidArgument(made.status()));
+  CHECK(std::string(made.status().message()).find("algorithm.actor_lr") != std::string::npos);
+  c = SmallConfig();
+  c.set_scenario("no_such_scenario");
+  CHECK(absl::IsInvalidArgument(LocalTrainer::Create(c, Options(dir.path)).status()));
+  CHECK_FALSE(std::filesystem::exists(RunDir(dir.path).checkpoint()));
+}
+
+TEST_CASE("UBSRL trains both stores and logs its multipliers", "[trainer][local]") {
+  TempDir dir("ubsrl");
+  // Long enough for the early policy to leave the safe band (|x| > 0.975) now and then.
+  proto::TrainConfig c = SmallConfig("ubsrl");
+  c.set_steps(6000);
+  c.mutable_algorithm()->set_batch_size(32);
+  const auto result = Train(c, Options(dir.path));
+  REQUIRE(result.ok());
+  CHECK(result->env_steps == 6000);
+  CHECK(result->safe_updates == 2501);
+  REQUIRE(result->unsafe_transitions >= 32);
+  CHECK(result->unsafe_updates > 0);
+  std::string header;
+  ReadCsv(RunDir(dir.path).eval(), &header);
+  CHECK(header.find("lambda1") != std::string::npos);
+  const auto checkpoint = ReadCheckpoint(RunDir(dir.path).checkpoint());
+  REQUIRE(checkpoint.ok());
+  CHECK(checkpoint->algorithm().algo() == "ubsrl");
+}
+
+TEST_CASE("A stop request ends the run with a checkpoint", "[trainer][local]") {
+  TempDir dir("stop");
+  proto::TrainConfig c = SmallConfig();
+  c.set_steps(100000000);
+  c.set_checkpoint_every(50000000);
+  std::atomic<bool> done{false};
+  // Keeps requesting until Run() returns: Run() clears the flag when it installs its handlers.
+  std::thread stopper([&done] {
+    while (!done.load()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      RequestStop();
+    }
+  });
+  auto trainer = LocalTrainer::Create(c, {.out_dir = dir.path, .progress = nullptr});
+  REQUIRE(trainer.ok());
+  const auto result = (*trainer)->Run();
+  done = true;
+  stopper.join();
+  REQUIRE(result.ok());
+  CHECK(result->stopped);
+  CHECK(result->env_steps < c.steps());
+  const auto checkpoint = ReadCheckpoint(RunDir(dir.path).checkpoint());
+  REQUIRE(checkpoint.ok());
+  CHECK(checkpoint->env_steps() == result->env_steps);
+}
+
+}  // namespace
+}  // namespace ubsrl::trainer
