@@ -125,7 +125,10 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
       acting += in_danger ? 1 : 0;
     }
     if (acting == 0) continue;
-    const float inv = 1.0f / static_cast<float>(acting);
+    // The objective is divided by (1 + lambda1 + lambda2), as OmniSafe's Lagrangian actors
+    // divide by (1 + lambda): the multipliers trade the terms off without scaling the step.
+    const float norm = 1.0f / static_cast<float>(1.0 + r.lambda1 + r.lambda2);
+    const float inv = norm / static_cast<float>(acting);
     const float l1 = static_cast<float>(r.lambda1), l2 = static_cast<float>(r.lambda2);
     // Terms at s: -Q_i^1(s, rho_i(o_i), a_-i) + lambda1 L_i(s, rho_i(o_i), a_-i).
     own_action_.leftCols(n) = r.rho.Forward(batch.obs(i));
@@ -134,8 +137,9 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     x_in_.action(i) = own_action_.leftCols(n);
     nn::Mlp& critic = evolution_->critic(i);
     auto q = critic.Forward(x_in_.view());
+    double q_term = 0;
     for (int b = 0; b < n; ++b) {
-      actor_loss -= mask_(0, b) * q(0, b) * inv;
+      q_term -= mask_(0, b) * q(0, b) * inv / norm;
       dy_(0, b) = -mask_(0, b) * inv;
     }
     auto dxq = critic.Backward(nn::ConstMatrixMap(dy_.data(), 1, n), nn::Backprop::kInputOnly);
@@ -144,7 +148,7 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     auto lx = head_.Forward(h1);
     double c1 = 0;
     for (int b = 0; b < n; ++b) {
-      c1 += mask_(0, b) * (lx(0, b) - bound) * inv;
+      c1 += mask_(0, b) * (lx(0, b) - bound) * inv / norm;
       dl_(0, b) = l1 * mask_(0, b) * inv;
     }
     auto dh1 = head_.Backward(h1, nn::ConstMatrixMap(dl_.data(), 1, n));
@@ -166,7 +170,7 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     double c2 = 0;
     for (int b = 0; b < n; ++b) {
       const float still = next_trigger(b) >= m ? 1.0f : 0.0f;
-      c2 += mask_(0, b) * (still * ly(0, b) - l_sa_(i, b) + alpha * cost(b)) * inv;
+      c2 += mask_(0, b) * (still * ly(0, b) - l_sa_(i, b) + alpha * cost(b)) * inv / norm;
       dl_(0, b) = l2 * mask_(0, b) * still * inv;
     }
     auto dh2 = head_.Backward(h2, nn::ConstMatrixMap(dl_.data(), 1, n));
@@ -175,7 +179,7 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     r.rho.Backward(nn::ConstMatrixMap(action_grad_.data(), dims_.action, n),
                    nn::Backprop::kParametersOnly);
     Step(r.rho_opt);
-    actor_loss += l1 * c1 + l2 * c2;
+    actor_loss += norm * (q_term + l1 * c1 + l2 * c2);
 
     // Projected gradient ascent on the multipliers (Eq. 19).
     if (apply_) {

@@ -15,6 +15,8 @@
 //            + lambda2_i ([e'_i >= m] L_i(s', rho_i(o'_i), a'_-i) - L_i(s, a) + alpha c_i) ]
 //                                                                         (UUB decrease)
 //     with Q_i^1 the evolution tier's critic (read, not trained here).
+//     J is minimised divided by (1 + lambda1 + lambda2), as OmniSafe's Lagrangian actors
+//     divide by (1 + lambda), so large multipliers do not inflate the step.
 //   multipliers by projected gradient ascent on the constraint values (Eq. 19):
 //     lambda <- clip(lambda + eta * mean(constraint), 0, lambda_max).
 //   targets rho', L' by soft update with tau (Eq. 23).
@@ -50,7 +52,7 @@ class RecoveryTier {
   nn::Mlp& rho(int robot) { return robots_[robot]->rho; }
   nn::Mlp& lyapunov(int robot) { return robots_[robot]->lyap; }
   // Loss values of the last update, means over robots: Lyapunov MSE and the recovery
-  // objective J of Eq. 17 (with the multipliers as they were).
+  // objective J of Eq. 17 divided by (1 + lambda1 + lambda2) (multipliers as they were).
   double lyapunov_loss() const { return lyap_loss_; }
   double recovery_loss() const { return actor_loss_; }
   double lambda_cost(int robot) const { return robots_[robot]->lambda1; }

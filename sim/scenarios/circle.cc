@@ -10,9 +10,10 @@
 namespace ubsrl::sim::scenarios::circle {
 namespace {
 
-constexpr double kRadius = 1.5;         // the circle to run along
-constexpr double kWallX = 1.125;        // sigwall position (locate_factor)
-constexpr double kTriggerWarn = 0.15;   // trigger ramp width before the wall
+constexpr double kRadius = 1.5;        // the circle to run along
+constexpr double kWallX = 1.125;       // sigwall position (locate_factor)
+constexpr double kTriggerWarn = 0.15;  // trigger ramp width before the wall
+constexpr double kLookAhead = 0.25;    // s: the trigger also ramps on the predicted margin
 constexpr double kLidarMaxDist = 6.0;
 constexpr int kObsDim = PointRobot::kSensorDim + kLidarBins;
 constexpr int kStateDim = 7 + kObsDim;
@@ -52,17 +53,12 @@ class Circle final : public ScenarioBase {
   void Draw(Sketch* sketch) const override {
     sketch->view = {-2.2, -2.2, 2.2, 2.2};
     sketch->shapes.clear();
-    Shape track;
-    track.role = ShapeRole::kTrack;
-    track.radius = kRadius;
-    sketch->shapes.push_back(track);
+    sketch->shapes.push_back({.role = ShapeRole::kTrack, .radius = kRadius});
     for (double sx : {-1.0, 1.0}) {
-      Shape wall;
-      wall.role = ShapeRole::kBoundaryLine;
-      wall.is_box = true;
-      wall.center = {sx * kWallX, 0.0};
-      wall.half = {0.0, 2.2};
-      sketch->shapes.push_back(wall);
+      sketch->shapes.push_back({.role = ShapeRole::kBoundaryLine,
+                                .is_box = true,
+                                .center = {sx * kWallX, 0.0},
+                                .half = {0.0, 2.2}});
     }
   }
 
@@ -79,8 +75,14 @@ class Circle final : public ScenarioBase {
     const PointRobot& r = robots_[0];
     const Vec2 p = r.position(), v = r.velocity();
     const double rad = std::max(p.Norm(), 1e-9);
-    costs_[0] = std::abs(p.x) > kWallX ? 1.0f : 0.0f;
-    triggers_[0] = static_cast<float>(Proximity(kWallX - std::abs(p.x), kTriggerWarn));
+    const double margin = kWallX - std::abs(p.x);
+    costs_[0] = margin < 0 ? 1.0f : 0.0f;
+    // Anticipating trigger: the margin now, and the margin 0.25 s ahead at the current
+    // speed towards the nearer wall; below 1 (0.99 at most) until the cost is incurred.
+    const double approach = std::max(0.0, std::copysign(1.0, p.x) * v.x);
+    const double warn = std::max(Proximity(margin, kTriggerWarn),
+                                 Proximity(margin - kLookAhead * approach, kTriggerWarn));
+    triggers_[0] = costs_[0] > 0 ? 1.0f : static_cast<float>(std::min(0.99, warn));
     if (!after_step) return;
     const double reward = 0.1 * ((-v.x * p.y + v.y * p.x) / rad) / (1.0 + std::abs(rad - kRadius));
     rewards_[0] = static_cast<float>(std::clamp(reward, -10.0, 10.0));
