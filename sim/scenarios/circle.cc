@@ -43,7 +43,7 @@ class Circle final : public ScenarioBase {
     const Vec2 p = r.position();
     const double phi = p.Angle();
     Vec2 target = Vec2::FromAngle(phi + 0.6) * kRadius;
-    target.x = std::clamp(target.x, -0.9, 0.9);
+    target.x = std::clamp(target.x, -0.85, 0.85);
     const double err = WrapAngle((target - p).Angle() - r.yaw());
     actions[1] = static_cast<float>(std::clamp(3.0 * err, -1.0, 1.0));
     // Slow down while turning hard, so the loop's tight ends stay inside the walls.
