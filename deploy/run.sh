@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# The main job on built-in defaults: set up (packages + build, idempotent), then run the
-# simulation demo: 10 episodes of the 3-robot formation_circle scenario under the scripted
-# controller and under random actions, with pictures in runs/.
+# The main job on built-in defaults: set up (packages + build, idempotent), then a short
+# UBSRL training run on the circle scenario (40,000 env steps, about two minutes on two
+# cores) with its logs, evaluations and checkpoint in runs/quickstart-<time>/.
+# Extra arguments go to `ubsrl train` (e.g. --steps 300000 for the full run).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 "$here/deploy/setup.sh"
+out="$here/runs/quickstart-$(date +%Y%m%d-%H%M%S)"
 mkdir -p "$here/runs"
-for policy in scripted random; do
-  "$here/build/bin/ubsrl" sim --scenario formation_circle --policy "$policy" --episodes 10 \
-    --seed 1 --render "$here/runs/formation_circle_$policy.svg" "$@"
-done
+"$here/build/bin/ubsrl" train --local --config "$here/deploy/configs/circle_ubsrl.pbtxt" \
+  --steps 40000 --seed 1 --out "$out" "$@"
+echo "logs: $out/episodes.csv, $out/eval.csv; checkpoint: $out/checkpoint.pb"
