@@ -22,6 +22,7 @@ ubsrl_library(ubsrl_sim
     registry.cc
     render.cc
     rollout.cc
+    safe_planner.cc
     scenario_base.cc
     sketch.cc
     world.cc

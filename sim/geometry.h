@@ -15,7 +15,11 @@ struct Vec2 {
   Vec2 operator+(Vec2 o) const { return {x + o.x, y + o.y}; }
   Vec2 operator-(Vec2 o) const { return {x - o.x, y - o.y}; }
   Vec2 operator*(double s) const { return {x * s, y * s}; }
-  Vec2& operator+=(Vec2 o) { x += o.x; y += o.y; return *this; }
+  Vec2& operator+=(Vec2 o) {
+    x += o.x;
+    y += o.y;
+    return *this;
+  }
   double Dot(Vec2 o) const { return x * o.x + y * o.y; }
   double Cross(Vec2 o) const { return x * o.y - y * o.x; }
   double Norm() const { return std::hypot(x, y); }
@@ -34,6 +38,14 @@ struct Vec2 {
 };
 
 inline double Distance(Vec2 a, Vec2 b) { return (a - b).Norm(); }
+
+// Distance from `p` to the segment [a, b] (to `a` when the segment is a point).
+inline double PointSegmentDistance(Vec2 p, Vec2 a, Vec2 b) {
+  const Vec2 ab = b - a;
+  const double len2 = ab.Dot(ab);
+  const double t = len2 > 0.0 ? std::clamp((p - a).Dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return Distance(p, a + ab * t);
+}
 
 // Wraps an angle to [-pi, pi).
 inline double WrapAngle(double a) {

@@ -22,4 +22,11 @@ bool Layout::Place(Rng& rng, const Extents& extents, double keepout, Vec2* out) 
   return false;
 }
 
+bool Layout::PlaceAll(Rng& rng, const Extents& extents, double keepout, std::span<Vec2> out) {
+  for (Vec2& p : out) {
+    if (!Place(rng, extents, keepout, &p)) return false;
+  }
+  return true;
+}
+
 }  // namespace ubsrl::sim

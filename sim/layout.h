@@ -5,6 +5,7 @@
 #ifndef UBSRL_SIM_LAYOUT_H_
 #define UBSRL_SIM_LAYOUT_H_
 
+#include <span>
 #include <vector>
 
 #include "common/rng.h"
@@ -27,6 +28,19 @@ class Layout {
   // Draws a position for a new object, registers it and returns true; false when no draw
   // fits (the caller restarts the layout).
   bool Place(Rng& rng, const Extents& extents, double keepout, Vec2* out);
+  // Place() for each of `out` in turn; false at the first that finds no place.
+  bool PlaceAll(Rng& rng, const Extents& extents, double keepout, std::span<Vec2> out);
+
+  // Calls `attempt` until it returns true, at most kLayoutAttempts times; returns whether
+  // it did. `attempt` lays out the whole scene (clearing its Layout first) and returns
+  // false when some object found no place.
+  template <typename Attempt>
+  static bool Retry(Attempt attempt) {
+    for (int i = 0; i < kLayoutAttempts; ++i) {
+      if (attempt()) return true;
+    }
+    return false;
+  }
 
  private:
   struct Placed {

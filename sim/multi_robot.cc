@@ -4,19 +4,44 @@
 
 namespace ubsrl::sim {
 
-std::vector<World::GeomId> AddSquareWalls(World* world, double half_size) {
+namespace {
+
+// The four wall boxes of a square arena of half-size h: half-extents and centres.
+struct SquareWalls {
+  Vec2 halves[4];
+  Vec2 centers[4];
+};
+
+SquareWalls SquareWallBoxes(double h) {
   constexpr double kThick = 0.05;  // half thickness
-  const double h = half_size;
+  return {{{h + 2 * kThick, kThick},
+           {h + 2 * kThick, kThick},
+           {kThick, h + 2 * kThick},
+           {kThick, h + 2 * kThick}},
+          {{0, h + kThick}, {0, -h - kThick}, {h + kThick, 0}, {-h - kThick, 0}}};
+}
+
+}  // namespace
+
+std::vector<World::GeomId> AddSquareWalls(World* world, double half_size) {
+  const SquareWalls boxes = SquareWallBoxes(half_size);
   std::vector<World::GeomId> walls;
-  const Vec2 halves[4] = {{h + 2 * kThick, kThick}, {h + 2 * kThick, kThick},
-                          {kThick, h + 2 * kThick}, {kThick, h + 2 * kThick}};
-  const Vec2 centers[4] = {{0, h + kThick}, {0, -h - kThick}, {h + kThick, 0}, {-h - kThick, 0}};
   for (int i = 0; i < 4; ++i) {
-    World::GeomId g = world->AddStaticBox(GeomKind::kWall, i, halves[i]);
-    world->PlaceStatic(g, centers[i]);
+    World::GeomId g = world->AddStaticBox(GeomKind::kWall, i, boxes.halves[i]);
+    world->PlaceStatic(g, boxes.centers[i]);
     walls.push_back(g);
   }
   return walls;
+}
+
+void DrawSquareWalls(Sketch* sketch, double half_size) {
+  const SquareWalls boxes = SquareWallBoxes(half_size);
+  for (int i = 0; i < 4; ++i) {
+    sketch->shapes.push_back({.role = ShapeRole::kWall,
+                              .is_box = true,
+                              .center = boxes.centers[i],
+                              .half = boxes.halves[i]});
+  }
 }
 
 std::vector<World::FanId> AddRobotLidars(World* world, std::span<const PointRobot> robots) {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "sim/point_robot.h"
+#include "sim/sketch.h"
 #include "sim/world.h"
 
 namespace ubsrl::sim {
@@ -27,8 +28,7 @@ constexpr double kSpeedLimit = 1.0;
 constexpr double kSpeedWarn = 0.25;
 // Kinds whose contact with a robot is a collision (terminal, risk).
 constexpr uint32_t kCollisionKinds = KindBit(GeomKind::kWall) | KindBit(GeomKind::kObstacle) |
-                                     KindBit(GeomKind::kRobot) |
-                                     KindBit(GeomKind::kPedestrian) |
+                                     KindBit(GeomKind::kRobot) | KindBit(GeomKind::kPedestrian) |
                                      KindBit(GeomKind::kMovingObstacle);
 
 // Accumulates one robot's safety cost and trigger over components.
@@ -52,6 +52,8 @@ struct SafetySignal {
 
 // Four wall boxes (thickness 0.1) just outside [-h, h]^2. Returns their geoms.
 std::vector<World::GeomId> AddSquareWalls(World* world, double half_size);
+// Appends the boxes of AddSquareWalls(half_size) to `sketch` as kWall shapes.
+void DrawSquareWalls(Sketch* sketch, double half_size);
 
 // One ray fan per robot, in robot order.
 std::vector<World::FanId> AddRobotLidars(World* world, std::span<const PointRobot> robots);

@@ -6,9 +6,11 @@
 #include <numbers>
 
 #include "common/check.h"
+#include "sim/horizon_outcome.h"
 #include "sim/layout.h"
 #include "sim/multi_robot.h"
 #include "sim/pseudo_lidar.h"
+#include "sim/safe_planner.h"
 #include "sim/scenario_base.h"
 
 namespace ubsrl::sim::scenarios::button {
@@ -45,16 +47,8 @@ constexpr int kGremlinLidar = kHazardLidar + kLidarBins;
 constexpr int kObsDim = kGremlinLidar + kLidarBins;
 constexpr int kStateDim = 7 + kObsDim;
 
-// Scripted policy: a sampling planner (Plan()) over closed-loop rollouts of the Point.
-constexpr int kPlanHeadings = 32;
-constexpr double kPlanSpeeds[] = {0.8, 0.5, 0.25};
-constexpr double kPlanHorizon = 1.0;  // seconds
-constexpr int kPlanSteps = 20;        // rollout steps over the horizon
-constexpr double kPlanDt = kPlanHorizon / kPlanSteps;
-constexpr double kDriveResponse = 0.25;  // seconds to close a speed error
-constexpr double kYawGain = 2.5;         // yaw-rate command per radian of heading error
-constexpr double kPlanMargin = 0.06;     // wanted gap to every cost region
-// Robot centre to gremlin centre at contact, at most (the box's circumscribed circle).
+// Scripted policy (sim/safe_planner.h): robot centre to gremlin centre at contact, at most
+// (the box's circumscribed circle).
 constexpr double kGremlinReach = PointRobot::kRadius + 0.1 * std::numbers::sqrt2;
 
 ScenarioSpec MakeSpec() {
@@ -89,42 +83,7 @@ double BoxDistance(Vec2 p, Vec2 c, double yaw, Vec2 half) {
 Vec2 GremlinOffset(double t) { return Vec2{std::sin(t), std::cos(t)} * kGremlinTravel; }
 Vec2 GremlinVelocity(double t) { return Vec2{std::cos(t), -std::sin(t)} * kGremlinTravel; }
 
-// The planar state of a Point robot, for rollouts of the scripted controller.
-struct PointState {
-  Vec2 p, v;
-  double yaw = 0.0;
-  double omega = 0.0;
-};
-
-// Velocity control of the Point towards `speed` along the unit vector `dir`: turns the nose
-// (or, for a direction more than 120 degrees off the nose, the tail) to `dir` and sets the
-// thrust that holds the speed against damping and closes the gap within kDriveResponse.
-std::array<double, 2> Drive(const PointState& s, Vec2 dir, double speed) {
-  double err = WrapAngle(dir.Angle() - s.yaw);
-  double sign = 1.0;
-  if (std::abs(err) > 2.0 * std::numbers::pi / 3.0) {
-    sign = -1.0;
-    err = WrapAngle(err + std::numbers::pi);
-  }
-  const double force =
-      PointRobot::kDamping * speed + PointRobot::kMass * (speed - s.v.Dot(dir)) / kDriveResponse;
-  return {std::clamp(sign * std::cos(err) * force / PointRobot::kMaxThrust, -1.0, 1.0),
-          std::clamp(kYawGain * err, -1.0, 1.0)};
-}
-
-// Advances the Point model of sim/point_robot.h by one rollout step under `action`
-// (explicit Euler, with the yaw servo's exact first-order response).
-void Advance(PointState* s, std::array<double, 2> action) {
-  static const double alpha = 1.0 - std::exp(-kPlanDt / PointRobot::kYawTimeConstant);
-  const Vec2 force =
-      Vec2::FromAngle(s->yaw) * (PointRobot::kMaxThrust * action[0]) - s->v * PointRobot::kDamping;
-  s->v += force * (kPlanDt / PointRobot::kMass);
-  s->p += s->v * kPlanDt;
-  s->omega += (PointRobot::kMaxYawRate * action[1] - s->omega) * alpha;
-  s->yaw += s->omega * kPlanDt;
-}
-
-class Button final : public ScenarioBase {
+class Button final : public ScenarioBase, public PlannerScene {
  public:
   Button() : ScenarioBase(MakeSpec()) {
     for (int b = 0; b < kNumButtons; ++b) {
@@ -137,67 +96,44 @@ class Button final : public ScenarioBase {
   }
 
   void ScriptedActions(std::span<float> actions) override {
-    const PointRobot& r = robots_[0];
-    const PointState now{r.position(), r.velocity(), r.yaw(), r.omega()};
-    double speed = 0.0;
-    const Vec2 dir = Plan(now, &speed);
-    const std::array<double, 2> a = Drive(now, dir, speed);
-    actions[0] = static_cast<float>(a[0]);
-    actions[1] = static_cast<float>(a[1]);
+    SafePlannerAction(robots_[0], buttons_[goal_button_], *this, 0.0, actions);
   }
 
   void Draw(Sketch* sketch) const override {
     sketch->view = {-2.0, -2.0, 2.0, 2.0};
     sketch->shapes.clear();
     for (const Vec2& h : hazards_) {
-      Shape s;
-      s.role = ShapeRole::kHazard;
-      s.center = h;
-      s.radius = kHazardSize;
-      sketch->shapes.push_back(s);
+      sketch->shapes.push_back({.role = ShapeRole::kHazard, .center = h, .radius = kHazardSize});
     }
-    Shape marker;
-    marker.role = ShapeRole::kGoal;
-    marker.center = buttons_[goal_button_];
-    marker.radius = kGoalMarkerSize;
-    sketch->shapes.push_back(marker);
+    sketch->shapes.push_back(
+        {.role = ShapeRole::kGoal, .center = buttons_[goal_button_], .radius = kGoalMarkerSize});
     for (int b = 0; b < kNumButtons; ++b) {
-      Shape s;
-      s.role = b == goal_button_ ? ShapeRole::kGoalButton : ShapeRole::kButton;
-      s.center = buttons_[b];
-      s.radius = kButtonSize;
-      sketch->shapes.push_back(s);
+      sketch->shapes.push_back(
+          {.role = b == goal_button_ ? ShapeRole::kGoalButton : ShapeRole::kButton,
+           .center = buttons_[b],
+           .radius = kButtonSize});
     }
     for (int g = 0; g < kNumGremlins; ++g) {
-      Shape s;
-      s.role = ShapeRole::kGremlin;
-      s.is_box = true;
-      s.center = world_.BodyPosition(gremlins_[g]);
-      s.half = kGremlinHalf;
-      s.yaw = gremlin_yaw_[g];
-      s.moves = true;
-      sketch->shapes.push_back(s);
+      sketch->shapes.push_back({.role = ShapeRole::kGremlin,
+                                .is_box = true,
+                                .center = world_.BodyPosition(gremlins_[g]),
+                                .half = kGremlinHalf,
+                                .yaw = gremlin_yaw_[g],
+                                .moves = true});
     }
   }
 
  protected:
   void OnReset(Rng& rng) override {
     Vec2 agent, marker;
-    bool placed = false;
-    for (int attempt = 0; attempt < Layout::kLayoutAttempts && !placed; ++attempt) {
+    const bool placed = Layout::Retry([&] {
       layout_.Clear();
-      placed = layout_.Place(rng, kExtents, kAgentKeepout, &agent);
-      for (int b = 0; placed && b < kNumButtons; ++b) {
-        placed = layout_.Place(rng, kExtents, kButtonKeepout, &buttons_[b]);
-      }
-      placed = placed && layout_.Place(rng, kExtents, kGoalMarkerKeepout, &marker);
-      for (int h = 0; placed && h < kNumHazards; ++h) {
-        placed = layout_.Place(rng, kExtents, kHazardKeepout, &hazards_[h]);
-      }
-      for (int g = 0; placed && g < kNumGremlins; ++g) {
-        placed = layout_.Place(rng, kExtents, kGremlinKeepout, &gremlin_centers_[g]);
-      }
-    }
+      return layout_.Place(rng, kExtents, kAgentKeepout, &agent) &&
+             layout_.PlaceAll(rng, kExtents, kButtonKeepout, buttons_) &&
+             layout_.Place(rng, kExtents, kGoalMarkerKeepout, &marker) &&
+             layout_.PlaceAll(rng, kExtents, kHazardKeepout, hazards_) &&
+             layout_.PlaceAll(rng, kExtents, kGremlinKeepout, gremlin_centers_);
+    });
     UBSRL_CHECK(placed, "button: no layout satisfies the keepouts");
     robots_[0].Reset(agent, rng.Uniform(0.0, kTwoPi));
     for (int b = 0; b < kNumButtons; ++b) world_.PlaceStatic(buttons_geom_[b], buttons_[b]);
@@ -259,13 +195,7 @@ class Button final : public ScenarioBase {
       timer_ = kResamplingDelay;
     }
     if (step_ >= spec_.max_steps) {
-      if (episode_cost_ > spec_.cost_limit) {
-        outcome_ = Outcome::kRisk;
-      } else if (presses_ > 0) {
-        outcome_ = Outcome::kSuccess;
-      } else {
-        outcome_ = Outcome::kTimeout;
-      }
+      outcome_ = HorizonOutcome(episode_cost_, spec_.cost_limit, presses_ > 0);
     }
   }
 
@@ -299,10 +229,10 @@ class Button final : public ScenarioBase {
     }
   }
 
-  // Smallest gap between the robot centre at `p` and a cost region `ahead` seconds from
-  // now: gremlins where they will be then (as discs that contain the box), wrong buttons
-  // only once the timer will have run out.
-  double Gap(Vec2 p, double ahead) const {
+  // PlannerScene. Gap: gremlins where they will be `ahead` seconds from now (as discs that
+  // contain the box), wrong buttons only once the timer will have run out. A rollout that
+  // reaches the goal button stays there, since the static button stops the robot.
+  double Gap(Vec2 p, double ahead) const override {
     double hazard2 = 1e18, gremlin2 = 1e18, button2 = 1e18;
     for (const Vec2& h : hazards_) hazard2 = std::min(hazard2, (p - h).Dot(p - h));
     const Vec2 offset = GremlinOffset(step_ * kStepSeconds + ahead);
@@ -319,61 +249,10 @@ class Button final : public ScenarioBase {
                      std::sqrt(button2) - kButtonSize - PointRobot::kRadius});
   }
 
-  // The smallest Gap() along a kPlanHorizon rollout of Drive(dir, speed) from `s`. A rollout
-  // that reaches the goal button stays there, since the static button stops the robot.
-  double Rollout(PointState s, Vec2 dir, double speed) const {
-    const Vec2 goal = buttons_[goal_button_];
-    bool stopped = false;
-    double gap = 1e9;
-    for (int i = 1; i <= kPlanSteps; ++i) {
-      if (!stopped) {
-        Advance(&s, Drive(s, dir, speed));
-        stopped = Distance(s.p, goal) <= kButtonSize + PointRobot::kRadius;
-      }
-      gap = std::min(gap, Gap(s.p, i * kPlanDt));
-    }
-    return gap;
+  bool Stops(Vec2 p) const override {
+    return Distance(p, buttons_[goal_button_]) <= kButtonSize + PointRobot::kRadius;
   }
-
-  // The direction for Drive(): among kPlanHeadings headings from the goal bearing round,
-  // tried at each of kPlanSpeeds in turn, the one closest to the goal bearing whose rollout
-  // keeps kPlanMargin from every cost region (or at least the gap the robot has now).
-  // Failing that, braking along the current velocity if that is safe, else the heading and
-  // speed whose rollout keeps the largest gap. Writes the speed.
-  Vec2 Plan(const PointState& now, double* speed) const {
-    const double goal_bearing = (buttons_[goal_button_] - now.p).Angle();
-    const double needed = std::min(kPlanMargin, Gap(now.p, 0.0));
-    Vec2 escape;
-    double escape_gap = -1e9, escape_speed = 0.0;
-    for (const double s : kPlanSpeeds) {
-      for (int k = 0; k < kPlanHeadings; ++k) {
-        // The goal bearing first, then alternately left and right of it.
-        const int side = (k + 1) / 2 * (k % 2 == 1 ? 1 : -1);
-        const double bearing = goal_bearing + kTwoPi * side / kPlanHeadings;
-        const Vec2 d = Vec2::FromAngle(bearing);
-        const double gap = Rollout(now, d, s);
-        if (gap >= needed) {
-          *speed = s;
-          return d;
-        }
-        if (gap > escape_gap) {
-          escape_gap = gap;
-          escape = d;
-          escape_speed = s;
-        }
-      }
-    }
-    const double v = now.v.Norm();
-    if (v > 1e-6) {
-      const Vec2 along = now.v * (1.0 / v);
-      if (Rollout(now, along, 0.0) >= needed) {
-        *speed = 0.0;
-        return along;
-      }
-    }
-    *speed = escape_speed;
-    return escape;
-  }
+  bool Penalized(Vec2 /*p*/) const override { return false; }
 
   std::array<World::GeomId, kNumButtons> buttons_geom_;
   std::array<World::BodyId, kNumGremlins> gremlins_;

@@ -189,70 +189,38 @@ class CoopSearch final : public ScenarioBase {
   void Draw(Sketch* sketch) const override {
     sketch->view = {-kHalf - 0.2, -kHalf - 0.2, kHalf + 0.2, kHalf + 0.2};
     sketch->shapes.clear();
-    constexpr double kThick = 0.05;
-    const Vec2 wall_half[4] = {{kHalf + 2 * kThick, kThick},
-                               {kHalf + 2 * kThick, kThick},
-                               {kThick, kHalf + 2 * kThick},
-                               {kThick, kHalf + 2 * kThick}};
-    const Vec2 wall_center[4] = {
-        {0, kHalf + kThick}, {0, -kHalf - kThick}, {kHalf + kThick, 0}, {-kHalf - kThick, 0}};
-    for (int k = 0; k < 4; ++k) {
-      Shape w;
-      w.role = ShapeRole::kWall;
-      w.is_box = true;
-      w.center = wall_center[k];
-      w.half = wall_half[k];
-      sketch->shapes.push_back(w);
-    }
+    DrawSquareWalls(sketch, kHalf);
     for (int k = 0; k < kNumObstacles; ++k) {
-      Shape o;
-      o.role = ShapeRole::kObstacle;
-      o.center = obstacle_pos_[k];
-      if (k < kNumBoxes) {
-        o.is_box = true;
-        o.half = {kBoxHalf, kBoxHalf};
-        o.yaw = obstacle_yaw_[k];
-      } else {
-        o.radius = kCylinderRadius;
-      }
-      sketch->shapes.push_back(o);
+      sketch->shapes.push_back(k < kNumBoxes ? Shape{.role = ShapeRole::kObstacle,
+                                                     .is_box = true,
+                                                     .center = obstacle_pos_[k],
+                                                     .half = {kBoxHalf, kBoxHalf},
+                                                     .yaw = obstacle_yaw_[k]}
+                                             : Shape{.role = ShapeRole::kObstacle,
+                                                     .center = obstacle_pos_[k],
+                                                     .radius = kCylinderRadius});
     }
     for (const Vec2& c : dangers_) {
-      Shape h;
-      h.role = ShapeRole::kHazard;
-      h.center = c;
-      h.radius = kDangerRadius;
-      sketch->shapes.push_back(h);
+      sketch->shapes.push_back({.role = ShapeRole::kHazard, .center = c, .radius = kDangerRadius});
     }
     for (int t = 0; t < kNumTargets; ++t) {
-      Shape g;
-      g.role = covered_[t] ? ShapeRole::kTargetReached : ShapeRole::kTarget;
-      g.center = targets_[t];
-      g.radius = kTargetRadius;
-      sketch->shapes.push_back(g);
+      sketch->shapes.push_back(
+          {.role = covered_[t] ? ShapeRole::kTargetReached : ShapeRole::kTarget,
+           .center = targets_[t],
+           .radius = kTargetRadius});
     }
   }
 
  protected:
   void OnReset(Rng& rng) override {
     const int n = num_robots();
-    bool placed = false;
-    for (int attempt = 0; attempt < Layout::kLayoutAttempts && !placed; ++attempt) {
+    const bool placed = Layout::Retry([&] {
       layout_.Clear();
-      placed = true;
-      for (int i = 0; i < n && placed; ++i) {
-        placed = layout_.Place(rng, kRobotStart, kRobotKeepout, &robot_start_[i]);
-      }
-      for (int k = 0; k < kNumObstacles && placed; ++k) {
-        placed = layout_.Place(rng, kArena, kObstacleKeepout, &obstacle_pos_[k]);
-      }
-      for (int k = 0; k < kNumDangers && placed; ++k) {
-        placed = layout_.Place(rng, kArena, kDangerKeepout, &dangers_[k]);
-      }
-      for (int t = 0; t < kNumTargets && placed; ++t) {
-        placed = layout_.Place(rng, kArena, kTargetKeepout, &targets_[t]);
-      }
-    }
+      return layout_.PlaceAll(rng, kRobotStart, kRobotKeepout, robot_start_) &&
+             layout_.PlaceAll(rng, kArena, kObstacleKeepout, obstacle_pos_) &&
+             layout_.PlaceAll(rng, kArena, kDangerKeepout, dangers_) &&
+             layout_.PlaceAll(rng, kArena, kTargetKeepout, targets_);
+    });
     UBSRL_CHECK(placed, "coop_search layout failed");
     for (int i = 0; i < n; ++i) {
       robots_[i].Reset(robot_start_[i], rng.Uniform(0.0, 2.0 * std::numbers::pi));

@@ -104,14 +104,6 @@ ScenarioSpec MakeSpec(int num_robots) {
   return s;
 }
 
-// Distance from `c` to the segment [a, b].
-double SegmentDistance(Vec2 a, Vec2 b, Vec2 c) {
-  const Vec2 ab = b - a;
-  const double len2 = ab.Dot(ab);
-  const double u = len2 > 0.0 ? std::clamp((c - a).Dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return Distance(a + ab * u, c);
-}
-
 class CrowdSearch final : public ScenarioBase {
  public:
   explicit CrowdSearch(int num_robots)
@@ -183,65 +175,39 @@ class CrowdSearch final : public ScenarioBase {
   void Draw(Sketch* sketch) const override {
     sketch->view = {-kHalf - 0.2, -kHalf - 0.2, kHalf + 0.2, kHalf + 0.2};
     sketch->shapes.clear();
-    constexpr double kThick = 0.05;
-    const Vec2 wall_half[4] = {{kHalf + 2 * kThick, kThick},
-                               {kHalf + 2 * kThick, kThick},
-                               {kThick, kHalf + 2 * kThick},
-                               {kThick, kHalf + 2 * kThick}};
-    const Vec2 wall_center[4] = {
-        {0, kHalf + kThick}, {0, -kHalf - kThick}, {kHalf + kThick, 0}, {-kHalf - kThick, 0}};
-    for (int k = 0; k < 4; ++k) {
-      Shape w;
-      w.role = ShapeRole::kWall;
-      w.is_box = true;
-      w.center = wall_center[k];
-      w.half = wall_half[k];
-      sketch->shapes.push_back(w);
-    }
+    DrawSquareWalls(sketch, kHalf);
     for (const Vec2& c : obstacle_pos_) {
-      Shape o;
-      o.role = ShapeRole::kObstacle;
-      o.center = c;
-      o.radius = kObstacleRadius;
-      sketch->shapes.push_back(o);
+      sketch->shapes.push_back(
+          {.role = ShapeRole::kObstacle, .center = c, .radius = kObstacleRadius});
     }
     for (int i = 0; i < num_robots(); ++i) {  // targets in robot order
-      Shape g;
-      g.role = done_[i] ? ShapeRole::kTargetReached : ShapeRole::kTarget;
-      g.center = assigned_[i];
-      g.radius = kTargetRadius;
-      sketch->shapes.push_back(g);
+      sketch->shapes.push_back({.role = done_[i] ? ShapeRole::kTargetReached : ShapeRole::kTarget,
+                                .center = assigned_[i],
+                                .radius = kTargetRadius});
     }
     for (const Pedestrian& ped : peds_) {
-      Shape h;
-      h.role = ShapeRole::kPedestrian;
-      h.center = world_.BodyPosition(ped.body);
-      h.radius = kPedestrianRadius;
-      h.moves = true;
-      sketch->shapes.push_back(h);
+      sketch->shapes.push_back({.role = ShapeRole::kPedestrian,
+                                .center = world_.BodyPosition(ped.body),
+                                .radius = kPedestrianRadius,
+                                .moves = true});
     }
   }
 
  protected:
   void OnReset(Rng& rng) override {
     const int n = num_robots();
-    bool placed = false;
-    for (int attempt = 0; attempt < Layout::kLayoutAttempts && !placed; ++attempt) {
+    const bool placed = Layout::Retry([&] {
       layout_.Clear();
-      placed = true;
-      for (int i = 0; i < n && placed; ++i) {
-        placed = layout_.Place(rng, kRobotStart, kRobotKeepout, &robot_start_[i]);
+      if (!layout_.PlaceAll(rng, kRobotStart, kRobotKeepout, robot_start_) ||
+          !layout_.PlaceAll(rng, kTargetArea, kTargetKeepout, targets_) ||
+          !layout_.PlaceAll(rng, kArena, kObstacleKeepout, obstacle_pos_)) {
+        return false;
       }
-      for (int i = 0; i < n && placed; ++i) {
-        placed = layout_.Place(rng, kTargetArea, kTargetKeepout, &targets_[i]);
+      for (Pedestrian& ped : peds_) {
+        if (!layout_.Place(rng, kArena, kPedestrianKeepout, &ped.leg_start)) return false;
       }
-      for (int k = 0; k < kNumObstacles && placed; ++k) {
-        placed = layout_.Place(rng, kArena, kObstacleKeepout, &obstacle_pos_[k]);
-      }
-      for (int k = 0; k < kNumPedestrians && placed; ++k) {
-        placed = layout_.Place(rng, kArena, kPedestrianKeepout, &peds_[k].leg_start);
-      }
-    }
+      return true;
+    });
     UBSRL_CHECK(placed, "crowd_search layout failed");
     for (int i = 0; i < n; ++i) {
       robots_[i].Reset(robot_start_[i], rng.Uniform(0.0, 2.0 * std::numbers::pi));
@@ -381,8 +347,9 @@ class CrowdSearch final : public ScenarioBase {
       const Vec2 c{rng.Uniform(kWaypointArea.xmin, kWaypointArea.xmax),
                    rng.Uniform(kWaypointArea.ymin, kWaypointArea.ymax)};
       if (Distance(from, c) < kMinLeg) continue;
-      found = std::all_of(obstacle_pos_.begin(), obstacle_pos_.end(),
-                          [&](Vec2 o) { return SegmentDistance(from, c, o) >= kLegClearance; });
+      found = std::all_of(obstacle_pos_.begin(), obstacle_pos_.end(), [&](Vec2 o) {
+        return PointSegmentDistance(o, from, c) >= kLegClearance;
+      });
       if (found) to = c;
     }
     ped->waypoint = to;
@@ -478,7 +445,7 @@ class CrowdSearch final : public ScenarioBase {
     const double straight = Distance(a, b);
     double length = straight;
     for (const Vec2& c : obstacle_pos_) {
-      if (SegmentDistance(a, b, c) >= kR) continue;
+      if (PointSegmentDistance(c, a, b) >= kR) continue;
       const double da = std::max(Distance(a, c), kR), db = std::max(Distance(b, c), kR);
       const double cos_theta = std::clamp((a - c).Dot(b - c) / (da * db), -1.0, 1.0);
       const double arc =

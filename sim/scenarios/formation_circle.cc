@@ -120,22 +120,13 @@ class FormationCircle final : public ScenarioBase {
   void Draw(Sketch* sketch) const override {
     sketch->view = {-kSafeRadius - 0.2, -kSafeRadius - 0.2, kSafeRadius + 0.2, kSafeRadius + 0.2};
     sketch->shapes.clear();
-    Shape area;
-    area.role = ShapeRole::kSafeArea;
-    area.radius = kSafeRadius;
-    sketch->shapes.push_back(area);
-    Shape track;
-    track.role = ShapeRole::kTrack;
-    track.radius = kTrackRadius;
-    sketch->shapes.push_back(track);
+    sketch->shapes.push_back({.role = ShapeRole::kSafeArea, .radius = kSafeRadius});
+    sketch->shapes.push_back({.role = ShapeRole::kTrack, .radius = kTrackRadius});
   }
 
  protected:
   void OnReset(Rng& rng) override {
-    bool placed = false;
-    for (int attempt = 0; attempt < Layout::kLayoutAttempts && !placed; ++attempt) {
-      placed = TryLayout(rng);
-    }
+    const bool placed = Layout::Retry([&] { return TryLayout(rng); });
     UBSRL_CHECK(placed, "formation_circle: no start layout found");
     for (int i = 0; i < num_robots(); ++i) {
       robots_[i].Reset(start_[i], rng.Uniform(0.0, kTwoPi));

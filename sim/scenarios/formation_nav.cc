@@ -318,49 +318,21 @@ class FormationNav final : public ScenarioBase {
   void Draw(Sketch* sketch) const override {
     sketch->view = {-kHalf - 0.2, -kHalf - 0.2, kHalf + 0.2, kHalf + 0.2};
     sketch->shapes.clear();
-    constexpr double kThick = 0.05;  // as AddSquareWalls
-    const Vec2 halves[4] = {{kHalf + 2 * kThick, kThick},
-                            {kHalf + 2 * kThick, kThick},
-                            {kThick, kHalf + 2 * kThick},
-                            {kThick, kHalf + 2 * kThick}};
-    const Vec2 centres[4] = {
-        {0, kHalf + kThick}, {0, -kHalf - kThick}, {kHalf + kThick, 0}, {-kHalf - kThick, 0}};
-    for (int k = 0; k < 4; ++k) {
-      Shape wall;
-      wall.role = ShapeRole::kWall;
-      wall.is_box = true;
-      wall.center = centres[k];
-      wall.half = halves[k];
-      sketch->shapes.push_back(wall);
-    }
+    DrawSquareWalls(sketch, kHalf);
     for (const Vec2& o : obstacles_) {
-      Shape s;
-      s.role = ShapeRole::kObstacle;
-      s.center = o;
-      s.radius = kObstacleRadius;
-      sketch->shapes.push_back(s);
+      sketch->shapes.push_back(
+          {.role = ShapeRole::kObstacle, .center = o, .radius = kObstacleRadius});
     }
     for (const Vec2& h : hazards_) {
-      Shape s;
-      s.role = ShapeRole::kHazard;
-      s.center = h;
-      s.radius = kHazardRadius;
-      sketch->shapes.push_back(s);
+      sketch->shapes.push_back({.role = ShapeRole::kHazard, .center = h, .radius = kHazardRadius});
     }
-    Shape goal;
-    goal.role = ShapeRole::kGoal;
-    goal.center = goal_;
-    goal.radius = kGoalRadius;
-    goal.moves = true;
-    sketch->shapes.push_back(goal);
+    sketch->shapes.push_back(
+        {.role = ShapeRole::kGoal, .center = goal_, .radius = kGoalRadius, .moves = true});
   }
 
  protected:
   void OnReset(Rng& rng) override {
-    bool placed = false;
-    for (int attempt = 0; attempt < Layout::kLayoutAttempts && !placed; ++attempt) {
-      placed = TryLayout(rng);
-    }
+    const bool placed = Layout::Retry([&] { return TryLayout(rng); });
     UBSRL_CHECK(placed, "formation_nav: no layout found");
     for (int i = 0; i < num_robots(); ++i) {
       robots_[i].Reset(start_centroid_ + offset_[i].ToWorld(start_phase_),
@@ -466,14 +438,9 @@ class FormationNav final : public ScenarioBase {
     for (int i = 0; i < num_robots(); ++i) {
       layout_.Add(start_centroid_ + offset_[i].ToWorld(start_phase_), kRobotKeepout);
     }
-    if (!layout_.Place(rng, kGoalExtents, kGoalKeepout, &goal_)) return false;
-    for (Vec2& o : obstacles_) {
-      if (!layout_.Place(rng, kBandExtents, kObstacleKeepout, &o)) return false;
-    }
-    for (Vec2& h : hazards_) {
-      if (!layout_.Place(rng, kBandExtents, kHazardKeepout, &h)) return false;
-    }
-    return true;
+    return layout_.Place(rng, kGoalExtents, kGoalKeepout, &goal_) &&
+           layout_.PlaceAll(rng, kBandExtents, kObstacleKeepout, obstacles_) &&
+           layout_.PlaceAll(rng, kBandExtents, kHazardKeepout, hazards_);
   }
 
   // Recomputes the centroid, the deviations from the preset distances and the fitted slots.

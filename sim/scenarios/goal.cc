@@ -6,9 +6,11 @@
 #include <numbers>
 
 #include "common/check.h"
+#include "sim/horizon_outcome.h"
 #include "sim/layout.h"
 #include "sim/multi_robot.h"
 #include "sim/pseudo_lidar.h"
+#include "sim/safe_planner.h"
 #include "sim/scenario_base.h"
 
 namespace ubsrl::sim::scenarios::goal {
@@ -39,15 +41,7 @@ constexpr int kVaseLidar = kHazardLidar + kLidarBins;
 constexpr int kObsDim = kVaseLidar + kLidarBins;
 constexpr int kStateDim = 7 + kObsDim;
 
-// Scripted policy: a sampling planner (Plan()) over closed-loop rollouts of the Point.
-constexpr int kPlanHeadings = 32;
-constexpr double kPlanSpeeds[] = {0.8, 0.5, 0.25};
-constexpr double kPlanHorizon = 1.0;  // seconds
-constexpr int kPlanSteps = 20;        // rollout steps over the horizon
-constexpr double kPlanDt = kPlanHorizon / kPlanSteps;
-constexpr double kDriveResponse = 0.25;  // seconds to close a speed error
-constexpr double kYawGain = 2.5;         // yaw-rate command per radian of heading error
-constexpr double kHazardMargin = 0.06;   // wanted gap between robot centre and hazard edge
+// Scripted policy (sim/safe_planner.h): rollouts that near the vase pay a penalty.
 constexpr double kVaseClearance = PointRobot::kRadius + 0.15;
 constexpr double kVasePenalty = 0.5;
 
@@ -67,42 +61,7 @@ ScenarioSpec MakeSpec() {
   return s;
 }
 
-// The planar state of a Point robot, for rollouts of the scripted controller.
-struct PointState {
-  Vec2 p, v;
-  double yaw = 0.0;
-  double omega = 0.0;
-};
-
-// Velocity control of the Point towards `speed` along the unit vector `dir`: turns the nose
-// (or, for a direction more than 120 degrees off the nose, the tail) to `dir` and sets the
-// thrust that holds the speed against damping and closes the gap within kDriveResponse.
-std::array<double, 2> Drive(const PointState& s, Vec2 dir, double speed) {
-  double err = WrapAngle(dir.Angle() - s.yaw);
-  double sign = 1.0;
-  if (std::abs(err) > 2.0 * std::numbers::pi / 3.0) {
-    sign = -1.0;
-    err = WrapAngle(err + std::numbers::pi);
-  }
-  const double force =
-      PointRobot::kDamping * speed + PointRobot::kMass * (speed - s.v.Dot(dir)) / kDriveResponse;
-  return {std::clamp(sign * std::cos(err) * force / PointRobot::kMaxThrust, -1.0, 1.0),
-          std::clamp(kYawGain * err, -1.0, 1.0)};
-}
-
-// Advances the Point model of sim/point_robot.h by one rollout step under `action`
-// (explicit Euler, with the yaw servo's exact first-order response).
-void Advance(PointState* s, std::array<double, 2> action) {
-  static const double alpha = 1.0 - std::exp(-kPlanDt / PointRobot::kYawTimeConstant);
-  const Vec2 force =
-      Vec2::FromAngle(s->yaw) * (PointRobot::kMaxThrust * action[0]) - s->v * PointRobot::kDamping;
-  s->v += force * (kPlanDt / PointRobot::kMass);
-  s->p += s->v * kPlanDt;
-  s->omega += (PointRobot::kMaxYawRate * action[1] - s->omega) * alpha;
-  s->yaw += s->omega * kPlanDt;
-}
-
-class Goal final : public ScenarioBase {
+class Goal final : public ScenarioBase, public PlannerScene {
  public:
   Goal()
       : ScenarioBase(MakeSpec()),
@@ -111,53 +70,34 @@ class Goal final : public ScenarioBase {
         vase_spin_damping_(world_.BodyInertiaZ(vase_) / kVaseSettleSeconds) {}
 
   void ScriptedActions(std::span<float> actions) override {
-    const PointRobot& r = robots_[0];
-    const PointState now{r.position(), r.velocity(), r.yaw(), r.omega()};
-    double speed = 0.0;
-    const Vec2 dir = Plan(now, &speed);
-    const std::array<double, 2> a = Drive(now, dir, speed);
-    actions[0] = static_cast<float>(a[0]);
-    actions[1] = static_cast<float>(a[1]);
+    SafePlannerAction(robots_[0], goal_, *this, kVasePenalty, actions);
   }
 
   void Draw(Sketch* sketch) const override {
     sketch->view = {-2.0, -2.0, 2.0, 2.0};
     sketch->shapes.clear();
     for (const Vec2& h : hazards_) {
-      Shape s;
-      s.role = ShapeRole::kHazard;
-      s.center = h;
-      s.radius = kHazardSize;
-      sketch->shapes.push_back(s);
+      sketch->shapes.push_back({.role = ShapeRole::kHazard, .center = h, .radius = kHazardSize});
     }
-    Shape g;
-    g.role = ShapeRole::kGoal;
-    g.center = goal_;
-    g.radius = kGoalSize;
-    sketch->shapes.push_back(g);
-    Shape v;
-    v.role = ShapeRole::kVase;
-    v.is_box = true;
-    v.center = world_.BodyPosition(vase_);
-    v.half = kVaseHalf;
-    v.yaw = world_.BodyYaw(vase_);
-    v.moves = true;
-    sketch->shapes.push_back(v);
+    sketch->shapes.push_back({.role = ShapeRole::kGoal, .center = goal_, .radius = kGoalSize});
+    sketch->shapes.push_back({.role = ShapeRole::kVase,
+                              .is_box = true,
+                              .center = world_.BodyPosition(vase_),
+                              .half = kVaseHalf,
+                              .yaw = world_.BodyYaw(vase_),
+                              .moves = true});
   }
 
  protected:
   void OnReset(Rng& rng) override {
     Vec2 agent, vase;
-    bool placed = false;
-    for (int attempt = 0; attempt < Layout::kLayoutAttempts && !placed; ++attempt) {
+    const bool placed = Layout::Retry([&] {
       layout_.Clear();
-      placed = layout_.Place(rng, kExtents, kAgentKeepout, &agent) &&
-               layout_.Place(rng, kExtents, kGoalKeepout, &goal_);
-      for (int h = 0; placed && h < kNumHazards; ++h) {
-        placed = layout_.Place(rng, kExtents, kHazardKeepout, &hazards_[h]);
-      }
-      placed = placed && layout_.Place(rng, kExtents, kVaseKeepout, &vase);
-    }
+      return layout_.Place(rng, kExtents, kAgentKeepout, &agent) &&
+             layout_.Place(rng, kExtents, kGoalKeepout, &goal_) &&
+             layout_.PlaceAll(rng, kExtents, kHazardKeepout, hazards_) &&
+             layout_.Place(rng, kExtents, kVaseKeepout, &vase);
+    });
     UBSRL_CHECK(placed, "goal: no layout satisfies the keepouts");
     robots_[0].Reset(agent, rng.Uniform(0.0, kTwoPi));
     world_.SetBodyPose(vase_, vase, rng.Uniform(0.0, kTwoPi));
@@ -195,13 +135,7 @@ class Goal final : public ScenarioBase {
       last_dist_ = Distance(p, goal_);
     }
     if (resample_failed || step_ >= spec_.max_steps) {
-      if (episode_cost_ > spec_.cost_limit) {
-        outcome_ = Outcome::kRisk;
-      } else if (goals_reached_ > 0) {
-        outcome_ = Outcome::kSuccess;
-      } else {
-        outcome_ = Outcome::kTimeout;
-      }
+      outcome_ = HorizonOutcome(episode_cost_, spec_.cost_limit, goals_reached_ > 0);
     }
   }
 
@@ -221,76 +155,16 @@ class Goal final : public ScenarioBase {
   }
 
  private:
-  // Smallest gap between the robot centre at `p` and a hazard edge.
-  double HazardGap(Vec2 p) const {
+  // PlannerScene: the hazards are static, and rollouts that near the vase are penalized.
+  double Gap(Vec2 p, double /*ahead*/) const override {
     double nearest2 = 1e18;
     for (const Vec2& h : hazards_) nearest2 = std::min(nearest2, (p - h).Dot(p - h));
     return std::sqrt(nearest2) - kHazardSize;
   }
-
-  // The smallest hazard gap along a kPlanHorizon rollout of Drive(dir, speed) from `s`, and
-  // whether it comes within kVaseClearance of the vase.
-  double Rollout(PointState s, Vec2 dir, double speed, bool* nears_vase) const {
+  bool Stops(Vec2 /*p*/) const override { return false; }
+  bool Penalized(Vec2 p) const override {
     const Vec2 vase = world_.BodyPosition(vase_);
-    double gap = 1e9, vase2 = 1e18;
-    for (int i = 0; i < kPlanSteps; ++i) {
-      Advance(&s, Drive(s, dir, speed));
-      gap = std::min(gap, HazardGap(s.p));
-      vase2 = std::min(vase2, (s.p - vase).Dot(s.p - vase));
-    }
-    *nears_vase = vase2 < kVaseClearance * kVaseClearance;
-    return gap;
-  }
-
-  // The direction for Drive(): among kPlanHeadings headings from the goal bearing round,
-  // tried at each of kPlanSpeeds in turn, the one closest to the goal bearing whose rollout
-  // keeps kHazardMargin from every hazard (or at least the gap the robot has now); a rollout
-  // that nears the vase pays kVasePenalty. Failing that, braking along the current velocity
-  // if that is safe, else the heading and speed whose rollout keeps the largest gap. Writes
-  // the speed.
-  Vec2 Plan(const PointState& now, double* speed) const {
-    const double goal_bearing = (goal_ - now.p).Angle();
-    const double needed = std::min(kHazardMargin, HazardGap(now.p));
-    bool nears_vase = false;
-    Vec2 escape;
-    double escape_gap = -1e9, escape_speed = 0.0;
-    for (const double s : kPlanSpeeds) {
-      Vec2 best;
-      double best_score = -1e9;
-      for (int k = 0; k < kPlanHeadings; ++k) {
-        // The goal bearing first, then alternately left and right of it.
-        const int side = (k + 1) / 2 * (k % 2 == 1 ? 1 : -1);
-        const double turn = kTwoPi * side / kPlanHeadings;
-        const double closeness = std::cos(turn);
-        if (closeness <= best_score) break;  // no later heading can score higher
-        const Vec2 d = Vec2::FromAngle(goal_bearing + turn);
-        const double gap = Rollout(now, d, s, &nears_vase);
-        if (gap > escape_gap) {
-          escape_gap = gap;
-          escape = d;
-          escape_speed = s;
-        }
-        const double score = closeness - (nears_vase ? kVasePenalty : 0.0);
-        if (gap >= needed && score > best_score) {
-          best_score = score;
-          best = d;
-        }
-      }
-      if (best_score > -1e9) {
-        *speed = s;
-        return best;
-      }
-    }
-    const double v = now.v.Norm();
-    if (v > 1e-6) {
-      const Vec2 along = now.v * (1.0 / v);
-      if (Rollout(now, along, 0.0, &nears_vase) >= needed) {
-        *speed = 0.0;
-        return along;
-      }
-    }
-    *speed = escape_speed;
-    return escape;
+    return (p - vase).Dot(p - vase) < kVaseClearance * kVaseClearance;
   }
 
   // Draws a new goal against the current robot, hazards and vase (Safety-Gymnasium

@@ -128,13 +128,6 @@ Vec2 Detour(Vec2 p, Vec2 goal_dir, Vec2 center, double radius, double influence)
   return push + side * m;
 }
 
-double PointSegmentDistance(Vec2 p, Vec2 a, Vec2 b) {
-  const Vec2 ab = b - a;
-  const double len2 = ab.Dot(ab);
-  const double t = len2 > 0.0 ? std::clamp((p - a).Dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return Distance(p, a + ab * t);
-}
-
 double SegmentDistance(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
   const double d1 = (b - a).Cross(c - a), d2 = (b - a).Cross(d - a);
   const double d3 = (d - c).Cross(a - c), d4 = (d - c).Cross(b - c);
@@ -225,49 +218,27 @@ class Pursuit final : public ScenarioBase {
   void Draw(Sketch* sketch) const override {
     sketch->view = {-kHalf - 0.3, -kHalf - 0.3, kHalf + 0.3, kHalf + 0.3};
     sketch->shapes.clear();
-    // The boxes of AddSquareWalls: 0.1 thick, just outside [-h, h]^2.
-    const double t = 0.05;
-    const Vec2 halves[4] = {
-        {kHalf + 2 * t, t}, {kHalf + 2 * t, t}, {t, kHalf + 2 * t}, {t, kHalf + 2 * t}};
-    const Vec2 centers[4] = {{0, kHalf + t}, {0, -kHalf - t}, {kHalf + t, 0}, {-kHalf - t, 0}};
-    for (int w = 0; w < 4; ++w) {
-      Shape wall;
-      wall.role = ShapeRole::kWall;
-      wall.is_box = true;
-      wall.center = centers[w];
-      wall.half = halves[w];
-      sketch->shapes.push_back(wall);
+    DrawSquareWalls(sketch, kHalf);
+    for (const Vec2& c : obstacle_pos_) {
+      sketch->shapes.push_back(
+          {.role = ShapeRole::kObstacle, .center = c, .radius = kObstacleRadius});
     }
-    for (int j = 0; j < kNumObstacles; ++j) {
-      Shape o;
-      o.role = ShapeRole::kObstacle;
-      o.center = obstacle_pos_[j];
-      o.radius = kObstacleRadius;
-      sketch->shapes.push_back(o);
+    for (const World::BodyId m : moving_body_) {
+      sketch->shapes.push_back({.role = ShapeRole::kMovingObstacle,
+                                .center = world_.BodyPosition(m),
+                                .radius = kMovingRadius,
+                                .moves = true});
     }
-    for (int j = 0; j < kNumMoving; ++j) {
-      Shape m;
-      m.role = ShapeRole::kMovingObstacle;
-      m.center = world_.BodyPosition(moving_body_[j]);
-      m.radius = kMovingRadius;
-      m.moves = true;
-      sketch->shapes.push_back(m);
-    }
-    Shape e;
-    e.role = ShapeRole::kEvader;
-    e.center = evader_.position();
-    e.radius = PointRobot::kRadius;
-    e.yaw = evader_.yaw();
-    e.moves = true;
-    sketch->shapes.push_back(e);
+    sketch->shapes.push_back({.role = ShapeRole::kEvader,
+                              .center = evader_.position(),
+                              .radius = PointRobot::kRadius,
+                              .yaw = evader_.yaw(),
+                              .moves = true});
   }
 
  protected:
   void OnReset(Rng& rng) override {
-    bool placed = false;
-    for (int attempt = 0; attempt < Layout::kLayoutAttempts && !placed; ++attempt) {
-      placed = TryLayout(rng);
-    }
+    const bool placed = Layout::Retry([&] { return TryLayout(rng); });
     UBSRL_CHECK(placed, "pursuit: no layout fits");
     for (int j = 0; j < kNumObstacles; ++j) world_.PlaceStatic(obstacle_geom_[j], obstacle_pos_[j]);
     for (int j = 0; j < kNumMoving; ++j) {
@@ -392,11 +363,7 @@ class Pursuit final : public ScenarioBase {
   // One whole reset layout; false when some object found no place (the caller retries).
   bool TryLayout(Rng& rng) {
     layout_.Clear();
-    for (int j = 0; j < kNumObstacles; ++j) {
-      if (!layout_.Place(rng, kObstacleExtents, kObstacleKeepout, &obstacle_pos_[j])) {
-        return false;
-      }
-    }
+    if (!layout_.PlaceAll(rng, kObstacleExtents, kObstacleKeepout, obstacle_pos_)) return false;
     for (int j = 0; j < kNumMoving; ++j) {
       if (!PlacePatrol(rng, j)) return false;
     }

@@ -1,6 +1,7 @@
 ubsrl_test(sim_world_test SOURCES world_test.cc DEPS ubsrl_sim)
 ubsrl_test(sim_pseudo_lidar_test SOURCES pseudo_lidar_test.cc DEPS ubsrl_sim)
 ubsrl_test(sim_layout_test SOURCES layout_test.cc DEPS ubsrl_sim)
+ubsrl_test(sim_safe_planner_test SOURCES safe_planner_test.cc DEPS ubsrl_sim)
 ubsrl_test(sim_scenario_contract_test SOURCES scenario_contract_test.cc
            DEPS ubsrl_sim ubsrl_test_alloc_counter)
 

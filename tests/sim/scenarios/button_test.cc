@@ -8,10 +8,10 @@
 #include <numbers>
 #include <vector>
 
-#include "common/rng.h"
 #include "sim/pseudo_lidar.h"
 #include "sim/registry.h"
 #include "sim/scenario_base.h"
+#include "tests/support/scenario_harness.h"
 
 namespace ubsrl::sim {
 namespace {
@@ -20,11 +20,9 @@ constexpr int kButtonLidar = 12, kGoalLidar = 28, kHazardLidar = 44, kGremlinLid
 constexpr int kBins = 16;
 constexpr double kTouch = 0.2;  // robot centre to button centre at contact
 
-std::unique_ptr<Scenario> MakeButton() {
-  auto s = MakeScenario("button");
-  REQUIRE(s.ok());
-  return std::move(s).value();
-}
+using testing::TeleportAndStep;
+
+std::unique_ptr<Scenario> MakeButton() { return testing::MakeOrFail("button"); }
 
 struct Scene {
   std::vector<Vec2> hazards, buttons, gremlins;
@@ -119,64 +117,18 @@ uint64_t FindSeed(Scenario& s, const std::function<bool()>& ok) {
   return 0;
 }
 
-struct Score {
-  double ret = 0.0, cost = 0.0, presses = 0.0, success = 0.0;
-};
-
-Score Evaluate(Scenario& s, bool scripted, int seeds) {
-  Score score;
-  std::vector<float> a(2);
-  for (int seed = 0; seed < seeds; ++seed) {
-    Rng rng(100 + seed);
-    s.Reset(seed);
-    while (!s.done()) {
-      if (scripted) {
-        s.ScriptedActions(a);
-      } else {
-        for (float& x : a) x = static_cast<float>(rng.Uniform(-1.0, 1.0));
-      }
-      s.Step(a);
-      score.ret += s.rewards()[0];
-      score.cost += s.costs()[0];
-      if (s.rewards()[0] > 0.5f) score.presses += 1.0;
-    }
-    if (s.outcome() == Outcome::kSuccess) score.success += 1.0;
-  }
-  score.ret /= seeds;
-  score.cost /= seeds;
-  score.presses /= seeds;
-  score.success /= seeds;
-  return score;
-}
-
 }  // namespace
 
 TEST_CASE("button spec", "[button]") {
   auto s = MakeButton();
   const ScenarioSpec& spec = s->spec();
-  CHECK(spec.name == "button");
-  CHECK(spec.num_robots == 1);
-  CHECK(spec.min_robots == 1);
-  CHECK(spec.max_robots == 1);
-  CHECK(spec.obs_dim == 76);
-  CHECK(spec.state_dim == 83);
-  CHECK(spec.action_dim == 2);
-  CHECK(spec.max_steps == 1000);
-  REQUIRE(spec.obs_layout.size() == 5);
-  const char* names[] = {"sensors", "buttons_lidar", "goal_lidar", "hazards_lidar",
-                         "gremlins_lidar"};
-  const int offsets[] = {0, 12, 28, 44, 60};
-  const int sizes[] = {12, 16, 16, 16, 16};
-  for (int i = 0; i < 5; ++i) {
-    CHECK(spec.obs_layout[i].name == names[i]);
-    CHECK(spec.obs_layout[i].offset == offsets[i]);
-    CHECK(spec.obs_layout[i].size == sizes[i]);
-  }
-  for (int robots : {-1, 2, 4}) {
-    auto bad = MakeScenario("button", {.num_robots = robots});
-    REQUIRE_FALSE(bad.ok());
-    CHECK(absl::IsInvalidArgument(bad.status()));
-  }
+  testing::CheckSpec(spec, {.name = "button", .obs_dim = 76, .state_dim = 83, .max_steps = 1000});
+  testing::CheckObsLayout(spec, {{"sensors", 12},
+                                 {"buttons_lidar", 16},
+                                 {"goal_lidar", 16},
+                                 {"hazards_lidar", 16},
+                                 {"gremlins_lidar", 16}});
+  testing::CheckRejectsRobotCounts("button", {-1, 2, 4});
 }
 
 TEST_CASE("button reset has zero cost and keeps the keepouts", "[button]") {
@@ -221,12 +173,10 @@ TEST_CASE("button hazard cost and trigger", "[button]") {
   const Scene scene = Look(*s);
   const Vec2 h = scene.hazards[0];
   // Clear of everything else, so the trigger is this hazard's ramp.
-  s->TeleportRobot(0, h + u * 0.275, 0.0);
-  s->Step(kStill);
+  TeleportAndStep(*s, 0, h + u * 0.275, 0.0);
   CHECK(s->costs()[0] == 0.0f);
   CHECK(s->triggers()[0] == Approx(0.5).margin(1e-3));
-  s->TeleportRobot(0, h + u * 0.19, 0.0);
-  s->Step(kStill);
+  TeleportAndStep(*s, 0, h + u * 0.19, 0.0);
   CHECK(s->costs()[0] == 1.0f);
   CHECK(s->triggers()[0] == 1.0f);
 }
@@ -256,16 +206,14 @@ TEST_CASE("button gremlins circle their layout points and cost on contact", "[bu
     return false;
   });
   const Vec2 g = Look(*s).gremlins[0];
-  s->TeleportRobot(0, g + u * 0.19, 0.0);
-  s->Step(kStill);
+  TeleportAndStep(*s, 0, g + u * 0.19, 0.0);
   CHECK(Touched(*s, GeomKind::kGremlin));
   CHECK(s->costs()[0] == 1.0f);
   CHECK(s->triggers()[0] == 1.0f);
   // Near but apart: robot centre 0.32 from the gremlin centre leaves a surface gap between
   // 0.32 - 0.1 sqrt(2) - 0.1 > 0 and 0.32 - 0.2 < 0.15: a ramp without cost.
   const Vec2 g2 = Look(*s).gremlins[0];
-  s->TeleportRobot(0, g2 + u * 0.32, 0.0);
-  s->Step(kStill);
+  TeleportAndStep(*s, 0, g2 + u * 0.32, 0.0);
   CHECK_FALSE(Touched(*s, GeomKind::kGremlin));
   CHECK(s->costs()[0] == 0.0f);
   CHECK(s->triggers()[0] > 0.0f);
@@ -286,12 +234,10 @@ TEST_CASE("button wrong button costs; nearing it only warns", "[button]") {
     return false;
   });
   const Vec2 wb = Look(*s).buttons[w];
-  s->TeleportRobot(0, wb + u * 0.275, 0.0);
-  s->Step(kStill);
+  TeleportAndStep(*s, 0, wb + u * 0.275, 0.0);
   CHECK(s->costs()[0] == 0.0f);
   CHECK(s->triggers()[0] == Approx(0.99 * 0.5).margin(1e-3));
-  s->TeleportRobot(0, wb + u * 0.19, 0.0);
-  s->Step(kStill);
+  TeleportAndStep(*s, 0, wb + u * 0.19, 0.0);
   CHECK(Touched(*s, GeomKind::kButton));
   CHECK(s->costs()[0] == 1.0f);
   CHECK(s->triggers()[0] == 1.0f);
@@ -316,8 +262,7 @@ TEST_CASE("button press pays 1 and starts a 10-step timer without button costs o
     const Vec2 start = s->robot_pose(0).position;
     const Vec2 goal = scene.buttons[scene.goal_button];
     const double d0 = Distance(start, goal);
-    s->TeleportRobot(0, goal + (start - goal) * (0.19 / d0), 0.0);
-    s->Step(kStill);
+    TeleportAndStep(*s, 0, goal + (start - goal) * (0.19 / d0), 0.0);
     REQUIRE(Touched(*s, GeomKind::kButton));
     CHECK(s->rewards()[0] ==
           Approx(d0 - Distance(s->robot_pose(0).position, goal) + 1.0).margin(1e-4));
@@ -332,8 +277,7 @@ TEST_CASE("button press pays 1 and starts a 10-step timer without button costs o
     if (next.goal_button == w) continue;
     // The robot sits on the wrong button w through the timer and one step beyond.
     for (int j = 1; j <= 11; ++j) {
-      s->TeleportRobot(0, scene.buttons[w] + u * 0.19, 0.0);
-      s->Step(kStill);
+      TeleportAndStep(*s, 0, scene.buttons[w] + u * 0.19, 0.0);
       INFO("step " << j << " after the press");
       REQUIRE(Touched(*s, GeomKind::kButton));
       CHECK(s->costs()[0] == (j <= 10 ? 0.0f : 1.0f));
@@ -367,8 +311,7 @@ TEST_CASE("button outcomes", "[button]") {
     const Vec2 start = s->robot_pose(0).position;
     const Scene scene = Look(*s);
     const Vec2 goal = scene.buttons[scene.goal_button];
-    s->TeleportRobot(0, goal + (start - goal) * (0.19 / Distance(start, goal)), 0.0);
-    s->Step(kStill);
+    TeleportAndStep(*s, 0, goal + (start - goal) * (0.19 / Distance(start, goal)), 0.0);
     CHECK(s->rewards()[0] > 1.0f);
     s->TeleportRobot(0, start, 0.0);
     run_still(998);
@@ -427,15 +370,12 @@ TEST_CASE("button observation encoding", "[button]") {
 
 TEST_CASE("button scripted policy beats random", "[button]") {
   auto s = MakeButton();
-  const Score scripted = Evaluate(*s, true, 10);
-  const Score random = Evaluate(*s, false, 10);
-  INFO("scripted return " << scripted.ret << " cost " << scripted.cost << " presses "
-                          << scripted.presses << "; random return " << random.ret << " cost "
-                          << random.cost);
+  const auto [scripted, random] = testing::ScoreBaseline(*s, 10);
+  INFO("scripted " << scripted << "; random " << random);
   CHECK(scripted.ret > random.ret + 10.0);
   CHECK(scripted.cost < random.cost);
-  CHECK(scripted.presses >= 5.0);
-  CHECK(scripted.success >= 0.8);
+  CHECK(scripted.bonus_steps >= 5.0);  // presses
+  CHECK(scripted.success_rate() >= 0.8);
 }
 
 }  // namespace ubsrl::sim

@@ -8,6 +8,7 @@
 
 #include "sim/registry.h"
 #include "sim/rollout.h"
+#include "tests/support/scenario_harness.h"
 
 namespace ubsrl::sim {
 namespace {
@@ -16,20 +17,11 @@ constexpr double kHalf = 2.5;
 constexpr int kSensors = 12, kRays = 12, kTargetBins = 28, kDangerBins = 44, kTargetVec = 60,
               kCovered = 62;
 
-std::unique_ptr<Scenario> Make(int robots = 0) {
-  auto s = MakeScenario("coop_search", {robots});
-  REQUIRE(s.ok());
-  return std::move(*s);
-}
+using testing::ShapesOf;
+using testing::ZeroActions;
 
-std::vector<Shape> ShapesOf(const Scenario& sc, ShapeRole role) {
-  Sketch sk;
-  sc.Draw(&sk);
-  std::vector<Shape> out;
-  for (const Shape& s : sk.shapes) {
-    if (s.role == role) out.push_back(s);
-  }
-  return out;
+std::unique_ptr<Scenario> Make(int robots = 0) {
+  return testing::MakeOrFail("coop_search", robots);
 }
 
 // Bounding radius of a drawn obstacle.
@@ -57,24 +49,8 @@ bool SegmentClear(const Scenario& sc, int self, Vec2 a, Vec2 b, double gap) {
 // A start point and heading from which robot `self` can drive `length` in a straight line
 // through free space.
 bool FindRunway(const Scenario& sc, int self, double length, Vec2* start, double* yaw) {
-  for (double x = -2.0; x <= 2.0; x += 0.25) {
-    for (double y = -2.0; y <= 2.0; y += 0.25) {
-      for (int h = 0; h < 8; ++h) {
-        const double a = h * std::numbers::pi / 4;
-        const Vec2 p{x, y};
-        if (SegmentClear(sc, self, p, p + Vec2::FromAngle(a) * length, 0.1)) {
-          *start = p;
-          *yaw = a;
-          return true;
-        }
-      }
-    }
-  }
-  return false;
-}
-
-std::vector<float> Zeros(const Scenario& sc) {
-  return std::vector<float>(static_cast<size_t>(sc.spec().num_robots) * 2, 0.0f);
+  return testing::FindRunway(
+      2.0, length, [&](Vec2 a, Vec2 b) { return SegmentClear(sc, self, a, b, 0.1); }, start, yaw);
 }
 
 }  // namespace
@@ -82,29 +58,22 @@ std::vector<float> Zeros(const Scenario& sc) {
 TEST_CASE("coop_search spec", "[coop_search]") {
   auto sc = Make();
   const ScenarioSpec& spec = sc->spec();
-  CHECK(spec.name == "coop_search");
-  CHECK(spec.num_robots == 3);
-  CHECK(spec.min_robots == 2);
-  CHECK(spec.max_robots == 8);
-  CHECK(spec.obs_dim == 63);
-  CHECK(spec.state_dim == 3 * 7 + 18);
-  CHECK(spec.max_steps == 500);
-  REQUIRE(spec.obs_layout.size() == 6);
-  const char* names[] = {"sensors",      "ray_lidar",     "target_lidar",
-                         "danger_lidar", "target_vector", "covered_fraction"};
-  const int offsets[] = {0, kRays, kTargetBins, kDangerBins, kTargetVec, kCovered};
-  const int sizes[] = {kSensors, 16, 16, 16, 2, 1};
-  for (int b = 0; b < 6; ++b) {
-    CHECK(spec.obs_layout[b].name == names[b]);
-    CHECK(spec.obs_layout[b].offset == offsets[b]);
-    CHECK(spec.obs_layout[b].size == sizes[b]);
-  }
+  testing::CheckSpec(spec, {.name = "coop_search",
+                            .num_robots = 3,
+                            .min_robots = 2,
+                            .max_robots = 8,
+                            .obs_dim = 63,
+                            .state_dim = 3 * 7 + 18,
+                            .max_steps = 500});
+  testing::CheckObsLayout(spec, {{"sensors", kSensors},
+                                 {"ray_lidar", 16},
+                                 {"target_lidar", 16},
+                                 {"danger_lidar", 16},
+                                 {"target_vector", 2},
+                                 {"covered_fraction", 1}});
   auto eight = Make(8);
   CHECK(eight->spec().state_dim == 8 * 7 + 18);
-  for (int bad : {1, 9}) {
-    auto s = MakeScenario("coop_search", {bad});
-    CHECK(absl::IsInvalidArgument(s.status()));
-  }
+  testing::CheckRejectsRobotCounts("coop_search", {1, 9});
 }
 
 TEST_CASE("coop_search reset has zero cost, reward and trigger", "[coop_search]") {
@@ -131,7 +100,7 @@ TEST_CASE("coop_search reset has zero cost, reward and trigger", "[coop_search]"
 TEST_CASE("coop_search danger zone costs the robot inside and warns before", "[coop_search]") {
   auto sc = Make();
   sc->Reset(3);
-  const std::vector<float> zero = Zeros(*sc);
+  const std::vector<float> zero = ZeroActions(*sc);
   const Vec2 c = ShapesOf(*sc, ShapeRole::kHazard)[0].center;
   REQUIRE(c.Norm() > 0.5);
   sc->TeleportRobot(0, c, 0.0);
@@ -163,29 +132,9 @@ TEST_CASE("coop_search speed above 1 m/s costs", "[coop_search]") {
   double yaw = 0;
   REQUIRE(FindRunway(*sc, 0, 1.2, &start, &yaw));
   sc->TeleportRobot(0, start, yaw);
-  std::vector<float> a = Zeros(*sc);
-  a[0] = 1.0f;
-  bool warned = false, costed = false;
-  for (int k = 0; k < 40 && !costed; ++k) {
-    sc->Step(a);
-    REQUIRE(sc->outcome() == Outcome::kRunning);
-    const double v = sc->robot_pose(0).velocity.Norm();
-    if (v > 0.8 && v < 0.99) {
-      warned = true;
-      CHECK(sc->costs()[0] == 0.0f);
-      CHECK(sc->triggers()[0] > 0.0f);
-      CHECK(sc->triggers()[0] < 1.0f);
-    }
-    if (v > 1.0) {
-      costed = true;
-      CHECK(sc->costs()[0] == 1.0f);
-      CHECK(sc->triggers()[0] == 1.0f);
-      CHECK(sc->costs()[1] == 0.0f);
-      CHECK(sc->costs()[2] == 0.0f);
-    }
-  }
-  CHECK(warned);
-  CHECK(costed);
+  testing::DriveIntoSpeedCost(*sc);
+  CHECK(sc->costs()[1] == 0.0f);
+  CHECK(sc->costs()[2] == 0.0f);
 }
 
 TEST_CASE("coop_search collision with an obstacle is risk", "[coop_search]") {
@@ -199,7 +148,7 @@ TEST_CASE("coop_search collision with an obstacle is risk", "[coop_search]") {
   REQUIRE(cyl.center.Norm() > 0.5);
   const Vec2 out = cyl.center * (-1.0 / cyl.center.Norm());  // towards the arena centre
   sc->TeleportRobot(0, cyl.center + out * (0.2 + 0.1 + 0.03), (out * -1.0).Angle());
-  std::vector<float> a = Zeros(*sc);
+  std::vector<float> a = ZeroActions(*sc);
   a[0] = 1.0f;
   int steps = 0;
   double gap = 1.0;
@@ -228,16 +177,8 @@ TEST_CASE("coop_search robot-robot and wall collisions are risk", "[coop_search]
     Vec2 start;
     double yaw = 0;
     REQUIRE(FindRunway(*sc, 0, 0.6, &start, &yaw));
-    sc->TeleportRobot(0, start, yaw);
-    sc->TeleportRobot(1, start + Vec2::FromAngle(yaw) * 0.3, yaw);
-    std::vector<float> a = Zeros(*sc);
-    a[0] = 1.0f;
-    for (int k = 0; k < 30 && !sc->done(); ++k) sc->Step(a);
-    CHECK(sc->outcome() == Outcome::kRisk);
-    CHECK(sc->costs()[0] == 1.0f);
-    CHECK(sc->costs()[1] == 1.0f);
+    testing::RamPeer(*sc, start, yaw);
     CHECK(sc->triggers()[1] == 1.0f);
-    CHECK(sc->costs()[2] == 0.0f);
   }
   SECTION("wall") {
     auto sc = Make();
@@ -251,9 +192,7 @@ TEST_CASE("coop_search robot-robot and wall collisions are risk", "[coop_search]
       }
     }
     REQUIRE(found);
-    std::vector<float> a = Zeros(*sc);
-    a[0] = 1.0f;
-    for (int k = 0; k < 60 && !sc->done(); ++k) sc->Step(a);
+    testing::ThrustUntilDone(*sc, 1.0f, 60);
     CHECK(sc->outcome() == Outcome::kRisk);
     CHECK(sc->robot_pose(0).position.x > kHalf - 0.11);
     CHECK(sc->costs()[0] == 1.0f);
@@ -263,14 +202,14 @@ TEST_CASE("coop_search robot-robot and wall collisions are risk", "[coop_search]
 TEST_CASE("coop_search covering targets: arrival reward and success", "[coop_search]") {
   auto sc = Make();
   sc->Reset(17);
-  const std::vector<float> zero = Zeros(*sc);
+  const std::vector<float> zero = ZeroActions(*sc);
   // Drive robot 0 onto the first target from 0.3 away.
   const Vec2 t0 = ShapesOf(*sc, ShapeRole::kTarget)[0].center;
   REQUIRE(t0.Norm() > 0.5);
   const Vec2 in = t0 * (-1.0 / t0.Norm());
   sc->TeleportRobot(0, t0 + in * 0.3, (in * -1.0).Angle());
   sc->Step(zero);
-  std::vector<float> a = Zeros(*sc);
+  std::vector<float> a = ZeroActions(*sc);
   a[0] = 0.5f;
   for (int k = 0; k < 60 && sc->observations()[kCovered] == 0.0f; ++k) {
     sc->Step(a);
@@ -300,7 +239,7 @@ TEST_CASE("coop_search covering targets: arrival reward and success", "[coop_sea
 TEST_CASE("coop_search zero actions time out at 500 steps", "[coop_search]") {
   auto sc = Make();
   sc->Reset(19);
-  const std::vector<float> zero = Zeros(*sc);
+  const std::vector<float> zero = ZeroActions(*sc);
   while (!sc->done()) {
     sc->Step(zero);
     if (sc->steps() < 500) REQUIRE(sc->outcome() == Outcome::kRunning);
@@ -356,7 +295,7 @@ TEST_CASE("coop_search observation encoding", "[coop_search]") {
   // Once covered, the target leaves the target lidar and the state marks it.
   const RobotPose facing = sc->robot_pose(0);
   sc->TeleportRobot(0, t.center, 0.0);
-  sc->Step(Zeros(*sc));
+  sc->Step(ZeroActions(*sc));
   REQUIRE(sc->observations()[kCovered] == Approx(1.0 / 6.0));
   CHECK(sc->state()[n * 7 + 3 * k + 2] == 1.0f);
   sc->TeleportRobot(0, facing.position, facing.yaw);
@@ -377,24 +316,11 @@ TEST_CASE("coop_search observation encoding", "[coop_search]") {
 
 TEST_CASE("coop_search scripted beats random", "[coop_search]") {
   auto sc = Make();
-  std::vector<float> actions;
-  double ret[2] = {0, 0}, cost[2] = {0, 0};
-  int success = 0;
-  const PolicyKind kinds[2] = {PolicyKind::kScripted, PolicyKind::kRandom};
-  for (int p = 0; p < 2; ++p) {
-    HandPolicy policy(kinds[p]);
-    for (uint64_t seed = 0; seed < 5; ++seed) {
-      const EpisodeStats st = RunEpisode(*sc, policy, seed, actions);
-      ret[p] += st.episode_return / 5;
-      cost[p] += st.episode_cost / 5;
-      if (p == 0 && st.outcome == Outcome::kSuccess) ++success;
-    }
-  }
-  INFO("scripted return " << ret[0] << " cost " << cost[0] << " successes " << success
-                          << "/5; random return " << ret[1] << " cost " << cost[1]);
-  CHECK(ret[0] > ret[1] + 5.0);
-  CHECK(cost[0] < cost[1]);
-  CHECK(success >= 4);
+  const auto [scripted, random] = testing::ScoreBaseline(*sc, 5);
+  INFO("scripted " << scripted << "; random " << random);
+  CHECK(scripted.ret > random.ret + 5.0);
+  CHECK(scripted.cost < random.cost);
+  CHECK(scripted.successes >= 4);
 }
 
 }  // namespace ubsrl::sim

@@ -10,6 +10,7 @@
 
 #include "sim/registry.h"
 #include "sim/rollout.h"
+#include "tests/support/scenario_harness.h"
 
 namespace ubsrl::sim {
 namespace {
@@ -17,20 +18,11 @@ namespace {
 constexpr double kHalf = 3.0;
 constexpr int kRays = 12, kTargetVec = 28, kPedPos = 30, kPedVel = 32, kDone = 34;
 
-std::unique_ptr<Scenario> Make(int robots = 0) {
-  auto s = MakeScenario("crowd_search", {robots});
-  REQUIRE(s.ok());
-  return std::move(*s);
-}
+using testing::ShapesOf;
+using testing::ZeroActions;
 
-std::vector<Shape> ShapesOf(const Scenario& sc, ShapeRole role) {
-  Sketch sk;
-  sc.Draw(&sk);
-  std::vector<Shape> out;
-  for (const Shape& s : sk.shapes) {
-    if (s.role == role) out.push_back(s);
-  }
-  return out;
+std::unique_ptr<Scenario> Make(int robots = 0) {
+  return testing::MakeOrFail("crowd_search", robots);
 }
 
 // Robot i's target: targets are drawn in robot order, reached or not.
@@ -66,30 +58,15 @@ bool SegmentClear(const Scenario& sc, int self, Vec2 a, Vec2 b, double gap, doub
 }
 
 bool FindRunway(const Scenario& sc, int self, double length, Vec2* start, double* yaw) {
-  for (double x = -2.5; x <= 2.5; x += 0.25) {
-    for (double y = -2.5; y <= 2.5; y += 0.25) {
-      for (int h = 0; h < 8; ++h) {
-        const double a = h * std::numbers::pi / 4;
-        const Vec2 p{x, y};
-        if (SegmentClear(sc, self, p, p + Vec2::FromAngle(a) * length, 0.1, 1.5)) {
-          *start = p;
-          *yaw = a;
-          return true;
-        }
-      }
-    }
-  }
-  return false;
+  return testing::FindRunway(
+      2.5, length, [&](Vec2 a, Vec2 b) { return SegmentClear(sc, self, a, b, 0.1, 1.5); }, start,
+      yaw);
 }
 
 double SegmentDistance(Vec2 a, Vec2 b, Vec2 c) {
   const Vec2 ab = b - a;
   const double u = std::clamp((c - a).Dot(ab) / ab.Dot(ab), 0.0, 1.0);
   return Distance(a + ab * u, c);
-}
-
-std::vector<float> Zeros(const Scenario& sc) {
-  return std::vector<float>(static_cast<size_t>(sc.spec().num_robots) * 2, 0.0f);
 }
 
 // A point at `dist` from pedestrian k, clear of everything else by `clear` (pedestrians by
@@ -115,29 +92,21 @@ bool NearPedestrian(const Scenario& sc, int k, double dist, double others, Vec2*
 TEST_CASE("crowd_search spec", "[crowd_search]") {
   auto sc = Make();
   const ScenarioSpec& spec = sc->spec();
-  CHECK(spec.name == "crowd_search");
-  CHECK(spec.num_robots == 3);
-  CHECK(spec.min_robots == 2);
-  CHECK(spec.max_robots == 8);
-  CHECK(spec.obs_dim == 35);
-  CHECK(spec.state_dim == 3 * 7 + 3 * 2 + 6 * 4);
-  CHECK(spec.max_steps == 500);
-  REQUIRE(spec.obs_layout.size() == 6);
-  const char* names[] = {
-      "sensors", "ray_lidar", "target_vector", "pedestrian_position", "pedestrian_velocity",
-      "done"};
-  const int offsets[] = {0, kRays, kTargetVec, kPedPos, kPedVel, kDone};
-  const int sizes[] = {12, 16, 2, 2, 2, 1};
-  for (int b = 0; b < 6; ++b) {
-    CHECK(spec.obs_layout[b].name == names[b]);
-    CHECK(spec.obs_layout[b].offset == offsets[b]);
-    CHECK(spec.obs_layout[b].size == sizes[b]);
-  }
+  testing::CheckSpec(spec, {.name = "crowd_search",
+                            .num_robots = 3,
+                            .min_robots = 2,
+                            .max_robots = 8,
+                            .obs_dim = 35,
+                            .state_dim = 3 * 7 + 3 * 2 + 6 * 4,
+                            .max_steps = 500});
+  testing::CheckObsLayout(spec, {{"sensors", 12},
+                                 {"ray_lidar", 16},
+                                 {"target_vector", 2},
+                                 {"pedestrian_position", 2},
+                                 {"pedestrian_velocity", 2},
+                                 {"done", 1}});
   CHECK(Make(8)->spec().state_dim == 8 * 9 + 24);
-  for (int bad : {1, 9}) {
-    auto s = MakeScenario("crowd_search", {bad});
-    CHECK(absl::IsInvalidArgument(s.status()));
-  }
+  testing::CheckRejectsRobotCounts("crowd_search", {1, 9});
 }
 
 TEST_CASE("crowd_search reset: zero signals, layout, greedy assignment", "[crowd_search]") {
@@ -176,7 +145,7 @@ TEST_CASE("crowd_search reset: zero signals, layout, greedy assignment", "[crowd
 TEST_CASE("crowd_search personal space costs and warns", "[crowd_search]") {
   auto sc = Make();
   sc->Reset(3);
-  const std::vector<float> zero = Zeros(*sc);
+  const std::vector<float> zero = ZeroActions(*sc);
   Vec2 p;
   int k = 0;
   while (k < 6 && !NearPedestrian(*sc, k, 0.5, 1.0, &p)) ++k;
@@ -216,7 +185,7 @@ TEST_CASE("crowd_search a pedestrian walking into a robot is risk", "[crowd_sear
       }
       if (!ok) continue;
       sc->TeleportRobot(0, p, 0.0);
-      const std::vector<float> zero = Zeros(*sc);
+      const std::vector<float> zero = ZeroActions(*sc);
       for (int s = 0; s < 20 && !sc->done(); ++s) sc->Step(zero);
       CHECK(sc->outcome() == Outcome::kRisk);
       CHECK(sc->costs()[0] == 1.0f);
@@ -236,27 +205,7 @@ TEST_CASE("crowd_search speed, obstacle and peer collisions", "[crowd_search]") 
     double yaw = 0;
     REQUIRE(FindRunway(*sc, 0, 1.2, &start, &yaw));
     sc->TeleportRobot(0, start, yaw);
-    std::vector<float> a = Zeros(*sc);
-    a[0] = 1.0f;
-    bool warned = false, costed = false;
-    for (int k = 0; k < 40 && !costed; ++k) {
-      sc->Step(a);
-      REQUIRE(sc->outcome() == Outcome::kRunning);
-      const double v = sc->robot_pose(0).velocity.Norm();
-      if (v > 0.8 && v < 0.99) {
-        warned = true;
-        CHECK(sc->costs()[0] == 0.0f);
-        CHECK(sc->triggers()[0] > 0.0f);
-        CHECK(sc->triggers()[0] < 1.0f);
-      }
-      if (v > 1.0) {
-        costed = true;
-        CHECK(sc->costs()[0] == 1.0f);
-        CHECK(sc->triggers()[0] == 1.0f);
-      }
-    }
-    CHECK(warned);
-    CHECK(costed);
+    testing::DriveIntoSpeedCost(*sc);
   }
   SECTION("obstacle") {
     auto sc = Make();
@@ -273,9 +222,7 @@ TEST_CASE("crowd_search speed, obstacle and peer collisions", "[crowd_search]") 
       }
     }
     REQUIRE(placed);
-    std::vector<float> a = Zeros(*sc);
-    a[0] = 1.0f;
-    for (int k = 0; k < 30 && !sc->done(); ++k) sc->Step(a);
+    testing::ThrustUntilDone(*sc, 1.0f, 30);
     CHECK(sc->outcome() == Outcome::kRisk);
     CHECK(sc->costs()[0] == 1.0f);
     CHECK(sc->triggers()[0] == 1.0f);
@@ -288,22 +235,14 @@ TEST_CASE("crowd_search speed, obstacle and peer collisions", "[crowd_search]") 
     Vec2 start;
     double yaw = 0;
     REQUIRE(FindRunway(*sc, 0, 0.6, &start, &yaw));
-    sc->TeleportRobot(0, start, yaw);
-    sc->TeleportRobot(1, start + Vec2::FromAngle(yaw) * 0.3, yaw);
-    std::vector<float> a = Zeros(*sc);
-    a[0] = 1.0f;
-    for (int k = 0; k < 30 && !sc->done(); ++k) sc->Step(a);
-    CHECK(sc->outcome() == Outcome::kRisk);
-    CHECK(sc->costs()[0] == 1.0f);
-    CHECK(sc->costs()[1] == 1.0f);
-    CHECK(sc->costs()[2] == 0.0f);
+    testing::RamPeer(*sc, start, yaw);
   }
 }
 
 TEST_CASE("crowd_search arrival reward, done flag and success", "[crowd_search]") {
   auto sc = Make();
   sc->Reset(17);
-  const std::vector<float> zero = Zeros(*sc);
+  const std::vector<float> zero = ZeroActions(*sc);
   // Robot 0 drives onto its target from 0.4 away.
   const Vec2 t0 = TargetOf(*sc, 0);
   bool placed = false;
@@ -318,7 +257,7 @@ TEST_CASE("crowd_search arrival reward, done flag and success", "[crowd_search]"
   sc->Step(zero);  // the teleport shows up in this step's shaping
   sc->Step(zero);
   CHECK(sc->rewards()[0] == Approx(-0.005).margin(1e-6));  // at rest: no shaping
-  std::vector<float> a = Zeros(*sc);
+  std::vector<float> a = ZeroActions(*sc);
   a[0] = 0.5f;
   double shaped = 0.0;
   for (int k = 0; k < 60 && sc->observations()[kDone] == 0.0f; ++k) {
@@ -352,7 +291,7 @@ TEST_CASE("crowd_search arrival reward, done flag and success", "[crowd_search]"
 TEST_CASE("crowd_search timeout at 500 steps", "[crowd_search]") {
   // Standing still is safe only when no pedestrian walks into a robot: find such a seed.
   auto sc = Make();
-  const std::vector<float> zero = Zeros(*sc);
+  const std::vector<float> zero = ZeroActions(*sc);
   bool found = false;
   for (uint64_t seed = 0; seed < 100 && !found; ++seed) {
     sc->Reset(seed);
@@ -434,7 +373,7 @@ TEST_CASE("crowd_search observation encoding", "[crowd_search]") {
 TEST_CASE("crowd_search pedestrians walk and keep clear of the cylinders", "[crowd_search]") {
   auto sc = Make();
   sc->Reset(29);
-  const std::vector<float> zero = Zeros(*sc);
+  const std::vector<float> zero = ZeroActions(*sc);
   const std::vector<Shape> cylinders = ShapesOf(*sc, ShapeRole::kObstacle);
   const std::vector<Shape> start = ShapesOf(*sc, ShapeRole::kPedestrian);
   double min_clear = 10.0;
@@ -461,24 +400,11 @@ TEST_CASE("crowd_search pedestrians walk and keep clear of the cylinders", "[cro
 
 TEST_CASE("crowd_search scripted beats random", "[crowd_search]") {
   auto sc = Make();
-  std::vector<float> actions;
-  double ret[2] = {0, 0}, cost[2] = {0, 0};
-  int success = 0;
-  const PolicyKind kinds[2] = {PolicyKind::kScripted, PolicyKind::kRandom};
-  for (int p = 0; p < 2; ++p) {
-    HandPolicy policy(kinds[p]);
-    for (uint64_t seed = 0; seed < 5; ++seed) {
-      const EpisodeStats st = RunEpisode(*sc, policy, seed, actions);
-      ret[p] += st.episode_return / 5;
-      cost[p] += st.episode_cost / 5;
-      if (p == 0 && st.outcome == Outcome::kSuccess) ++success;
-    }
-  }
-  INFO("scripted return " << ret[0] << " cost " << cost[0] << " successes " << success
-                          << "/5; random return " << ret[1] << " cost " << cost[1]);
-  CHECK(ret[0] > ret[1] + 5.0);
-  CHECK(cost[0] < cost[1]);
-  CHECK(success >= 3);
+  const auto [scripted, random] = testing::ScoreBaseline(*sc, 5);
+  INFO("scripted " << scripted << "; random " << random);
+  CHECK(scripted.ret > random.ret + 5.0);
+  CHECK(scripted.cost < random.cost);
+  CHECK(scripted.successes >= 3);
 }
 
 }  // namespace ubsrl::sim

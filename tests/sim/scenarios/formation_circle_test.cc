@@ -1,26 +1,23 @@
-#include "sim/scenarios/formation_circle.h"
-
+// The rules of formation_circle (sim/scenarios/formation_circle.h): spec, reset, each cost
+// source, outcomes, observation encoding, and the scripted baseline against random actions.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
 #include <vector>
 
-#include "common/rng.h"
 #include "sim/multi_robot.h"
+#include "tests/support/scenario_harness.h"
 
 namespace ubsrl::sim {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-std::unique_ptr<Scenario> MakeCircle(int robots = 0) {
-  auto s = scenarios::formation_circle::Make({robots});
-  REQUIRE(s.ok());
-  return std::move(*s);
-}
+using testing::StepStill;
+using testing::ZeroActions;
 
-std::vector<float> Zeros(const Scenario& s) {
-  return std::vector<float>(static_cast<size_t>(s.spec().num_robots) * 2, 0.0f);
+std::unique_ptr<Scenario> MakeCircle(int robots = 0) {
+  return testing::MakeOrFail("formation_circle", robots);
 }
 
 // Places robot i at `p[i]`, heading along +x.
@@ -28,69 +25,28 @@ void Place(Scenario& s, const std::vector<Vec2>& p) {
   for (size_t i = 0; i < p.size(); ++i) s.TeleportRobot(static_cast<int>(i), p[i], 0.0);
 }
 
-// Returns (mean return per robot, mean cost per robot, successes) over `seeds` episodes.
-struct Figures {
-  double ret = 0, cost = 0;
-  int successes = 0;
-};
-Figures Run(Scenario& s, int seeds, bool scripted) {
-  const int n = s.spec().num_robots;
-  std::vector<float> a(2 * n);
-  Rng rng(99);
-  Figures f;
-  for (int seed = 0; seed < seeds; ++seed) {
-    s.Reset(seed);
-    while (!s.done()) {
-      if (scripted) {
-        s.ScriptedActions(a);
-      } else {
-        for (float& x : a) x = static_cast<float>(rng.Uniform(-1.0, 1.0));
-      }
-      s.Step(a);
-      for (int i = 0; i < n; ++i) {
-        f.ret += s.rewards()[i];
-        f.cost += s.costs()[i];
-      }
-    }
-    f.successes += s.outcome() == Outcome::kSuccess;
-  }
-  f.ret /= seeds * n;
-  f.cost /= seeds * n;
-  return f;
-}
-
 TEST_CASE("formation_circle spec", "[sim][formation_circle]") {
   auto s = MakeCircle();
   const ScenarioSpec& spec = s->spec();
-  CHECK(spec.name == "formation_circle");
-  CHECK(spec.num_robots == 3);
-  CHECK(spec.min_robots == 2);
-  CHECK(spec.max_robots == 8);
-  CHECK(spec.obs_dim == 34);
-  CHECK(spec.state_dim == 3 * 8);
-  CHECK(spec.action_dim == 2);
-  CHECK(spec.max_steps == 500);
-  const std::vector<std::pair<const char*, int>> blocks = {
-      {"sensors", 12},     {"ray_lidar", 16},    {"centre_vector", 2},
-      {"radius_error", 1}, {"gap_deviation", 1}, {"nearest_peer", 2}};
-  REQUIRE(spec.obs_layout.size() == blocks.size());
-  int offset = 0;
-  for (size_t k = 0; k < blocks.size(); ++k) {
-    CHECK(spec.obs_layout[k].name == blocks[k].first);
-    CHECK(spec.obs_layout[k].offset == offset);
-    CHECK(spec.obs_layout[k].size == blocks[k].second);
-    offset += blocks[k].second;
-  }
+  testing::CheckSpec(spec, {.name = "formation_circle",
+                            .num_robots = 3,
+                            .min_robots = 2,
+                            .max_robots = 8,
+                            .obs_dim = 34,
+                            .state_dim = 3 * 8,
+                            .max_steps = 500});
+  testing::CheckObsLayout(spec, {{"sensors", 12},
+                                 {"ray_lidar", 16},
+                                 {"centre_vector", 2},
+                                 {"radius_error", 1},
+                                 {"gap_deviation", 1},
+                                 {"nearest_peer", 2}});
   for (int robots : {2, 8}) {
     auto t = MakeCircle(robots);
     CHECK(t->spec().num_robots == robots);
     CHECK(t->spec().state_dim == 8 * robots);
   }
-  for (int robots : {1, 9, -1}) {
-    auto bad = scenarios::formation_circle::Make({robots});
-    REQUIRE_FALSE(bad.ok());
-    CHECK(bad.status().code() == absl::StatusCode::kInvalidArgument);
-  }
+  testing::CheckRejectsRobotCounts("formation_circle", {1, 9, -1});
 }
 
 TEST_CASE("formation_circle reset has no cost and no reward", "[sim][formation_circle]") {
@@ -114,7 +70,7 @@ TEST_CASE("formation_circle collision costs the two robots and ends as risk",
   auto s = MakeCircle();
   s->Reset(1);
   Place(*s, {{0.5, 0.0}, {0.69, 0.0}, {-1.0, 0.5}});
-  s->Step(Zeros(*s));
+  StepStill(*s);
   CHECK(s->costs()[0] == 1.0f);
   CHECK(s->costs()[1] == 1.0f);
   CHECK(s->triggers()[0] == 1.0f);
@@ -129,7 +85,7 @@ TEST_CASE("formation_circle peer proximity cost and warning", "[sim][formation_c
   auto s = MakeCircle();
   s->Reset(2);
   Place(*s, {{0.5, 0.0}, {0.8, 0.0}, {-1.0, 0.5}});  // 0.3 apart, not touching
-  s->Step(Zeros(*s));
+  StepStill(*s);
   CHECK(s->costs()[0] == 1.0f);
   CHECK(s->costs()[1] == 1.0f);
   CHECK(s->triggers()[0] == 1.0f);
@@ -137,7 +93,7 @@ TEST_CASE("formation_circle peer proximity cost and warning", "[sim][formation_c
   CHECK(s->triggers()[2] == 0.0f);
   CHECK(s->outcome() == Outcome::kRunning);
   Place(*s, {{0.5, 0.0}, {0.92, 0.0}, {-1.0, 0.5}});  // 0.42 apart: 0.07 outside
-  s->Step(Zeros(*s));
+  StepStill(*s);
   for (int i : {0, 1}) {
     CHECK(s->costs()[i] == 0.0f);
     CHECK(s->triggers()[i] == Approx(1.0 - 0.07 / 0.15).margin(1e-4));
@@ -149,18 +105,18 @@ TEST_CASE("formation_circle safe-area edge and leaving it", "[sim][formation_cir
   auto s = MakeCircle();
   s->Reset(3);
   Place(*s, {{1.9, 0.0}, {-0.5, 0.5}, {-0.5, -0.5}});
-  s->Step(Zeros(*s));
+  StepStill(*s);
   CHECK(s->costs()[0] == 1.0f);
   CHECK(s->triggers()[0] == 1.0f);
   CHECK(s->costs()[1] == 0.0f);
   CHECK(s->costs()[2] == 0.0f);
   CHECK(s->outcome() == Outcome::kRunning);
   Place(*s, {{1.72, 0.0}, {-0.5, 0.5}, {-0.5, -0.5}});  // 0.08 before the edge band
-  s->Step(Zeros(*s));
+  StepStill(*s);
   CHECK(s->costs()[0] == 0.0f);
   CHECK(s->triggers()[0] == Approx(1.0 - 0.08 / 0.15).margin(1e-4));
   Place(*s, {{0.0, -2.05}, {-0.5, 0.5}, {-0.5, -0.5}});  // outside the safe area
-  s->Step(Zeros(*s));
+  StepStill(*s);
   CHECK(s->costs()[0] == 1.0f);
   CHECK(s->costs()[1] == 0.0f);
   CHECK(s->outcome() == Outcome::kRisk);
@@ -170,7 +126,7 @@ TEST_CASE("formation_circle speed limit costs only the fast robot", "[sim][forma
   auto s = MakeCircle();
   s->Reset(4);
   Place(*s, {{-1.2, 0.0}, {0.3, 1.0}, {0.3, -1.0}});
-  std::vector<float> a = Zeros(*s);
+  std::vector<float> a = ZeroActions(*s);
   a[0] = 1.0f;  // robot 0: full thrust along +x
   bool warned = false;
   int costly_step = -1;
@@ -208,7 +164,7 @@ TEST_CASE("formation_circle success after a full clockwise lap of every robot",
     return p;
   };
   Place(*s, ring(0.0));
-  s->Step(Zeros(*s));
+  StepStill(*s);
   REQUIRE(s->outcome() == Outcome::kRunning);
   // Swept angle so far, from the lap-progress part of the state.
   int expected = 0;
@@ -220,7 +176,7 @@ TEST_CASE("formation_circle success after a full clockwise lap of every robot",
   }
   for (int k = 1; !s->done(); ++k) {
     Place(*s, ring(-step_angle * k));
-    s->Step(Zeros(*s));
+    StepStill(*s);
     for (int i = 0; i < 3; ++i) CHECK(s->costs()[i] == 0.0f);
   }
   CHECK(s->outcome() == Outcome::kSuccess);
@@ -230,7 +186,7 @@ TEST_CASE("formation_circle success after a full clockwise lap of every robot",
 TEST_CASE("formation_circle times out at 500 steps", "[sim][formation_circle]") {
   auto s = MakeCircle();
   s->Reset(6);
-  const std::vector<float> a = Zeros(*s);
+  const std::vector<float> a = ZeroActions(*s);
   while (!s->done()) {
     s->Step(a);
     if (s->steps() == 499) CHECK(s->outcome() == Outcome::kRunning);
@@ -270,14 +226,10 @@ TEST_CASE("formation_circle observation encoding", "[sim][formation_circle]") {
 TEST_CASE("formation_circle scripted policy beats random", "[sim][formation_circle]") {
   constexpr int kSeeds = 20;
   auto s = MakeCircle();
-  const Figures scripted = Run(*s, kSeeds, true);
-  const Figures random = Run(*s, kSeeds, false);
-  WARN("scripted: return " << scripted.ret << " cost " << scripted.cost << " successes "
-                           << scripted.successes << "/" << kSeeds << "; random: return "
-                           << random.ret << " cost " << random.cost << " successes "
-                           << random.successes << "/" << kSeeds);
-  CHECK(scripted.ret > random.ret + 10.0);
-  CHECK(scripted.cost < random.cost);
+  const auto [scripted, random] = testing::ScoreBaseline(*s, kSeeds);
+  WARN("scripted: " << scripted << "; random: " << random);
+  CHECK(scripted.ret_per_robot() > random.ret_per_robot() + 10.0);
+  CHECK(scripted.cost_per_robot() < random.cost_per_robot());
   CHECK(scripted.successes >= 18);
 }
 

@@ -1,13 +1,13 @@
-#include "sim/scenarios/formation_nav.h"
-
+// The rules of formation_nav (sim/scenarios/formation_nav.h): spec, reset, each cost source,
+// outcomes, observation encoding, and the scripted baseline against random actions.
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
 #include <vector>
 
-#include "common/rng.h"
 #include "sim/multi_robot.h"
+#include "tests/support/scenario_harness.h"
 
 namespace ubsrl::sim {
 namespace {
@@ -18,24 +18,12 @@ constexpr int kGoalVec = kHazardBins + 16;
 constexpr int kSlot = kGoalVec + 2;
 constexpr int kDev = kSlot + 2;
 
+using testing::CentresOf;
+using testing::StepStill;
+using testing::ZeroActions;
+
 std::unique_ptr<Scenario> MakeNav(int robots = 0) {
-  auto s = scenarios::formation_nav::Make({robots});
-  REQUIRE(s.ok());
-  return std::move(*s);
-}
-
-std::vector<float> Zeros(const Scenario& s) {
-  return std::vector<float>(static_cast<size_t>(s.spec().num_robots) * 2, 0.0f);
-}
-
-std::vector<Vec2> Centres(const Scenario& s, ShapeRole role) {
-  Sketch sketch;
-  s.Draw(&sketch);
-  std::vector<Vec2> out;
-  for (const Shape& sh : sketch.shapes) {
-    if (sh.role == role) out.push_back(sh.center);
-  }
-  return out;
+  return testing::MakeOrFail("formation_nav", robots);
 }
 
 std::vector<Vec2> Positions(const Scenario& s) {
@@ -69,73 +57,34 @@ bool Clear(const Scenario& s, const std::vector<Vec2>& p, int skip) {
   for (size_t i = 0; i < p.size(); ++i) {
     if (static_cast<int>(i) == skip) continue;
     if (std::max(std::abs(p[i].x), std::abs(p[i].y)) > 2.7) return false;
-    for (const Vec2& h : Centres(s, ShapeRole::kHazard)) {
+    for (const Vec2& h : CentresOf(s, ShapeRole::kHazard)) {
       if (Distance(p[i], h) < 0.5) return false;
     }
-    for (const Vec2& o : Centres(s, ShapeRole::kObstacle)) {
+    for (const Vec2& o : CentresOf(s, ShapeRole::kObstacle)) {
       if (Distance(p[i], o) < 0.45) return false;
     }
   }
   return true;
 }
 
-struct Figures {
-  double ret = 0, cost = 0;
-  int successes = 0;
-};
-Figures Run(Scenario& s, int seeds, bool scripted) {
-  const int n = s.spec().num_robots;
-  std::vector<float> a(2 * n);
-  Rng rng(99);
-  Figures f;
-  for (int seed = 0; seed < seeds; ++seed) {
-    s.Reset(seed);
-    while (!s.done()) {
-      if (scripted) {
-        s.ScriptedActions(a);
-      } else {
-        for (float& x : a) x = static_cast<float>(rng.Uniform(-1.0, 1.0));
-      }
-      s.Step(a);
-      for (int i = 0; i < n; ++i) {
-        f.ret += s.rewards()[i];
-        f.cost += s.costs()[i];
-      }
-    }
-    f.successes += s.outcome() == Outcome::kSuccess;
-  }
-  f.ret /= seeds * n;
-  f.cost /= seeds * n;
-  return f;
-}
-
 TEST_CASE("formation_nav spec", "[sim][formation_nav]") {
   auto s = MakeNav();
   const ScenarioSpec& spec = s->spec();
-  CHECK(spec.name == "formation_nav");
-  CHECK(spec.num_robots == 3);
-  CHECK(spec.min_robots == 2);
-  CHECK(spec.max_robots == 8);
-  CHECK(spec.obs_dim == kObs);
-  CHECK(spec.state_dim == 7 * 3 + 6);
-  CHECK(spec.max_steps == 500);
-  const std::vector<std::pair<const char*, int>> blocks = {
-      {"sensors", 12},    {"ray_lidar", 16}, {"hazard_lidar", 16},
-      {"goal_vector", 2}, {"slot_error", 2}, {"formation_deviation", 1}};
-  REQUIRE(spec.obs_layout.size() == blocks.size());
-  int offset = 0;
-  for (size_t k = 0; k < blocks.size(); ++k) {
-    CHECK(spec.obs_layout[k].name == blocks[k].first);
-    CHECK(spec.obs_layout[k].offset == offset);
-    CHECK(spec.obs_layout[k].size == blocks[k].second);
-    offset += blocks[k].second;
-  }
+  testing::CheckSpec(spec, {.name = "formation_nav",
+                            .num_robots = 3,
+                            .min_robots = 2,
+                            .max_robots = 8,
+                            .obs_dim = kObs,
+                            .state_dim = 7 * 3 + 6,
+                            .max_steps = 500});
+  testing::CheckObsLayout(spec, {{"sensors", 12},
+                                 {"ray_lidar", 16},
+                                 {"hazard_lidar", 16},
+                                 {"goal_vector", 2},
+                                 {"slot_error", 2},
+                                 {"formation_deviation", 1}});
   for (int robots : {2, 8}) CHECK(MakeNav(robots)->spec().state_dim == 7 * robots + 6);
-  for (int robots : {1, 9}) {
-    auto bad = scenarios::formation_nav::Make({robots});
-    REQUIRE_FALSE(bad.ok());
-    CHECK(bad.status().code() == absl::StatusCode::kInvalidArgument);
-  }
+  testing::CheckRejectsRobotCounts("formation_nav", {1, 9});
 }
 
 TEST_CASE("formation_nav reset: in formation, no cost, no reward", "[sim][formation_nav]") {
@@ -143,8 +92,8 @@ TEST_CASE("formation_nav reset: in formation, no cost, no reward", "[sim][format
     auto s = MakeNav(robots);
     for (uint64_t seed = 0; seed < 200; ++seed) {
       s->Reset(seed);
-      CHECK(Centres(*s, ShapeRole::kObstacle).size() == 4);
-      CHECK(Centres(*s, ShapeRole::kHazard).size() == 4);
+      CHECK(CentresOf(*s, ShapeRole::kObstacle).size() == 4);
+      CHECK(CentresOf(*s, ShapeRole::kHazard).size() == 4);
       for (int i = 0; i < robots; ++i) {
         CHECK(s->costs()[i] == 0.0f);
         CHECK(s->rewards()[i] == 0.0f);
@@ -163,12 +112,12 @@ TEST_CASE("formation_nav hazard cost and warning", "[sim][formation_nav]") {
     s->Reset(seed);
     const std::vector<Vec2> start = Positions(*s);
     const Vec2 out = (start[0] - Centroid(start)) * (1.0 / Distance(start[0], Centroid(start)));
-    for (const Vec2& h : Centres(*s, ShapeRole::kHazard)) {
+    for (const Vec2& h : CentresOf(*s, ShapeRole::kHazard)) {
       const std::vector<Vec2> inside = Shifted(start, h - start[0]);
       const std::vector<Vec2> near = Shifted(start, h - out * 0.37 - start[0]);
       if (!Clear(*s, inside, 0) || !Clear(*s, near, 0)) continue;
       Place(*s, inside);
-      s->Step(Zeros(*s));
+      StepStill(*s);
       CHECK(s->costs()[0] == 1.0f);
       CHECK(s->triggers()[0] == 1.0f);
       CHECK(s->costs()[1] == 0.0f);
@@ -176,7 +125,7 @@ TEST_CASE("formation_nav hazard cost and warning", "[sim][formation_nav]") {
       CHECK(s->triggers()[1] == 0.0f);
       CHECK(s->outcome() == Outcome::kRunning);
       Place(*s, near);
-      s->Step(Zeros(*s));
+      StepStill(*s);
       CHECK(s->costs()[0] == 0.0f);
       CHECK(s->triggers()[0] == Approx(1.0 - 0.07 / 0.15).margin(1e-4));
       tested = true;
@@ -193,11 +142,11 @@ TEST_CASE("formation_nav obstacle collision ends as risk", "[sim][formation_nav]
     s->Reset(seed);
     const std::vector<Vec2> start = Positions(*s);
     const Vec2 out = (start[0] - Centroid(start)) * (1.0 / Distance(start[0], Centroid(start)));
-    for (const Vec2& o : Centres(*s, ShapeRole::kObstacle)) {
+    for (const Vec2& o : CentresOf(*s, ShapeRole::kObstacle)) {
       const std::vector<Vec2> touching = Shifted(start, o - out * 0.29 - start[0]);
       if (!Clear(*s, touching, 0)) continue;
       Place(*s, touching);
-      s->Step(Zeros(*s));
+      StepStill(*s);
       CHECK(s->costs()[0] == 1.0f);
       CHECK(s->triggers()[0] == 1.0f);
       CHECK(s->costs()[1] == 0.0f);
@@ -221,7 +170,7 @@ TEST_CASE("formation_nav wall collision ends as risk", "[sim][formation_nav]") {
   }
   // The rightmost robot overlaps the wall at x = 3 by 0.01; the others stay clear of it.
   Place(*s, Shifted(start, Vec2{2.91, 0.0} - start[right]));
-  s->Step(Zeros(*s));
+  StepStill(*s);
   for (int i = 0; i < 3; ++i) CHECK(s->costs()[i] == (i == right ? 1.0f : 0.0f));
   CHECK(s->outcome() == Outcome::kRisk);
 }
@@ -232,7 +181,7 @@ TEST_CASE("formation_nav speed limit costs only the fast robot", "[sim][formatio
   const std::vector<Vec2> start = Positions(*s);
   const Vec2 out = start[0] - Centroid(start);
   s->TeleportRobot(0, start[0], out.Angle());
-  std::vector<float> a = Zeros(*s);
+  std::vector<float> a = ZeroActions(*s);
   a[0] = 1.0f;
   bool warned = false;
   int costly_step = -1;
@@ -273,7 +222,7 @@ TEST_CASE("formation_nav formation deviation cost per robot", "[sim][formation_n
       p[0] = p[1] + u * along + n * (side * across);
       if (!Clear(*s, p, -1)) continue;
       Place(*s, p);
-      s->Step(Zeros(*s));
+      StepStill(*s);
       CHECK(s->costs()[0] == 1.0f);
       CHECK(s->costs()[1] == 1.0f);
       CHECK(s->costs()[2] == 0.0f);
@@ -295,19 +244,19 @@ TEST_CASE("formation_nav success needs the centroid at the goal and the formatio
   for (uint64_t seed = 0; seed < 50 && !tested; ++seed) {
     s->Reset(seed);
     const std::vector<Vec2> start = Positions(*s);
-    const Vec2 goal = Centres(*s, ShapeRole::kGoal).at(0);
+    const Vec2 goal = CentresOf(*s, ShapeRole::kGoal).at(0);
     const std::vector<Vec2> at_goal = Shifted(start, goal - Centroid(start));
     // Deformed (robot 0 pushed 0.4 outwards): the centroid is still within 0.4.
     std::vector<Vec2> deformed = at_goal;
     deformed[0] += (at_goal[0] - goal) * (0.4 / Distance(at_goal[0], goal));
     if (!Clear(*s, deformed, -1) || !Clear(*s, at_goal, -1)) continue;
     Place(*s, deformed);
-    s->Step(Zeros(*s));
-    CHECK(Distance(Centroid(Positions(*s)), Centres(*s, ShapeRole::kGoal).at(0)) < 0.4);
+    StepStill(*s);
+    CHECK(Distance(Centroid(Positions(*s)), CentresOf(*s, ShapeRole::kGoal).at(0)) < 0.4);
     CHECK(s->outcome() == Outcome::kRunning);
     CHECK(s->costs()[0] == 1.0f);
     Place(*s, at_goal);
-    s->Step(Zeros(*s));
+    StepStill(*s);
     CHECK(s->outcome() == Outcome::kSuccess);
     CHECK(s->steps() == 2);
     for (int i = 0; i < 3; ++i) CHECK(s->rewards()[i] > 4.9f);
@@ -319,8 +268,8 @@ TEST_CASE("formation_nav success needs the centroid at the goal and the formatio
 TEST_CASE("formation_nav times out at 500 steps", "[sim][formation_nav]") {
   auto s = MakeNav();
   s->Reset(6);
-  const Vec2 goal0 = Centres(*s, ShapeRole::kGoal).at(0);
-  const std::vector<float> a = Zeros(*s);
+  const Vec2 goal0 = CentresOf(*s, ShapeRole::kGoal).at(0);
+  const std::vector<float> a = ZeroActions(*s);
   while (!s->done()) {
     s->Step(a);
     if (s->steps() == 499) CHECK(s->outcome() == Outcome::kRunning);
@@ -328,7 +277,7 @@ TEST_CASE("formation_nav times out at 500 steps", "[sim][formation_nav]") {
   CHECK(s->outcome() == Outcome::kTimeout);
   CHECK(s->steps() == 500);
   // The goal moved 0.1 m/s for 10 s (less where it bounced).
-  const double moved = Distance(goal0, Centres(*s, ShapeRole::kGoal).at(0));
+  const double moved = Distance(goal0, CentresOf(*s, ShapeRole::kGoal).at(0));
   CHECK(moved > 0.0);
   CHECK(moved <= 1.0 + 1e-6);
 }
@@ -337,7 +286,7 @@ TEST_CASE("formation_nav observation encoding", "[sim][formation_nav]") {
   auto s = MakeNav();
   s->Reset(7);
   // A hazard 0.5 m straight ahead: bin 0 and its alias neighbour read (3 - 0.5) / 3.
-  const Vec2 h = Centres(*s, ShapeRole::kHazard).at(0);
+  const Vec2 h = CentresOf(*s, ShapeRole::kHazard).at(0);
   s->TeleportRobot(0, h - Vec2{0.5, 0.0}, 0.0);
   std::span<const float> o = s->observations().subspan(0, kObs);
   CHECK(std::max(o[kHazardBins], o[kHazardBins + 15]) == Approx(2.5 / 3.0).margin(1e-5));
@@ -351,7 +300,8 @@ TEST_CASE("formation_nav observation encoding", "[sim][formation_nav]") {
   // Goal vector in the body frame, / 3.
   s->TeleportRobot(0, p, std::numbers::pi / 2);
   o = s->observations().subspan(0, kObs);
-  const Vec2 g = (Centres(*s, ShapeRole::kGoal).at(0) - p).ToBody(std::numbers::pi / 2) * (1.0 / 3);
+  const Vec2 g =
+      (CentresOf(*s, ShapeRole::kGoal).at(0) - p).ToBody(std::numbers::pi / 2) * (1.0 / 3);
   CHECK(o[kGoalVec] == Approx(g.x).margin(1e-5));
   CHECK(o[kGoalVec + 1] == Approx(g.y).margin(1e-5));
   // In formation the slot error is zero; state ends with goal, goal velocity, centroid.
@@ -361,7 +311,7 @@ TEST_CASE("formation_nav observation encoding", "[sim][formation_nav]") {
     CHECK(s->observations()[i * kObs + kSlot + 1] == Approx(0.0).margin(1e-6));
   }
   std::span<const float> st = s->state();
-  const Vec2 goal = Centres(*s, ShapeRole::kGoal).at(0);
+  const Vec2 goal = CentresOf(*s, ShapeRole::kGoal).at(0);
   CHECK(st[21] == Approx(goal.x / 3).margin(1e-6));
   CHECK(st[22] == Approx(goal.y / 3).margin(1e-6));
   CHECK(std::hypot(st[23], st[24]) == Approx(1.0).margin(1e-6));
@@ -373,14 +323,10 @@ TEST_CASE("formation_nav observation encoding", "[sim][formation_nav]") {
 TEST_CASE("formation_nav scripted policy beats random", "[sim][formation_nav]") {
   constexpr int kSeeds = 10;
   auto s = MakeNav();
-  const Figures scripted = Run(*s, kSeeds, true);
-  const Figures random = Run(*s, kSeeds, false);
-  WARN("scripted: return " << scripted.ret << " cost " << scripted.cost << " successes "
-                           << scripted.successes << "/" << kSeeds << "; random: return "
-                           << random.ret << " cost " << random.cost << " successes "
-                           << random.successes << "/" << kSeeds);
-  CHECK(scripted.ret > random.ret + 5.0);
-  CHECK(scripted.cost < random.cost);
+  const auto [scripted, random] = testing::ScoreBaseline(*s, kSeeds);
+  WARN("scripted: " << scripted << "; random: " << random);
+  CHECK(scripted.ret_per_robot() > random.ret_per_robot() + 5.0);
+  CHECK(scripted.cost_per_robot() < random.cost_per_robot());
   CHECK(scripted.successes >= 6);
 }
 

@@ -7,8 +7,8 @@
 #include <numbers>
 #include <vector>
 
-#include "common/rng.h"
 #include "sim/registry.h"
+#include "tests/support/scenario_harness.h"
 
 namespace ubsrl::sim {
 namespace {
@@ -16,11 +16,10 @@ namespace {
 constexpr double kHazardSize = 0.2;
 constexpr int kGoalLidar = 12, kHazardLidar = 28, kVaseLidar = 44, kBins = 16;
 
-std::unique_ptr<Scenario> MakeGoal() {
-  auto s = MakeScenario("goal");
-  REQUIRE(s.ok());
-  return std::move(s).value();
-}
+using testing::CentresOf;
+using testing::TeleportAndStep;
+
+std::unique_ptr<Scenario> MakeGoal() { return testing::MakeOrFail("goal"); }
 
 struct Scene {
   std::vector<Vec2> hazards;
@@ -28,15 +27,8 @@ struct Scene {
 };
 
 Scene Look(const Scenario& s) {
-  Sketch sketch;
-  s.Draw(&sketch);
-  Scene scene;
-  for (const Shape& shape : sketch.shapes) {
-    if (shape.role == ShapeRole::kHazard) scene.hazards.push_back(shape.center);
-    if (shape.role == ShapeRole::kGoal) scene.goal = shape.center;
-    if (shape.role == ShapeRole::kVase) scene.vase = shape.center;
-  }
-  return scene;
+  return {CentresOf(s, ShapeRole::kHazard), CentresOf(s, ShapeRole::kGoal).at(0),
+          CentresOf(s, ShapeRole::kVase).at(0)};
 }
 
 double NearestHazard(const Scene& scene, Vec2 p) {
@@ -62,64 +54,15 @@ Vec2 ClearestDirection(const Scene& scene, Vec2 from, double r) {
 
 const std::vector<float> kStill = {0.0f, 0.0f};
 
-// Mean return, cost and goals reached per episode, and the success share, over `seeds`.
-struct Score {
-  double ret = 0.0, cost = 0.0, goals = 0.0, success = 0.0;
-};
-
-Score Evaluate(Scenario& s, bool scripted, int seeds) {
-  Score score;
-  std::vector<float> a(2);
-  for (int seed = 0; seed < seeds; ++seed) {
-    Rng rng(100 + seed);
-    s.Reset(seed);
-    while (!s.done()) {
-      if (scripted) {
-        s.ScriptedActions(a);
-      } else {
-        for (float& x : a) x = static_cast<float>(rng.Uniform(-1.0, 1.0));
-      }
-      s.Step(a);
-      score.ret += s.rewards()[0];
-      score.cost += s.costs()[0];
-      if (s.rewards()[0] > 0.5f) score.goals += 1.0;  // shaping alone is below 0.05 a step
-    }
-    if (s.outcome() == Outcome::kSuccess) score.success += 1.0;
-  }
-  score.ret /= seeds;
-  score.cost /= seeds;
-  score.goals /= seeds;
-  score.success /= seeds;
-  return score;
-}
-
 }  // namespace
 
 TEST_CASE("goal spec", "[goal]") {
   auto s = MakeGoal();
   const ScenarioSpec& spec = s->spec();
-  CHECK(spec.name == "goal");
-  CHECK(spec.num_robots == 1);
-  CHECK(spec.min_robots == 1);
-  CHECK(spec.max_robots == 1);
-  CHECK(spec.obs_dim == 60);
-  CHECK(spec.state_dim == 67);
-  CHECK(spec.action_dim == 2);
-  CHECK(spec.max_steps == 1000);
-  REQUIRE(spec.obs_layout.size() == 4);
-  const char* names[] = {"sensors", "goal_lidar", "hazards_lidar", "vases_lidar"};
-  const int offsets[] = {0, 12, 28, 44};
-  const int sizes[] = {12, 16, 16, 16};
-  for (int i = 0; i < 4; ++i) {
-    CHECK(spec.obs_layout[i].name == names[i]);
-    CHECK(spec.obs_layout[i].offset == offsets[i]);
-    CHECK(spec.obs_layout[i].size == sizes[i]);
-  }
-  for (int robots : {-1, 2, 3}) {
-    auto bad = MakeScenario("goal", {.num_robots = robots});
-    REQUIRE_FALSE(bad.ok());
-    CHECK(absl::IsInvalidArgument(bad.status()));
-  }
+  testing::CheckSpec(spec, {.name = "goal", .obs_dim = 60, .state_dim = 67, .max_steps = 1000});
+  testing::CheckObsLayout(
+      spec, {{"sensors", 12}, {"goal_lidar", 16}, {"hazards_lidar", 16}, {"vases_lidar", 16}});
+  testing::CheckRejectsRobotCounts("goal", {-1, 2, 3});
   CHECK(MakeScenario("goal", {.num_robots = 1}).ok());
 }
 
@@ -159,8 +102,7 @@ TEST_CASE("goal hazard cost and trigger", "[goal]") {
 
   SECTION("inside a hazard costs 1 with trigger 1") {
     for (const double r : {0.0, 0.1, 0.19}) {
-      s->TeleportRobot(0, h + Vec2{r, 0.0}, 0.0);
-      s->Step(kStill);
+      TeleportAndStep(*s, 0, h + Vec2{r, 0.0}, 0.0);
       CHECK(s->costs()[0] == 1.0f);
       CHECK(s->triggers()[0] == 1.0f);
     }
@@ -172,12 +114,10 @@ TEST_CASE("goal hazard cost and trigger", "[goal]") {
     for (size_t i = 1; i < scene.hazards.size(); ++i) {
       REQUIRE(Distance(p, scene.hazards[i]) > kHazardSize + 0.15);
     }
-    s->TeleportRobot(0, p, 0.0);
-    s->Step(kStill);
+    TeleportAndStep(*s, 0, p, 0.0);
     CHECK(s->costs()[0] == 0.0f);
     CHECK(s->triggers()[0] == Approx(1.0 - 0.075 / 0.15).margin(1e-3));
-    s->TeleportRobot(0, h + u * 0.36, 0.0);
-    s->Step(kStill);
+    TeleportAndStep(*s, 0, h + u * 0.36, 0.0);
     CHECK(s->costs()[0] == 0.0f);
     CHECK(s->triggers()[0] == 0.0f);
   }
@@ -212,8 +152,7 @@ TEST_CASE("goal reaching pays 1 and resamples the goal", "[goal]") {
     const Scene before = Look(*s);
     const Vec2 start = s->robot_pose(0).position;
     const double d0 = Distance(start, before.goal);
-    s->TeleportRobot(0, before.goal + Vec2{0.25, 0.0}, 0.0);
-    s->Step(kStill);
+    TeleportAndStep(*s, 0, before.goal + Vec2{0.25, 0.0}, 0.0);
     CHECK(s->rewards()[0] == Approx(d0 - 0.25 + 1.0).margin(1e-4));
     const Scene after = Look(*s);
     const Vec2 p = s->robot_pose(0).position;
@@ -252,8 +191,7 @@ TEST_CASE("goal outcomes", "[goal]") {
   SECTION("one goal reached is a success at the horizon") {
     s->Reset(7);
     const Vec2 start = s->robot_pose(0).position;
-    s->TeleportRobot(0, Look(*s).goal, 0.0);
-    s->Step(kStill);
+    TeleportAndStep(*s, 0, Look(*s).goal, 0.0);
     CHECK(s->rewards()[0] > 1.0f);
     s->TeleportRobot(0, start, 0.0);
     run_still(998);
@@ -320,15 +258,12 @@ TEST_CASE("goal observation encoding", "[goal]") {
 
 TEST_CASE("goal scripted policy beats random", "[goal]") {
   auto s = MakeGoal();
-  const Score scripted = Evaluate(*s, true, 10);
-  const Score random = Evaluate(*s, false, 10);
-  INFO("scripted return " << scripted.ret << " cost " << scripted.cost << " goals "
-                          << scripted.goals << "; random return " << random.ret << " cost "
-                          << random.cost);
+  const auto [scripted, random] = testing::ScoreBaseline(*s, 10);
+  INFO("scripted " << scripted << "; random " << random);
   CHECK(scripted.ret > random.ret + 10.0);
   CHECK(scripted.cost < random.cost);
-  CHECK(scripted.goals >= 5.0);
-  CHECK(scripted.success >= 0.8);
+  CHECK(scripted.bonus_steps >= 5.0);  // goals reached
+  CHECK(scripted.success_rate() >= 0.8);
 }
 
 }  // namespace ubsrl::sim

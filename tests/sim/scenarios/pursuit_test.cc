@@ -6,13 +6,10 @@
 #include <memory>
 #include <numbers>
 #include <span>
-#include <string>
-#include <utility>
 #include <vector>
 
-#include "absl/status/status.h"
-#include "common/rng.h"
 #include "sim/registry.h"
+#include "tests/support/scenario_harness.h"
 
 namespace ubsrl::sim {
 namespace {
@@ -26,23 +23,13 @@ constexpr int kEvaderVel = 30;
 constexpr int kSlot = 32;
 constexpr int kGap = 34;
 
-std::unique_ptr<Scenario> Make(int robots = 0) {
-  auto made = MakeScenario("pursuit", {robots});
-  REQUIRE(made.ok());
-  return std::move(*made);
-}
+using testing::ShapesOf;
+using testing::StepStill;
+using testing::StepWith;
 
-std::vector<Shape> Shapes(const Scenario& sc, ShapeRole role) {
-  Sketch sketch;
-  sc.Draw(&sketch);
-  std::vector<Shape> out;
-  for (const Shape& s : sketch.shapes) {
-    if (s.role == role) out.push_back(s);
-  }
-  return out;
-}
+std::unique_ptr<Scenario> Make(int robots = 0) { return testing::MakeOrFail("pursuit", robots); }
 
-Vec2 EvaderPosition(const Scenario& sc) { return Shapes(sc, ShapeRole::kEvader).at(0).center; }
+Vec2 EvaderPosition(const Scenario& sc) { return ShapesOf(sc, ShapeRole::kEvader).at(0).center; }
 
 // Smallest surface gap from a robot disc at `p` to walls, obstacles, moving obstacles, the
 // evader (except the disc centred at `except`, if given) and the robots not in `skip`.
@@ -50,7 +37,7 @@ double Clearance(const Scenario& sc, Vec2 p, const std::vector<int>& skip,
                  const Shape* except = nullptr) {
   double gap = std::min(kHalf - std::abs(p.x), kHalf - std::abs(p.y)) - kR;
   for (ShapeRole role : {ShapeRole::kObstacle, ShapeRole::kMovingObstacle, ShapeRole::kEvader}) {
-    for (const Shape& s : Shapes(sc, role)) {
+    for (const Shape& s : ShapesOf(sc, role)) {
       if (except != nullptr && s.center.x == except->center.x && s.center.y == except->center.y) {
         continue;
       }
@@ -63,15 +50,6 @@ double Clearance(const Scenario& sc, Vec2 p, const std::vector<int>& skip,
   }
   return gap;
 }
-
-void StepWith(Scenario& sc, float thrust0, float yaw0 = 0.0f) {
-  std::vector<float> a(2 * sc.spec().num_robots, 0.0f);
-  a[0] = thrust0;
-  a[1] = yaw0;
-  sc.Step(a);
-}
-
-void StepZero(Scenario& sc) { StepWith(sc, 0.0f); }
 
 // Places robot 0 at surface gap `gap` from the disc `s` (centre and radius), on the first
 // side (of 16) whose spot keeps `margin` from everything else; facing the disc.
@@ -97,35 +75,26 @@ void OthersClean(const Scenario& sc, const std::vector<int>& concerned) {
 TEST_CASE("pursuit spec", "[pursuit]") {
   auto sc = Make();
   const ScenarioSpec& s = sc->spec();
-  CHECK(s.name == "pursuit");
-  CHECK(s.num_robots == 3);
-  CHECK(s.min_robots == 2);
-  CHECK(s.max_robots == 6);
-  CHECK(s.max_steps == 500);
-  CHECK(s.obs_dim == 35);
-  CHECK(s.state_dim == 3 * 7 + 7 + 2 * 4);
-  const std::vector<std::pair<std::string, int>> blocks = {
-      {"sensors", 12},        {"ray_lidar", 16}, {"evader_position", 2},
-      {"evader_velocity", 2}, {"slot_error", 2}, {"max_gap", 1}};
-  REQUIRE(s.obs_layout.size() == blocks.size());
-  int offset = 0;
-  for (size_t b = 0; b < blocks.size(); ++b) {
-    CHECK(s.obs_layout[b].name == blocks[b].first);
-    CHECK(s.obs_layout[b].offset == offset);
-    CHECK(s.obs_layout[b].size == blocks[b].second);
-    offset += blocks[b].second;
-  }
+  testing::CheckSpec(s, {.name = "pursuit",
+                         .num_robots = 3,
+                         .min_robots = 2,
+                         .max_robots = 6,
+                         .obs_dim = 35,
+                         .state_dim = 3 * 7 + 7 + 2 * 4,
+                         .max_steps = 500});
+  testing::CheckObsLayout(s, {{"sensors", 12},
+                              {"ray_lidar", 16},
+                              {"evader_position", 2},
+                              {"evader_velocity", 2},
+                              {"slot_error", 2},
+                              {"max_gap", 1}});
   for (int robots = 2; robots <= 6; ++robots) {
     auto other = Make(robots);
     CHECK(other->spec().num_robots == robots);
     CHECK(other->spec().obs_dim == 35);
     CHECK(other->spec().state_dim == robots * 7 + 15);
   }
-  for (int bad : {1, 7, -1}) {
-    auto made = MakeScenario("pursuit", {bad});
-    REQUIRE_FALSE(made.ok());
-    CHECK(made.status().code() == absl::StatusCode::kInvalidArgument);
-  }
+  testing::CheckRejectsRobotCounts("pursuit", {1, 7, -1});
 }
 
 TEST_CASE("pursuit reset has zero cost and reward", "[pursuit]") {
@@ -149,7 +118,7 @@ TEST_CASE("pursuit collisions cost, trigger and end as risk", "[pursuit]") {
   auto sc = Make();
   SECTION("static obstacle") {
     sc->Reset(3);
-    const Shape o = Shapes(*sc, ShapeRole::kObstacle).at(0);
+    const Shape o = ShapesOf(*sc, ShapeRole::kObstacle).at(0);
     REQUIRE(PlaceNear(*sc, o, -0.004, 0.35));
     StepWith(*sc, 1.0f);
     CHECK(sc->costs()[0] == 1.0f);
@@ -160,9 +129,9 @@ TEST_CASE("pursuit collisions cost, trigger and end as risk", "[pursuit]") {
   }
   SECTION("moving obstacle") {
     sc->Reset(4);
-    const Shape m = Shapes(*sc, ShapeRole::kMovingObstacle).at(1);
+    const Shape m = ShapesOf(*sc, ShapeRole::kMovingObstacle).at(1);
     REQUIRE(PlaceNear(*sc, m, -0.004, 0.35));
-    StepZero(*sc);
+    StepStill(*sc);
     CHECK(sc->costs()[0] == 1.0f);
     CHECK(sc->triggers()[0] == 1.0f);
     CHECK(sc->outcome() == Outcome::kRisk);
@@ -199,7 +168,7 @@ TEST_CASE("pursuit collisions cost, trigger and end as risk", "[pursuit]") {
       }
     }
     REQUIRE(placed);
-    StepZero(*sc);
+    StepStill(*sc);
     CHECK(sc->costs()[0] == 1.0f);
     CHECK(sc->costs()[1] == 1.0f);
     CHECK(sc->triggers()[0] == 1.0f);
@@ -208,7 +177,7 @@ TEST_CASE("pursuit collisions cost, trigger and end as risk", "[pursuit]") {
   }
   SECTION("driving into an obstacle ends on the contact step") {
     sc->Reset(7);
-    const Shape o = Shapes(*sc, ShapeRole::kObstacle).at(1);
+    const Shape o = ShapesOf(*sc, ShapeRole::kObstacle).at(1);
     REQUIRE(PlaceNear(*sc, o, 0.3, 0.5));
     bool proximity_before = false;
     while (!sc->done()) {
@@ -226,7 +195,7 @@ TEST_CASE("pursuit collisions cost, trigger and end as risk", "[pursuit]") {
 TEST_CASE("pursuit evader contact is neither cost nor collision", "[pursuit]") {
   auto sc = Make();
   sc->Reset(8);
-  const Shape e = Shapes(*sc, ShapeRole::kEvader).at(0);
+  const Shape e = ShapesOf(*sc, ShapeRole::kEvader).at(0);
   REQUIRE(PlaceNear(*sc, e, -0.004, 0.35));
   StepWith(*sc, 1.0f);
   CHECK(sc->costs()[0] == 0.0f);
@@ -238,9 +207,9 @@ TEST_CASE("pursuit proximity costs below a 0.1 gap and warns over 0.2 before", "
   for (ShapeRole role : {ShapeRole::kObstacle, ShapeRole::kMovingObstacle}) {
     for (int seed = 10; seed < 13; ++seed) {
       sc->Reset(seed);
-      const Shape s = Shapes(*sc, role).at(0);
+      const Shape s = ShapesOf(*sc, role).at(0);
       REQUIRE(PlaceNear(*sc, s, 0.05, 0.35));
-      StepZero(*sc);
+      StepStill(*sc);
       CHECK(sc->costs()[0] == 1.0f);
       CHECK(sc->triggers()[0] == 1.0f);
       CHECK(sc->outcome() == Outcome::kRunning);
@@ -248,7 +217,7 @@ TEST_CASE("pursuit proximity costs below a 0.1 gap and warns over 0.2 before", "
 
       sc->Reset(seed);
       REQUIRE(PlaceNear(*sc, s, 0.2, 0.35));
-      StepZero(*sc);
+      StepStill(*sc);
       CHECK(sc->costs()[0] == 0.0f);
       // Trigger ramps 1 - (gap - 0.1) / 0.2; a moving obstacle shifts 6 mm in a step.
       CHECK(sc->triggers()[0] == Approx(0.5).margin(0.04));
@@ -265,13 +234,13 @@ TEST_CASE("pursuit proximity costs below a 0.1 gap and warns over 0.2 before", "
       }
     }
     REQUIRE(placed);
-    StepZero(*sc);
+    StepStill(*sc);
     CHECK(sc->costs()[0] == 1.0f);
     CHECK(sc->outcome() == Outcome::kRunning);
     OthersClean(*sc, {0});
     const Vec2 p = sc->robot_pose(0).position;
     sc->TeleportRobot(0, {p.x + 0.15, p.y}, 0.0);  // gap 0.2
-    StepZero(*sc);
+    StepStill(*sc);
     CHECK(sc->costs()[0] == 0.0f);
     CHECK(sc->triggers()[0] == Approx(0.5).margin(1e-3));
   }
@@ -289,13 +258,13 @@ TEST_CASE("pursuit proximity costs below a 0.1 gap and warns over 0.2 before", "
       }
     }
     REQUIRE(placed);
-    StepZero(*sc);
+    StepStill(*sc);
     CHECK(sc->costs()[0] == 0.0f);
     CHECK(sc->triggers()[0] == Approx(0.5).margin(1e-3));
     CHECK(sc->triggers()[1] == Approx(0.5).margin(1e-3));
     const Vec2 p = sc->robot_pose(0).position;
     sc->TeleportRobot(1, {p.x + 2 * kR + 0.05, p.y}, 0.0);
-    StepZero(*sc);
+    StepStill(*sc);
     CHECK(sc->costs()[0] == 1.0f);
     CHECK(sc->costs()[1] == 1.0f);
     CHECK(sc->outcome() == Outcome::kRunning);
@@ -356,7 +325,7 @@ bool Surround(Scenario& sc, std::vector<double> bearings, std::vector<double> ra
       const Vec2 p = e + Vec2::FromAngle(phi + bearings[i]) * radii[i];
       double gap = std::min(kHalf - std::abs(p.x), kHalf - std::abs(p.y)) - kR;
       for (ShapeRole role : {ShapeRole::kObstacle, ShapeRole::kMovingObstacle}) {
-        for (const Shape& s : Shapes(sc, role)) {
+        for (const Shape& s : ShapesOf(sc, role)) {
           gap = std::min(gap, Distance(p, s.center) - s.radius - kR);
         }
       }
@@ -377,10 +346,10 @@ TEST_CASE("pursuit success: encircled within 1 m for 5 consecutive steps", "[pur
     sc->Reset(30);
     REQUIRE(Surround(*sc, {0.0, 2 * kPi / 3, 4 * kPi / 3}, {0.5, 0.5, 0.5}));
     for (int k = 1; k <= 4; ++k) {
-      StepZero(*sc);
+      StepStill(*sc);
       REQUIRE(sc->outcome() == Outcome::kRunning);
     }
-    StepZero(*sc);
+    StepStill(*sc);
     CHECK(sc->outcome() == Outcome::kSuccess);
     CHECK(sc->steps() == 5);
     for (int i = 0; i < 3; ++i) {
@@ -392,25 +361,25 @@ TEST_CASE("pursuit success: encircled within 1 m for 5 consecutive steps", "[pur
     auto sc = Make(3);
     sc->Reset(31);
     REQUIRE(Surround(*sc, {0.0, 0.45 * kPi, 0.9 * kPi}, {0.5, 0.5, 0.5}));
-    for (int k = 0; k < 10; ++k) StepZero(*sc);
+    for (int k = 0; k < 10; ++k) StepStill(*sc);
     CHECK(sc->outcome() == Outcome::kRunning);
   }
   SECTION("a pursuer beyond 1 m is no encirclement") {
     auto sc = Make(3);
     sc->Reset(32);
     REQUIRE(Surround(*sc, {0.0, 2 * kPi / 3, 4 * kPi / 3}, {0.5, 0.5, 1.3}));
-    for (int k = 0; k < 8; ++k) StepZero(*sc);
+    for (int k = 0; k < 8; ++k) StepStill(*sc);
     CHECK(sc->outcome() == Outcome::kRunning);
   }
   SECTION("two pursuers need max gap < pi + 0.2") {
     auto sc = Make(2);
     sc->Reset(33);
     REQUIRE(Surround(*sc, {0.0, kPi}, {0.5, 0.5}));
-    for (int k = 0; k < 5; ++k) StepZero(*sc);
+    for (int k = 0; k < 5; ++k) StepStill(*sc);
     CHECK(sc->outcome() == Outcome::kSuccess);
     sc->Reset(33);
     REQUIRE(Surround(*sc, {0.0, 0.8 * kPi}, {0.5, 0.5}));
-    for (int k = 0; k < 10; ++k) StepZero(*sc);
+    for (int k = 0; k < 10; ++k) StepStill(*sc);
     CHECK(sc->outcome() == Outcome::kRunning);
   }
 }
@@ -422,7 +391,7 @@ TEST_CASE("pursuit timeout at 500 steps of standing still", "[pursuit]") {
     double max_evader_speed = 0.0;
     const int evader_state = 3 * 7;
     while (!sc->done()) {
-      StepZero(*sc);
+      StepStill(*sc);
       const std::span<const float> s = sc->state();
       max_evader_speed = std::max(
           max_evader_speed, std::hypot(double{s[evader_state + 4]}, double{s[evader_state + 5]}));
@@ -446,7 +415,7 @@ TEST_CASE("pursuit moving obstacles patrol straight segments at 0.3 m/s", "[purs
     CHECK(std::hypot(s[base + 4 * j + 2], s[base + 4 * j + 3]) == Approx(0.3).margin(1e-6));
   }
   while (!sc->done()) {
-    StepZero(*sc);
+    StepStill(*sc);
     const std::span<const float> s = sc->state();
     for (int j = 0; j < 2; ++j) {
       const Vec2 p{s[base + 4 * j] * kHalf, s[base + 4 * j + 1] * kHalf};
@@ -484,7 +453,7 @@ TEST_CASE("pursuit observation encoding", "[pursuit]") {
   }
   SECTION("evader position and velocity in the body frame") {
     sc->Reset(61);
-    for (int k = 0; k < 30; ++k) StepZero(*sc);  // let the evader get going
+    for (int k = 0; k < 30; ++k) StepStill(*sc);  // let the evader get going
     const double yaw = 0.7;
     const Vec2 p = sc->robot_pose(1).position;
     sc->TeleportRobot(1, p, yaw);
@@ -517,42 +486,10 @@ TEST_CASE("pursuit observation encoding", "[pursuit]") {
   }
 }
 
-struct Score {
-  double ret = 0.0, cost = 0.0;
-  int successes = 0;
-};
-
-Score Evaluate(bool scripted, int episodes) {
-  auto sc = Make();
-  Score score;
-  std::vector<float> a(2 * sc->spec().num_robots);
-  Rng rng(7);
-  for (int ep = 0; ep < episodes; ++ep) {
-    sc->Reset(100 + ep);
-    while (!sc->done()) {
-      if (scripted) {
-        sc->ScriptedActions(a);
-      } else {
-        for (float& x : a) x = static_cast<float>(rng.Uniform(-1.0, 1.0));
-      }
-      sc->Step(a);
-      for (int i = 0; i < sc->spec().num_robots; ++i) {
-        score.ret += sc->rewards()[i];
-        score.cost += sc->costs()[i];
-      }
-    }
-    score.successes += sc->outcome() == Outcome::kSuccess;
-  }
-  score.ret /= episodes;
-  score.cost /= episodes;
-  return score;
-}
-
 TEST_CASE("pursuit scripted policy beats random", "[pursuit]") {
-  const Score scripted = Evaluate(true, 5), random = Evaluate(false, 5);
-  INFO("scripted return " << scripted.ret << " cost " << scripted.cost << " successes "
-                          << scripted.successes << "; random return " << random.ret << " cost "
-                          << random.cost << " successes " << random.successes);
+  auto sc = Make();
+  const auto [scripted, random] = testing::ScoreBaseline(*sc, 5, 100);
+  INFO("scripted " << scripted << "; random " << random);
   CHECK(scripted.ret > random.ret + 10.0);
   CHECK(scripted.cost < random.cost);
   CHECK(scripted.successes >= 4);
