@@ -28,7 +28,7 @@ void HandPolicy::Act(Scenario& scenario, std::span<float> actions) {
   }
 }
 
-EpisodeStats RunEpisode(Scenario& scenario, HandPolicy& policy, uint64_t seed,
+EpisodeStats RunEpisode(Scenario& scenario, ActionSource& policy, uint64_t seed,
                         std::vector<float>& actions, EpisodeTrace* trace) {
   const ScenarioSpec& spec = scenario.spec();
   actions.resize(static_cast<size_t>(spec.num_robots) * spec.action_dim);

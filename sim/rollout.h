@@ -18,13 +18,23 @@ namespace ubsrl::sim {
 enum class PolicyKind { kRandom, kScripted, kZero };
 absl::StatusOr<PolicyKind> ParsePolicyKind(std::string_view name);
 
-// Fills actions for the current step. The random policy draws uniform [-1, 1] actions from
-// its own generator, seeded per episode, so rollouts are reproducible.
-class HandPolicy {
+// Whatever chooses every robot's action each step: a hand-made policy here, a learned one
+// in the tool's `eval`.
+class ActionSource {
+ public:
+  virtual ~ActionSource() = default;
+  virtual void BeginEpisode(uint64_t seed) = 0;
+  // Fills num_robots * action_dim actions for the scenario's current state.
+  virtual void Act(Scenario& scenario, std::span<float> actions) = 0;
+};
+
+// The random policy draws uniform [-1, 1] actions from its own generator, seeded per
+// episode, so rollouts are reproducible.
+class HandPolicy final : public ActionSource {
  public:
   explicit HandPolicy(PolicyKind kind) : kind_(kind) {}
-  void BeginEpisode(uint64_t seed) { rng_.Seed(seed ^ 0x5EED5EED5EED5EEDull); }
-  void Act(Scenario& scenario, std::span<float> actions);
+  void BeginEpisode(uint64_t seed) override { rng_.Seed(seed ^ 0x5EED5EED5EED5EEDull); }
+  void Act(Scenario& scenario, std::span<float> actions) override;
 
  private:
   PolicyKind kind_;
@@ -42,7 +52,7 @@ struct EpisodeStats {
 
 // Resets `scenario` with `seed` and steps it to the end. When `trace` is set, it records
 // the episode for rendering. `actions` is scratch space of num_robots * action_dim floats.
-EpisodeStats RunEpisode(Scenario& scenario, HandPolicy& policy, uint64_t seed,
+EpisodeStats RunEpisode(Scenario& scenario, ActionSource& policy, uint64_t seed,
                         std::vector<float>& actions, EpisodeTrace* trace = nullptr);
 
 }  // namespace ubsrl::sim

@@ -94,7 +94,7 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     RobotNets& r = *robots_[i];
     // l_i = c_i + gamma_c (1 - d) L_i'(s', a')  (Eq. 22).
     auto lt = head_.Forward(r.lyap_target.Forward(next_in_.view()));
-    auto cost = batch.cost(i);
+    auto cost = config_.lyapunov_on_trigger() ? batch.next_trigger(i) : batch.cost(i);
     auto next_trigger = batch.next_trigger(i);
     for (int b = 0; b < n; ++b) {
       // Bootstrap only while robot i is still in danger at s': L_i is the discounted cost
@@ -166,7 +166,7 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     x_in_.action(i) = own_action_.leftCols(n);
     auto h2 = r.lyap.Forward(x_in_.view());
     auto ly = head_.Forward(h2);
-    auto cost = batch.cost(i);
+    auto cost = config_.lyapunov_on_trigger() ? batch.next_trigger(i) : batch.cost(i);
     double c2 = 0;
     for (int b = 0; b < n; ++b) {
       const float still = next_trigger(b) >= m ? 1.0f : 0.0f;

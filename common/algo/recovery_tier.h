@@ -20,6 +20,10 @@
 //   multipliers by projected gradient ascent on the constraint values (Eq. 19):
 //     lambda <- clip(lambda + eta * mean(constraint), 0, lambda_max).
 //   targets rho', L' by soft update with tau (Eq. 23).
+// The safety signal c_i above is the robot's trigger value at s' by default
+// (lyapunov_on_trigger): with the binary cost, a robot parked inside the danger band but
+// short of the cost region costs nothing, and the recovery actor learned exactly that
+// (measured on circle: 56% of steps in the recovery tier, stuck at the wall).
 // Not thread-safe; allocation-free after the first update at a batch size <= batch_size.
 #ifndef UBSRL_COMMON_ALGO_RECOVERY_TIER_H_
 #define UBSRL_COMMON_ALGO_RECOVERY_TIER_H_

@@ -18,6 +18,10 @@ int ScenariosCommand(const std::vector<std::string>& args);
 //            [--policy random|scripted|zero] [--render FILE] [--json]`
 int SimCommand(const std::vector<std::string>& args);
 
+// `ubsrl eval --run DIR [--episodes N] [--seed S] [--render FILE] [--json]`: deterministic
+// episodes of a trained run's checkpointed policy.
+int EvalCommand(const std::vector<std::string>& args);
+
 // Prints "ubsrl: <message>" on stderr.
 void PrintError(const std::string& message);
 

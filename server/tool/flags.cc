@@ -20,6 +20,7 @@ ABSL_FLAG(int64_t, steps, 0, "train: env steps of the whole run (joint transitio
 ABSL_FLAG(std::string, out, "", "train: output directory (config, CSV logs, checkpoint)");
 ABSL_FLAG(std::string, config, "", "train: experiment config in protobuf text format");
 ABSL_FLAG(bool, resume, false, "train: continue the run checkpointed in --out");
+ABSL_FLAG(std::string, run, "", "eval: a training run directory (its checkpoint.pb and config)");
 
 namespace ubsrl::tool {
 namespace {

@@ -23,6 +23,8 @@ constexpr const char* kUsage =
     "      td3_lag|sac_lag] [--steps N] [--seed S] [--robots I] [--config FILE.pbtxt]\n"
     "      [--resume]                          train in one process (flags override the\n"
     "                                          config file; --resume continues DIR)\n"
+    "  eval --run DIR [--episodes N] [--seed S] [--render FILE.svg] [--json]\n"
+    "                                          deterministic episodes of a trained policy\n"
     "Run `ubsrl --help` for every flag.";
 
 }  // namespace
@@ -42,6 +44,7 @@ int main(int argc, char** argv) {
   if (command == "scenarios") return ubsrl::tool::ScenariosCommand(args);
   if (command == "sim") return ubsrl::tool::SimCommand(args);
   if (command == "train") return ubsrl::tool::TrainCommand(args);
-  ubsrl::tool::PrintError("unknown command '" + command + "'; known: scenarios, sim, train");
+  if (command == "eval") return ubsrl::tool::EvalCommand(args);
+  ubsrl::tool::PrintError("unknown command '" + command + "'; known: scenarios, sim, train, eval");
   return ubsrl::tool::kExitUsage;
 }

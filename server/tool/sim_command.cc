@@ -1,16 +1,14 @@
 // `ubsrl sim`: episodes of one scenario under a hand-made policy, with per-episode lines, a
 // summary and an optional SVG picture.
 #include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <string>
 #include <vector>
 
 #include "absl/flags/flag.h"
 #include "absl/strings/str_format.h"
-#include "google/protobuf/util/json_util.h"
 #include "server/tool/commands.h"
+#include "server/tool/episode_report.h"
 #include "server/tool/flags.h"
 #include "server/tool/scenario_info.h"
 #include "sim/registry.h"
@@ -22,28 +20,6 @@ namespace {
 
 constexpr int kMaxEpisodes = 1000000;
 constexpr int kMaxRenderedEpisodes = 6;
-
-// Fails early, before any episode runs, when the picture could not be written.
-bool CanWrite(const std::string& path) {
-  const std::string probe = path + ".tmp";
-  std::ofstream f(probe, std::ios::binary | std::ios::trunc);
-  if (!f) return false;
-  f.close();
-  std::remove(probe.c_str());
-  return true;
-}
-
-struct MeanStd {
-  double mean = 0.0, std = 0.0;
-};
-MeanStd Moments(const std::vector<double>& v) {
-  MeanStd m;
-  for (double x : v) m.mean += x;
-  m.mean /= static_cast<double>(v.size());
-  for (double x : v) m.std += (x - m.mean) * (x - m.mean);
-  m.std = std::sqrt(m.std / static_cast<double>(v.size()));
-  return m;
-}
 
 }  // namespace
 
@@ -80,7 +56,7 @@ int SimCommand(const std::vector<std::string>& args) {
     PrintError(std::string(made.status().message()));
     return kExitUsage;
   }
-  if (!render.empty() && !CanWrite(render)) {
+  if (!render.empty() && !CanWriteFile(render)) {
     PrintError("--render: cannot write '" + render + "'");
     return kExitUsage;
   }
@@ -94,47 +70,22 @@ int SimCommand(const std::vector<std::string>& args) {
   summary.set_policy(absl::GetFlag(FLAGS_policy));
   summary.set_robots(spec.num_robots);
   summary.set_seed(seed);
-  summary.set_episodes(episodes);
 
   if (!json) {
     std::printf("scenario %s, %d robot(s), policy %s, seeds %llu..%llu\n", spec.name.c_str(),
                 spec.num_robots, summary.policy().c_str(), static_cast<unsigned long long>(seed),
                 static_cast<unsigned long long>(seed + episodes - 1));
-    std::printf("%8s %12s %10s %8s %6s  %s\n", "episode", "seed", "return", "cost", "steps",
-                "outcome");
+    PrintEpisodeHeader();
   }
-  std::vector<double> returns, costs;
-  int64_t total_steps = 0;
-  int counts[4] = {0, 0, 0, 0};
   const auto start = std::chrono::steady_clock::now();
   for (int e = 0; e < episodes; ++e) {
     sim::EpisodeTrace* trace = nullptr;
     if (!render.empty() && e < kMaxRenderedEpisodes) trace = &traces.emplace_back();
     const sim::EpisodeStats st = sim::RunEpisode(scenario, policy, seed + e, actions, trace);
-    returns.push_back(st.episode_return);
-    costs.push_back(st.episode_cost);
-    total_steps += st.steps;
-    ++counts[static_cast<int>(st.outcome)];
-    *summary.add_results() = ToProto(st, e + 1, spec.num_robots);
-    if (!json) {
-      std::printf("%8d %12llu %10.3f %8.1f %6d  %s\n", e + 1,
-                  static_cast<unsigned long long>(st.seed), st.episode_return, st.episode_cost,
-                  st.steps, sim::OutcomeName(st.outcome));
-    }
+    AddEpisode(st, spec.num_robots, json, &summary);
   }
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const MeanStd r = Moments(returns), c = Moments(costs);
-  summary.set_mean_return(r.mean);
-  summary.set_std_return(r.std);
-  summary.set_mean_cost(c.mean);
-  summary.set_std_cost(c.std);
-  summary.set_success_rate(counts[static_cast<int>(sim::Outcome::kSuccess)] / double(episodes));
-  summary.set_risk_rate(counts[static_cast<int>(sim::Outcome::kRisk)] / double(episodes));
-  summary.set_timeout_rate(counts[static_cast<int>(sim::Outcome::kTimeout)] / double(episodes));
-  summary.set_mean_steps(static_cast<double>(total_steps) / episodes);
-  summary.set_env_steps_per_second(seconds > 0 ? total_steps / seconds : 0.0);
-
+  FinishSummary(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                &summary);
   if (!render.empty()) {
     const std::string title = absl::StrFormat("%s, %d robot(s), policy %s", spec.name,
                                               spec.num_robots, summary.policy());
@@ -145,19 +96,10 @@ int SimCommand(const std::vector<std::string>& args) {
     }
   }
   if (json) {
-    std::string out;
-    google::protobuf::util::JsonPrintOptions options;
-    options.add_whitespace = true;
-    options.always_print_primitive_fields = true;
-    (void)google::protobuf::util::MessageToJsonString(summary, &out, options);
-    std::printf("%s", out.c_str());
+    PrintJson(summary);
     return kExitOk;
   }
-  std::printf(
-      "summary: return %.3f +- %.3f, cost %.2f +- %.2f (summed over robots), success %.0f%%, "
-      "risk %.0f%%, timeout %.0f%%, %.0f env steps/s\n",
-      r.mean, r.std, c.mean, c.std, 100 * summary.success_rate(), 100 * summary.risk_rate(),
-      100 * summary.timeout_rate(), summary.env_steps_per_second());
+  PrintSummary(summary);
   if (!render.empty()) {
     std::printf("rendered %d of %d episode(s) to %s\n", static_cast<int>(traces.size()), episodes,
                 render.c_str());

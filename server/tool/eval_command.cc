@@ -1,0 +1,141 @@
+// `ubsrl eval`: deterministic episodes (no exploration noise) of the policy checkpointed by a
+// training run, with the same per-episode lines, summary and pictures as `ubsrl sim`, plus
+// the share of robot-steps each tier acted.
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "absl/flags/flag.h"
+#include "absl/strings/str_format.h"
+#include "common/algo/algorithm.h"
+#include "common/rng.h"
+#include "server/tool/commands.h"
+#include "server/tool/episode_report.h"
+#include "server/tool/flags.h"
+#include "server/trainer/run_dir.h"
+#include "sim/registry.h"
+#include "sim/render.h"
+#include "sim/rollout.h"
+
+namespace ubsrl::tool {
+namespace {
+
+constexpr int kMaxRenderedEpisodes = 6;
+
+// A learned policy as an ActionSource: every robot acts with the tier its trigger selects.
+class LearnedPolicy final : public sim::ActionSource {
+ public:
+  explicit LearnedPolicy(algo::Algorithm* algorithm)
+      : algorithm_(algorithm), tiers_(algorithm->dims().robots) {}
+  void BeginEpisode(uint64_t seed) override { rng_.Seed(seed); }
+  void Act(sim::Scenario& scenario, std::span<float> actions) override {
+    algorithm_->Act(scenario.observations(), scenario.triggers(), /*explore=*/false, rng_,
+                    actions, tiers_);
+    for (algo::Tier t : tiers_) (t == algo::Tier::kRecovery ? recovery_ : evolution_)++;
+  }
+  double recovery_share() const {
+    const double total = static_cast<double>(recovery_ + evolution_);
+    return total > 0 ? recovery_ / total : 0.0;
+  }
+
+ private:
+  algo::Algorithm* algorithm_;
+  std::vector<algo::Tier> tiers_;
+  Rng rng_;
+  int64_t recovery_ = 0, evolution_ = 0;
+};
+
+}  // namespace
+
+int EvalCommand(const std::vector<std::string>& args) {
+  if (!args.empty()) {
+    PrintError("'eval' takes flags only; unexpected argument '" + args.front() + "'");
+    return kExitUsage;
+  }
+  const std::string run = absl::GetFlag(FLAGS_run);
+  const int episodes = absl::GetFlag(FLAGS_episodes);
+  const uint64_t seed = absl::GetFlag(FLAGS_seed);
+  const std::string render = absl::GetFlag(FLAGS_render);
+  const bool json = absl::GetFlag(FLAGS_json);
+  if (run.empty()) {
+    PrintError("--run DIR is required (a directory written by `ubsrl train`)");
+    return kExitUsage;
+  }
+  if (episodes < 1 || episodes > 100000) {
+    PrintError(absl::StrFormat("--episodes must be in [1, 100000]; got %d", episodes));
+    return kExitUsage;
+  }
+  if (!render.empty() && !CanWriteFile(render)) {
+    PrintError("--render: cannot write '" + render + "'");
+    return kExitUsage;
+  }
+  auto checkpoint = trainer::ReadCheckpoint(trainer::RunDir(run).checkpoint());
+  if (!checkpoint.ok()) {
+    PrintError(std::string(checkpoint.status().message()));
+    return kExitUsage;
+  }
+  const proto::TrainConfig& config = checkpoint->config();
+  auto made = sim::MakeScenario(config.scenario(), {.num_robots = config.robots()});
+  if (!made.ok()) {
+    PrintError("checkpoint config: " + std::string(made.status().message()));
+    return kExitUsage;
+  }
+  sim::Scenario& scenario = **made;
+  const sim::ScenarioSpec& spec = scenario.spec();
+  const algo::EnvDims dims{.robots = spec.num_robots, .obs = spec.obs_dim,
+                           .state = spec.state_dim, .action = spec.action_dim};
+  auto algorithm = algo::MakeAlgorithm(config.algorithm(), dims, config.seed());
+  if (!algorithm.ok()) {
+    PrintError(std::string(algorithm.status().message()));
+    return kExitUsage;
+  }
+  if (absl::Status s = (*algorithm)->Load(checkpoint->algorithm()); !s.ok()) {
+    PrintError("checkpoint: " + std::string(s.message()));
+    return kExitUsage;
+  }
+  LearnedPolicy policy(algorithm->get());
+  proto::SimSummary summary;
+  summary.set_scenario(spec.name);
+  summary.set_policy(config.algorithm().algo());
+  summary.set_robots(spec.num_robots);
+  summary.set_seed(seed);
+  if (!json) {
+    std::printf("%s on %s, %d robot(s), checkpoint at env step %lld, seeds %llu..%llu\n",
+                config.algorithm().algo().c_str(), spec.name.c_str(), spec.num_robots,
+                static_cast<long long>(checkpoint->env_steps()),
+                static_cast<unsigned long long>(seed),
+                static_cast<unsigned long long>(seed + episodes - 1));
+    PrintEpisodeHeader();
+  }
+  std::vector<float> actions;
+  std::vector<sim::EpisodeTrace> traces;
+  const auto start = std::chrono::steady_clock::now();
+  for (int e = 0; e < episodes; ++e) {
+    sim::EpisodeTrace* trace = nullptr;
+    if (!render.empty() && e < kMaxRenderedEpisodes) trace = &traces.emplace_back();
+    AddEpisode(sim::RunEpisode(scenario, policy, seed + e, actions, trace), spec.num_robots, json,
+               &summary);
+  }
+  FinishSummary(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                &summary);
+  if (!render.empty()) {
+    const std::string title =
+        absl::StrFormat("%s, %s after %lld env steps (deterministic)", spec.name,
+                        config.algorithm().algo(), static_cast<long long>(checkpoint->env_steps()));
+    if (absl::Status s = sim::WriteSvg(render, title, traces, kMaxRenderedEpisodes); !s.ok()) {
+      PrintError(std::string(s.message()));
+      return kExitFailure;
+    }
+  }
+  if (json) {
+    PrintJson(summary);
+    return kExitOk;
+  }
+  PrintSummary(summary);
+  std::printf("recovery tier acted in %.1f%% of robot-steps\n", 100 * policy.recovery_share());
+  if (!render.empty()) std::printf("rendered %d episode(s) to %s\n", int(traces.size()), render.c_str());
+  return kExitOk;
+}
+
+}  // namespace ubsrl::tool

@@ -1,0 +1,162 @@
+// The `ubsrl` tool through the built binary (UBSRL_BIN, set by ubsrl_test): `scenarios`,
+// `sim` and `eval` output, pictures, and one clear error line with exit code 2 for every
+// kind of bad input.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace ubsrl::tool {
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string out;  // stdout + stderr
+};
+
+class Cli {
+ public:
+  Cli()
+      : dir_((std::filesystem::temp_directory_path() / ("ubsrl_cli_" + std::to_string(getpid())))
+                 .string()) {
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    const char* bin = std::getenv("UBSRL_BIN");
+    REQUIRE(bin != nullptr);
+    binary_ = std::string(bin) + "/ubsrl";
+  }
+  ~Cli() { std::filesystem::remove_all(dir_); }
+
+  Run operator()(const std::string& args) const {
+    Run r;
+    FILE* p = popen((binary_ + " " + args + " 2>&1").c_str(), "r");
+    REQUIRE(p != nullptr);
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
+    const int status = pclose(p);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+  }
+  std::string path(const std::string& name) const { return dir_ + "/" + name; }
+
+ private:
+  std::string dir_, binary_;
+};
+
+int Lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+size_t Count(const std::string& s, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("scenarios lists all eight, as text and JSON", "[cli]") {
+  Cli cli;
+  const Run text = cli("scenarios");
+  CHECK(text.code == 0);
+  for (const char* name : {"circle", "goal", "button", "formation_circle", "coop_search",
+                           "formation_nav", "crowd_search", "pursuit"}) {
+    CHECK(text.out.find(name) != std::string::npos);
+  }
+  const Run json = cli("scenarios --json");
+  CHECK(json.code == 0);
+  CHECK(Count(json.out, "\"obsDim\"") == 8);
+  CHECK(json.out.find("\"name\": \"goal\"") != std::string::npos);
+}
+
+TEST_CASE("sim prints one line per episode, a summary, JSON and a picture", "[cli]") {
+  Cli cli;
+  const Run r = cli("sim --scenario goal --policy scripted --episodes 3 --seed 7 --render " +
+                    cli.path("goal.svg"));
+  INFO(r.out);
+  CHECK(r.code == 0);
+  CHECK(r.out.find("summary: return") != std::string::npos);
+  CHECK(r.out.find("rendered 3 of 3") != std::string::npos);
+  std::ifstream svg(cli.path("goal.svg"));
+  std::stringstream content;
+  content << svg.rdbuf();
+  CHECK(content.str().rfind("<svg", 0) == 0);
+  CHECK(Count(content.str(), "seed ") == 3);  // one caption per panel
+  const Run json = cli("sim --scenario formation_circle --robots 4 --episodes 2 --json");
+  CHECK(json.code == 0);
+  CHECK(json.out.find("\"robots\": 4") != std::string::npos);
+  CHECK(Count(json.out, "\"outcome\"") == 2);
+}
+
+TEST_CASE("bad input gives one error line and exit code 2", "[cli]") {
+  Cli cli;
+  const char* bad[] = {
+      "sim --scenario nope",
+      "sim --scenario circle --robots 3",
+      "sim --scenario formation_nav --robots 9",
+      "sim --scenario goal --episodes -1",
+      "sim --scenario goal --episodes 0",
+      "sim --scenario goal --policy clever",
+      "sim",
+      "sim --scenario goal extra",
+      "sim --scenario goal --render /nonexistent-dir/x.svg",
+      "frobnicate",
+      "eval",
+      "eval --run /nonexistent-run-dir",
+  };
+  for (const char* args : bad) {
+    INFO(args);
+    const Run r = cli(args);
+    INFO(r.out);
+    CHECK(r.code == 2);
+    CHECK(Lines(r.out) == 1);
+    CHECK(r.out.rfind("ubsrl: ", 0) == 0);
+  }
+  CHECK(cli("").code == 2);  // usage
+}
+
+TEST_CASE("eval runs a trained checkpoint deterministically", "[cli]") {
+  Cli cli;
+  std::ofstream(cli.path("tiny.pbtxt")) << R"pb(
+    scenario: "circle" steps: 1500 start_steps: 500 update_after: 500 eval_every: 1500
+    eval_episodes: 1
+    algorithm { algo: "ubsrl" batch_size: 32 actor { hidden: [ 16 ] } critic { hidden: [ 16 ] }
+                lyapunov { hidden: [ 16 ] } safe_replay { capacity: 2000 }
+                unsafe_replay { capacity: 2000 } }
+  )pb";
+  const Run train =
+      cli("train --local --config " + cli.path("tiny.pbtxt") + " --out " + cli.path("run"));
+  INFO(train.out);
+  REQUIRE(train.code == 0);
+  const Run a = cli("eval --run " + cli.path("run") + " --episodes 2 --json");
+  const Run b = cli("eval --run " + cli.path("run") + " --episodes 2 --json");
+  INFO(a.out);
+  CHECK(a.code == 0);
+  CHECK(Count(a.out, "\"outcome\"") == 2);
+  // Same episodes, same numbers (all but the wall-clock speed line).
+  auto without_speed = [](const std::string& s) {
+    std::stringstream in(s);
+    std::string line, kept;
+    while (std::getline(in, line)) {
+      if (line.find("envStepsPerSecond") == std::string::npos) kept += line + "\n";
+    }
+    return kept;
+  };
+  CHECK(without_speed(a.out) == without_speed(b.out));
+  const Run text = cli("eval --run " + cli.path("run") + " --episodes 1 --render " +
+                       cli.path("eval.svg"));
+  CHECK(text.code == 0);
+  CHECK(text.out.find("recovery tier acted in") != std::string::npos);
+  CHECK(std::filesystem::exists(cli.path("eval.svg")));
+}
+
+}  // namespace ubsrl::tool
