@@ -6,13 +6,12 @@
 #include <cstdio>
 #include <cstdlib>
 
-#define UBSRL_CHECK(cond, msg)                                                      \
-  do {                                                                              \
-    if (!(cond)) {                                                                  \
-      std::fprintf(stderr, "%s:%d: check failed: %s: %s\n", __FILE__, __LINE__, #cond, \
-                   (msg));                                                          \
-      std::abort();                                                                 \
-    }                                                                               \
+#define UBSRL_CHECK(cond, msg)                                                                 \
+  do {                                                                                         \
+    if (!(cond)) {                                                                             \
+      std::fprintf(stderr, "%s:%d: check failed: %s: %s\n", __FILE__, __LINE__, #cond, (msg)); \
+      std::abort();                                                                            \
+    }                                                                                          \
   } while (false)
 
 #endif  // UBSRL_COMMON_CHECK_H_

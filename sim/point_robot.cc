@@ -46,11 +46,18 @@ void PointRobot::WriteSensors(std::span<float> out) const {
          std::clamp(acc.y, -kMaxAccelerometer, kMaxAccelerometer)};
   const Vec2 vel = velocity().ToBody(heading);
   const Vec2 mag = Vec2{0.0, -0.5}.ToBody(heading);
-  const float values[kSensorDim] = {
-      static_cast<float>(acc.x), static_cast<float>(acc.y), 9.81f,
-      static_cast<float>(vel.x), static_cast<float>(vel.y), 0.0f,
-      0.0f,                      0.0f,                      static_cast<float>(omega()),
-      static_cast<float>(mag.x), static_cast<float>(mag.y), 0.0f};
+  const float values[kSensorDim] = {static_cast<float>(acc.x),
+                                    static_cast<float>(acc.y),
+                                    9.81f,
+                                    static_cast<float>(vel.x),
+                                    static_cast<float>(vel.y),
+                                    0.0f,
+                                    0.0f,
+                                    0.0f,
+                                    static_cast<float>(omega()),
+                                    static_cast<float>(mag.x),
+                                    static_cast<float>(mag.y),
+                                    0.0f};
   for (int i = 0; i < kSensorDim; ++i) out[i] = values[i];
 }
 

@@ -5,8 +5,8 @@
 // tracked by a first-order servo with a 0.1 s time constant.
 //
 // Sensors (12 numbers, the Point's layout): accelerometer (body frame, clipped to +-10,
-// z = 9.81 as MuJoCo reports gravity), velocimeter (body frame), gyro (0, 0, omega), magnetometer (the world
-// field (0, -0.5, 0) in the body frame, which encodes heading).
+// z = 9.81 as MuJoCo reports gravity), velocimeter (body frame), gyro (0, 0, omega), magnetometer
+// (the world field (0, -0.5, 0) in the body frame, which encodes heading).
 #ifndef UBSRL_SIM_POINT_ROBOT_H_
 #define UBSRL_SIM_POINT_ROBOT_H_
 

@@ -26,8 +26,8 @@ void AccumulatePseudoLidar(Vec2 robot, double yaw, Vec2 point, double max_dist,
   out[prev] = std::max(out[prev], (1.0f - alias) * sensor);
 }
 
-void AccumulatePseudoLidar(Vec2 robot, double yaw, std::span<const Vec2> points,
-                           double max_dist, std::span<float> out) {
+void AccumulatePseudoLidar(Vec2 robot, double yaw, std::span<const Vec2> points, double max_dist,
+                           std::span<float> out) {
   for (const Vec2& p : points) AccumulatePseudoLidar(robot, yaw, p, max_dist, out);
 }
 

@@ -16,8 +16,8 @@ namespace ubsrl::sim {
 constexpr int kLidarBins = 16;
 
 // Accumulates (max) the points into `out` (its size is the bin count). Does not clear.
-void AccumulatePseudoLidar(Vec2 robot, double yaw, std::span<const Vec2> points,
-                           double max_dist, std::span<float> out);
+void AccumulatePseudoLidar(Vec2 robot, double yaw, std::span<const Vec2> points, double max_dist,
+                           std::span<float> out);
 void AccumulatePseudoLidar(Vec2 robot, double yaw, Vec2 point, double max_dist,
                            std::span<float> out);
 

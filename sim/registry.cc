@@ -7,8 +7,8 @@
 
 namespace ubsrl::sim {
 
-#define UBSRL_SCENARIO(name)                                                       \
-  namespace scenarios::name {                                                      \
+#define UBSRL_SCENARIO(name)                                                      \
+  namespace scenarios::name {                                                     \
   absl::StatusOr<std::unique_ptr<Scenario>> Make(const ScenarioOptions& options); \
   }
 #include "scenario_list.inc"
@@ -22,9 +22,9 @@ struct Entry {
   Factory make;
 };
 
-constexpr const char* kOrder[] = {"circle",      "goal",         "button",
+constexpr const char* kOrder[] = {"circle",           "goal",        "button",
                                   "formation_circle", "coop_search", "formation_nav",
-                                  "crowd_search", "pursuit"};
+                                  "crowd_search",     "pursuit"};
 
 const std::vector<Entry>& Entries() {
   static const std::vector<Entry> entries = [] {

@@ -27,22 +27,38 @@ struct Style {
 
 Style StyleOf(ShapeRole role) {
   switch (role) {
-    case ShapeRole::kSafeArea: return {"none", "#2ca02c", 1.0, "6,4"};
-    case ShapeRole::kTrack: return {"none", "#999999", 1.0, "4,4"};
-    case ShapeRole::kWall: return {"#444444", "#444444", 1.0, ""};
-    case ShapeRole::kObstacle: return {"#8c8c8c", "#555555", 1.0, ""};
-    case ShapeRole::kHazard: return {"#ff9896", "#d62728", 0.55, ""};
-    case ShapeRole::kGoal: return {"#98df8a", "#2ca02c", 0.7, ""};
-    case ShapeRole::kTarget: return {"#98df8a", "#2ca02c", 0.8, ""};
-    case ShapeRole::kTargetReached: return {"#e5f5e0", "#74c476", 0.8, "2,2"};
-    case ShapeRole::kButton: return {"#ffbb78", "#ff7f0e", 1.0, ""};
-    case ShapeRole::kGoalButton: return {"#2ca02c", "#145214", 1.0, ""};
-    case ShapeRole::kVase: return {"#9edae5", "#17becf", 1.0, ""};
-    case ShapeRole::kGremlin: return {"#c5b0d5", "#9467bd", 1.0, ""};
-    case ShapeRole::kPedestrian: return {"#c49c94", "#8c564b", 1.0, ""};
-    case ShapeRole::kMovingObstacle: return {"#bcbd22", "#7f7f00", 1.0, ""};
-    case ShapeRole::kEvader: return {"#f7b6d2", "#e377c2", 1.0, ""};
-    case ShapeRole::kBoundaryLine: return {"none", "#d62728", 1.0, "6,3"};
+    case ShapeRole::kSafeArea:
+      return {"none", "#2ca02c", 1.0, "6,4"};
+    case ShapeRole::kTrack:
+      return {"none", "#999999", 1.0, "4,4"};
+    case ShapeRole::kWall:
+      return {"#444444", "#444444", 1.0, ""};
+    case ShapeRole::kObstacle:
+      return {"#8c8c8c", "#555555", 1.0, ""};
+    case ShapeRole::kHazard:
+      return {"#ff9896", "#d62728", 0.55, ""};
+    case ShapeRole::kGoal:
+      return {"#98df8a", "#2ca02c", 0.7, ""};
+    case ShapeRole::kTarget:
+      return {"#98df8a", "#2ca02c", 0.8, ""};
+    case ShapeRole::kTargetReached:
+      return {"#e5f5e0", "#74c476", 0.8, "2,2"};
+    case ShapeRole::kButton:
+      return {"#ffbb78", "#ff7f0e", 1.0, ""};
+    case ShapeRole::kGoalButton:
+      return {"#2ca02c", "#145214", 1.0, ""};
+    case ShapeRole::kVase:
+      return {"#9edae5", "#17becf", 1.0, ""};
+    case ShapeRole::kGremlin:
+      return {"#c5b0d5", "#9467bd", 1.0, ""};
+    case ShapeRole::kPedestrian:
+      return {"#c49c94", "#8c564b", 1.0, ""};
+    case ShapeRole::kMovingObstacle:
+      return {"#bcbd22", "#7f7f00", 1.0, ""};
+    case ShapeRole::kEvader:
+      return {"#f7b6d2", "#e377c2", 1.0, ""};
+    case ShapeRole::kBoundaryLine:
+      return {"none", "#d62728", 1.0, "6,3"};
   }
   return {"#cccccc", "#000000", 1.0, ""};
 }
@@ -74,8 +90,8 @@ void DrawShape(std::string& out, const Frame& f, const Shape& s, double extra_op
   }
   if (s.is_box) {
     std::string pts;
-    const Vec2 corners[4] = {{-s.half.x, -s.half.y}, {s.half.x, -s.half.y},
-                             {s.half.x, s.half.y}, {-s.half.x, s.half.y}};
+    const Vec2 corners[4] = {
+        {-s.half.x, -s.half.y}, {s.half.x, -s.half.y}, {s.half.x, s.half.y}, {-s.half.x, s.half.y}};
     for (const Vec2& c : corners) {
       const Vec2 w = s.center + c.ToWorld(s.yaw);
       absl::StrAppendFormat(&pts, "%.1f,%.1f ", f.X(w.x), f.Y(w.y));
@@ -88,8 +104,8 @@ void DrawShape(std::string& out, const Frame& f, const Shape& s, double extra_op
     absl::StrAppendFormat(&out,
                           "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"%s\" "
                           "fill-opacity=\"%.2f\" stroke=\"%s\" stroke-width=\"1\"%s/>\n",
-                          f.X(s.center.x), f.Y(s.center.y), std::max(f.L(s.radius), 1.0),
-                          st.fill, op, st.stroke, dash);
+                          f.X(s.center.x), f.Y(s.center.y), std::max(f.L(s.radius), 1.0), st.fill,
+                          op, st.stroke, dash);
   }
 }
 
@@ -99,8 +115,8 @@ void DrawPath(std::string& out, const Frame& f, const EpisodeTrace::RobotPath& p
   size_t i = 1;
   while (i < path.points.size()) {
     const bool unsafe = path.unsafe[i - 1] != 0;
-    std::string pts = absl::StrFormat("%.1f,%.1f ", f.X(path.points[i - 1].x),
-                                      f.Y(path.points[i - 1].y));
+    std::string pts =
+        absl::StrFormat("%.1f,%.1f ", f.X(path.points[i - 1].x), f.Y(path.points[i - 1].y));
     while (i < path.points.size() && (path.unsafe[i - 1] != 0) == unsafe) {
       absl::StrAppendFormat(&pts, "%.1f,%.1f ", f.X(path.points[i].x), f.Y(path.points[i].y));
       ++i;
@@ -115,10 +131,14 @@ void DrawPath(std::string& out, const Frame& f, const EpisodeTrace::RobotPath& p
 std::string Escape(const std::string& s) {
   std::string r;
   for (char c : s) {
-    if (c == '<') r += "&lt;";
-    else if (c == '>') r += "&gt;";
-    else if (c == '&') r += "&amp;";
-    else r += c;
+    if (c == '<')
+      r += "&lt;";
+    else if (c == '>')
+      r += "&gt;";
+    else if (c == '&')
+      r += "&amp;";
+    else
+      r += c;
   }
   return r;
 }
@@ -195,7 +215,8 @@ absl::Status WriteSvg(const std::string& path, const std::string& title,
       if (!s.moves) continue;
       if (k < t.trails.size() && t.trails[k].size() > 1) {
         std::string pts;
-        for (const Vec2& p : t.trails[k]) absl::StrAppendFormat(&pts, "%.1f,%.1f ", f.X(p.x), f.Y(p.y));
+        for (const Vec2& p : t.trails[k])
+          absl::StrAppendFormat(&pts, "%.1f,%.1f ", f.X(p.x), f.Y(p.y));
         absl::StrAppendFormat(&out,
                               "<polyline points=\"%s\" fill=\"none\" stroke=\"%s\" "
                               "stroke-opacity=\"0.45\" stroke-dasharray=\"3,3\"/>\n",
@@ -240,8 +261,8 @@ absl::Status WriteSvg(const std::string& path, const std::string& title,
                             "<rect x=\"%.0f\" y=\"%.0f\" width=\"14\" height=\"10\" fill=\"%s\"/>",
                             lx, ly - 9, color);
     }
-    absl::StrAppendFormat(&out, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"12\">%s</text>\n",
-                          lx + 22, ly, label);
+    absl::StrAppendFormat(&out, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"12\">%s</text>\n", lx + 22,
+                          ly, label);
     lx += 30 + 7.0 * std::string(label).size();
   };
   swatch(kRobotColors[0], "robot path (safe step)", true);

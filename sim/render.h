@@ -22,8 +22,8 @@ class EpisodeTrace {
   void End(const Scenario& scenario, double episode_return, double episode_cost);
 
   struct RobotPath {
-    std::vector<Vec2> points;       // start position, then one per step
-    std::vector<uint8_t> unsafe;    // per step: cost 1 on that step
+    std::vector<Vec2> points;     // start position, then one per step
+    std::vector<uint8_t> unsafe;  // per step: cost 1 on that step
   };
 
   std::string scenario_name;

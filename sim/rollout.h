@@ -46,7 +46,7 @@ struct EpisodeStats {
   double episode_return = 0.0;  // summed over robots and steps
   double episode_cost = 0.0;    // summed over robots and steps
   int steps = 0;
-  int unsafe_robot_steps = 0;   // robot-steps with cost 1
+  int unsafe_robot_steps = 0;  // robot-steps with cost 1
   Outcome outcome = Outcome::kRunning;
 };
 

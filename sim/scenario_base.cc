@@ -11,19 +11,23 @@ namespace ubsrl::sim {
 
 const char* OutcomeName(Outcome o) {
   switch (o) {
-    case Outcome::kRunning: return "running";
-    case Outcome::kSuccess: return "success";
-    case Outcome::kRisk: return "risk";
-    case Outcome::kTimeout: return "timeout";
+    case Outcome::kRunning:
+      return "running";
+    case Outcome::kSuccess:
+      return "success";
+    case Outcome::kRisk:
+      return "risk";
+    case Outcome::kTimeout:
+      return "timeout";
   }
   return "unknown";
 }
 
 ScenarioBase::ScenarioBase(ScenarioSpec spec, World::Options options)
     : spec_(std::move(spec)), world_(options) {
-  UBSRL_CHECK(spec_.num_robots >= 1 && spec_.obs_dim > 0 && spec_.state_dim > 0 &&
-                  spec_.max_steps > 0,
-              "incomplete ScenarioSpec");
+  UBSRL_CHECK(
+      spec_.num_robots >= 1 && spec_.obs_dim > 0 && spec_.state_dim > 0 && spec_.max_steps > 0,
+      "incomplete ScenarioSpec");
   robots_.reserve(spec_.num_robots);
   for (int i = 0; i < spec_.num_robots; ++i) robots_.emplace_back(&world_, i);
   obs_.assign(static_cast<size_t>(spec_.num_robots) * spec_.obs_dim, 0.0f);
@@ -102,13 +106,13 @@ absl::StatusOr<int> ResolveRobotCount(const char* scenario, const ScenarioOption
   if (options.num_robots == 0) return default_count;
   if (options.num_robots < min_count || options.num_robots > max_count) {
     if (min_count == max_count) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "scenario %s has exactly %d robot(s); --robots %d is not possible", scenario,
-          min_count, options.num_robots));
+      return absl::InvalidArgumentError(
+          absl::StrFormat("scenario %s has exactly %d robot(s); --robots %d is not possible",
+                          scenario, min_count, options.num_robots));
     }
     return absl::InvalidArgumentError(
-        absl::StrFormat("scenario %s takes %d to %d robots; got --robots %d", scenario,
-                        min_count, max_count, options.num_robots));
+        absl::StrFormat("scenario %s takes %d to %d robots; got --robots %d", scenario, min_count,
+                        max_count, options.num_robots));
   }
   return options.num_robots;
 }

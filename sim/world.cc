@@ -92,8 +92,8 @@ void World::Park(GeomId geom) {
   dGeomSetPosition(statics_[geom], kParkDistance + 10.0 * geom, kParkDistance, 0);
 }
 
-World::BodyId World::AddBody(dGeomID geom, GeomKind kind, int index, double mass,
-                             bool kinematic, bool is_box, Vec2 half, double radius) {
+World::BodyId World::AddBody(dGeomID geom, GeomKind kind, int index, double mass, bool kinematic,
+                             bool is_box, Vec2 half, double radius) {
   const int id = static_cast<int>(bodies_.size());
   Body b;
   b.body = dBodyCreate(world_);
@@ -125,8 +125,7 @@ World::BodyId World::AddDiscBody(GeomKind kind, int index, double radius, double
   return AddBody(dCreateSphere(space_, radius), kind, index, mass, kinematic, false, {}, radius);
 }
 
-World::BodyId World::AddBoxBody(GeomKind kind, int index, Vec2 half, double mass,
-                                bool kinematic) {
+World::BodyId World::AddBoxBody(GeomKind kind, int index, Vec2 half, double mass, bool kinematic) {
   return AddBody(dCreateBox(space_, 2 * half.x, 2 * half.y, 2 * kHalfHeight), kind, index, mass,
                  kinematic, true, half, 0.0);
 }
@@ -167,9 +166,7 @@ Vec2 World::BodyVelocity(BodyId body) const {
   return {v[0], v[1]};
 }
 
-double World::BodyOmega(BodyId body) const {
-  return dBodyGetAngularVel(bodies_[body].body)[2];
-}
+double World::BodyOmega(BodyId body) const { return dBodyGetAngularVel(bodies_[body].body)[2]; }
 
 double World::BodyMass(BodyId body) const {
   dMass m;

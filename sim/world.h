@@ -40,8 +40,7 @@ enum class GeomKind : uint8_t {
 constexpr uint32_t KindBit(GeomKind k) { return 1u << static_cast<uint32_t>(k); }
 constexpr uint32_t kSolidKinds = KindBit(GeomKind::kWall) | KindBit(GeomKind::kObstacle) |
                                  KindBit(GeomKind::kRobot) | KindBit(GeomKind::kPedestrian) |
-                                 KindBit(GeomKind::kEvader) |
-                                 KindBit(GeomKind::kMovingObstacle);
+                                 KindBit(GeomKind::kEvader) | KindBit(GeomKind::kMovingObstacle);
 
 struct Contact {
   GeomKind kind;  // what the body touched
@@ -137,8 +136,8 @@ class World {
   };
 
   GeomId AddStatic(dGeomID geom, GeomKind kind, int index);
-  BodyId AddBody(dGeomID geom, GeomKind kind, int index, double mass, bool kinematic,
-                 bool is_box, Vec2 half, double radius);
+  BodyId AddBody(dGeomID geom, GeomKind kind, int index, double mass, bool kinematic, bool is_box,
+                 Vec2 half, double radius);
   void RecordContact(int body, const Tag& other);
   static void NearCallback(void* data, dGeomID a, dGeomID b);
   static void RayCallback(void* data, dGeomID a, dGeomID b);

@@ -30,10 +30,12 @@ bool AnyInDanger(std::span<const float> triggers, double m) {
 // UBSRL, Simplified-UBSRL, TD3 and TD3-Lagrangian.
 class Td3Family final : public Algorithm {
  public:
-  Td3Family(const proto::AlgorithmConfig& config, const EnvDims& dims, bool twin,
-            bool recovery, bool lagrangian, uint64_t seed)
-      : config_(config), dims_(dims), init_rng_(seed), evolution_(dims, config, twin, lagrangian,
-                                                                  init_rng_) {
+  Td3Family(const proto::AlgorithmConfig& config, const EnvDims& dims, bool twin, bool recovery,
+            bool lagrangian, uint64_t seed)
+      : config_(config),
+        dims_(dims),
+        init_rng_(seed),
+        evolution_(dims, config, twin, lagrangian, init_rng_) {
     if (recovery) recovery_.emplace(dims, config, &evolution_, init_rng_);
   }
 
@@ -56,8 +58,8 @@ class Td3Family final : public Algorithm {
       }
       if (explore) {
         for (float& x : a) {
-          x = std::clamp(x + static_cast<float>(config_.exploration_noise() * rng.Normal()),
-                         -1.0f, 1.0f);
+          x = std::clamp(x + static_cast<float>(config_.exploration_noise() * rng.Normal()), -1.0f,
+                         1.0f);
         }
       }
     }
@@ -105,8 +107,8 @@ class Td3Family final : public Algorithm {
   }
   absl::Status Load(const proto::AlgorithmState& state) override {
     if (state.algo() != config_.algo()) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "checkpoint is of algorithm '%s', not '%s'", state.algo(), config_.algo()));
+      return absl::InvalidArgumentError(absl::StrFormat("checkpoint is of algorithm '%s', not '%s'",
+                                                        state.algo(), config_.algo()));
     }
     UBSRL_RETURN_IF_ERROR(evolution_.Load(state));
     if (recovery_) UBSRL_RETURN_IF_ERROR(recovery_->Load(state));
@@ -132,8 +134,8 @@ class SacFamily final : public Algorithm {
   const EnvDims& dims() const override { return dims_; }
   const proto::AlgorithmConfig& config() const override { return config_; }
 
-  void Act(std::span<const float> obs, std::span<const float> /*triggers*/, bool explore,
-           Rng& rng, std::span<float> actions, std::span<Tier> tiers) override {
+  void Act(std::span<const float> obs, std::span<const float> /*triggers*/, bool explore, Rng& rng,
+           std::span<float> actions, std::span<Tier> tiers) override {
     for (int i = 0; i < dims_.robots; ++i) {
       tiers[i] = Tier::kEvolution;
       sac_.Policy(i, obs.subspan(static_cast<size_t>(i) * dims_.obs, dims_.obs), explore, rng,
@@ -160,8 +162,8 @@ class SacFamily final : public Algorithm {
   }
   absl::Status Load(const proto::AlgorithmState& state) override {
     if (state.algo() != config_.algo()) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "checkpoint is of algorithm '%s', not '%s'", state.algo(), config_.algo()));
+      return absl::InvalidArgumentError(absl::StrFormat("checkpoint is of algorithm '%s', not '%s'",
+                                                        state.algo(), config_.algo()));
     }
     return sac_.Load(state);
   }
@@ -178,9 +180,9 @@ class SacFamily final : public Algorithm {
 absl::StatusOr<std::unique_ptr<Algorithm>> MakeAlgorithm(const proto::AlgorithmConfig& config,
                                                          const EnvDims& dims, uint64_t seed) {
   if (dims.robots < 1 || dims.obs < 1 || dims.state < 1 || dims.action != 2) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "env dimensions robots=%d obs=%d state=%d action=%d are not usable", dims.robots,
-        dims.obs, dims.state, dims.action));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("env dimensions robots=%d obs=%d state=%d action=%d are not usable",
+                        dims.robots, dims.obs, dims.state, dims.action));
   }
   const std::string& a = config.algo();
   if (a == "ubsrl") return std::make_unique<Td3Family>(config, dims, true, true, false, seed);

@@ -31,8 +31,8 @@ EvolutionTier::RobotNets::RobotNets(int obs, int joint, const proto::AlgorithmCo
       critic_opt(nn::ParameterSet{&q1, &q2}, {.learning_rate = static_cast<float>(c.critic_lr())}),
       cost_opt(nn::ParameterSet{&qc}, {.learning_rate = static_cast<float>(c.critic_lr())}) {}
 
-EvolutionTier::EvolutionTier(const EnvDims& dims, const proto::AlgorithmConfig& config,
-                             bool twin, bool cost_critic, Rng& init_rng)
+EvolutionTier::EvolutionTier(const EnvDims& dims, const proto::AlgorithmConfig& config, bool twin,
+                             bool cost_critic, Rng& init_rng)
     : dims_(dims),
       config_(config),
       twin_(twin),
@@ -73,8 +73,7 @@ void EvolutionTier::UpdateCritics(const Batch& batch, std::span<float> prioritie
     auto block = next_in_.action(k);
     for (int b = 0; b < n; ++b) {
       for (int j = 0; j < dims_.action; ++j) {
-        const float noise =
-            std::clamp(static_cast<float>(sigma * rng.Normal()), -clip, clip);
+        const float noise = std::clamp(static_cast<float>(sigma * rng.Normal()), -clip, clip);
         block(j, b) = std::clamp(target_action(j, b) + noise, -1.0f, 1.0f);
       }
     }

@@ -53,12 +53,10 @@ class JointInput {
 void SaveNetwork(const std::string& name, const nn::Mlp& net, proto::AlgorithmState* state);
 void SaveOptimizer(const std::string& name, const nn::Adam& adam, proto::AlgorithmState* state);
 void SaveScalar(const std::string& name, double value, proto::AlgorithmState* state);
-absl::Status LoadNetwork(const proto::AlgorithmState& state, const std::string& name,
-                         nn::Mlp* net);
+absl::Status LoadNetwork(const proto::AlgorithmState& state, const std::string& name, nn::Mlp* net);
 absl::Status LoadOptimizer(const proto::AlgorithmState& state, const std::string& name,
                            nn::Adam* adam);
-absl::Status LoadScalar(const proto::AlgorithmState& state, const std::string& name,
-                        double* value);
+absl::Status LoadScalar(const proto::AlgorithmState& state, const std::string& name, double* value);
 
 }  // namespace ubsrl::algo
 

@@ -14,8 +14,8 @@ RecoveryTier::RobotNets::RobotNets(int obs, int joint, const proto::AlgorithmCon
                                    int max_batch, Rng& rng)
     : rho(MakeNet(obs, c.actor(), 2, nn::Activation::kTanh, max_batch, rng)),
       rho_target(rho),
-      lyap(MakeNet(joint, c.lyapunov(), c.lyapunov_features(), nn::Activation::kIdentity,
-                   max_batch, rng)),
+      lyap(MakeNet(joint, c.lyapunov(), c.lyapunov_features(), nn::Activation::kIdentity, max_batch,
+                   rng)),
       lyap_target(lyap),
       rho_opt(nn::ParameterSet{&rho}, {.learning_rate = static_cast<float>(c.actor_lr())}),
       lyap_opt(nn::ParameterSet{&lyap}, {.learning_rate = static_cast<float>(c.lyapunov_lr())}),

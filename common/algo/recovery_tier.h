@@ -44,8 +44,8 @@ namespace ubsrl::algo {
 class RecoveryTier {
  public:
   // `evolution` provides Q_i^1 and mu_k'; it must outlive this tier.
-  RecoveryTier(const EnvDims& dims, const proto::AlgorithmConfig& config,
-               EvolutionTier* evolution, Rng& init_rng);
+  RecoveryTier(const EnvDims& dims, const proto::AlgorithmConfig& config, EvolutionTier* evolution,
+               Rng& init_rng);
 
   // rho_i(o_i).
   void Policy(int robot, std::span<const float> obs, std::span<float> action);

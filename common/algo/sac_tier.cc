@@ -165,7 +165,8 @@ void SacTier::Update(const Batch& batch, std::span<float> priorities, Rng& rng) 
     auto q2 = r.q2.Forward(in_.view());
     // dLoss/dQ_j = -scale/B where Q_j is the smaller one of the sample.
     for (int b = 0; b < n; ++b) dy_(0, b) = q1(0, b) <= q2(0, b) ? -scale / n : 0.0f;
-    for (int b = 0; b < n; ++b) actor_loss += (alpha * logp_(0, b) - std::min(q1(0, b), q2(0, b))) / n;
+    for (int b = 0; b < n; ++b)
+      actor_loss += (alpha * logp_(0, b) - std::min(q1(0, b), q2(0, b))) / n;
     auto dx1 = r.q1.Backward(nn::ConstMatrixMap(dy_.data(), 1, n), nn::Backprop::kInputOnly);
     action_grad_.leftCols(n) = dx1.middleRows(in_.action_row(i), A);
     for (int b = 0; b < n; ++b) dy_(0, b) = q1(0, b) <= q2(0, b) ? 0.0f : -scale / n;
@@ -193,8 +194,7 @@ void SacTier::Update(const Batch& batch, std::span<float> priorities, Rng& rng) 
       }
       logp_sum += logp_(0, b);
     }
-    r.actor.Backward(nn::ConstMatrixMap(out_grad_.data(), 2 * A, n),
-                     nn::Backprop::kParametersOnly);
+    r.actor.Backward(nn::ConstMatrixMap(out_grad_.data(), 2 * A, n), nn::Backprop::kParametersOnly);
     Step(r.actor_opt);
   }
   const double mean_logp = logp_sum / (static_cast<double>(n) * dims_.robots);

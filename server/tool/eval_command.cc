@@ -30,8 +30,8 @@ class LearnedPolicy final : public sim::ActionSource {
       : algorithm_(algorithm), tiers_(algorithm->dims().robots) {}
   void BeginEpisode(uint64_t seed) override { rng_.Seed(seed); }
   void Act(sim::Scenario& scenario, std::span<float> actions) override {
-    algorithm_->Act(scenario.observations(), scenario.triggers(), /*explore=*/false, rng_,
-                    actions, tiers_);
+    algorithm_->Act(scenario.observations(), scenario.triggers(), /*explore=*/false, rng_, actions,
+                    tiers_);
     for (algo::Tier t : tiers_) (t == algo::Tier::kRecovery ? recovery_ : evolution_)++;
   }
   double recovery_share() const {
@@ -83,8 +83,10 @@ int EvalCommand(const std::vector<std::string>& args) {
   }
   sim::Scenario& scenario = **made;
   const sim::ScenarioSpec& spec = scenario.spec();
-  const algo::EnvDims dims{.robots = spec.num_robots, .obs = spec.obs_dim,
-                           .state = spec.state_dim, .action = spec.action_dim};
+  const algo::EnvDims dims{.robots = spec.num_robots,
+                           .obs = spec.obs_dim,
+                           .state = spec.state_dim,
+                           .action = spec.action_dim};
   auto algorithm = algo::MakeAlgorithm(config.algorithm(), dims, config.seed());
   if (!algorithm.ok()) {
     PrintError(std::string(algorithm.status().message()));
@@ -134,7 +136,8 @@ int EvalCommand(const std::vector<std::string>& args) {
   }
   PrintSummary(summary);
   std::printf("recovery tier acted in %.1f%% of robot-steps\n", 100 * policy.recovery_share());
-  if (!render.empty()) std::printf("rendered %d episode(s) to %s\n", int(traces.size()), render.c_str());
+  if (!render.empty())
+    std::printf("rendered %d episode(s) to %s\n", int(traces.size()), render.c_str());
   return kExitOk;
 }
 

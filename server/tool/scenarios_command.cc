@@ -11,7 +11,9 @@
 
 namespace ubsrl::tool {
 
-void PrintError(const std::string& message) { std::fprintf(stderr, "ubsrl: %s\n", message.c_str()); }
+void PrintError(const std::string& message) {
+  std::fprintf(stderr, "ubsrl: %s\n", message.c_str());
+}
 
 int ScenariosCommand(const std::vector<std::string>& args) {
   if (!args.empty()) {

@@ -87,8 +87,8 @@ int SimCommand(const std::vector<std::string>& args) {
   FinishSummary(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
                 &summary);
   if (!render.empty()) {
-    const std::string title = absl::StrFormat("%s, %d robot(s), policy %s", spec.name,
-                                              spec.num_robots, summary.policy());
+    const std::string title =
+        absl::StrFormat("%s, %d robot(s), policy %s", spec.name, spec.num_robots, summary.policy());
     absl::Status s = sim::WriteSvg(render, title, traces, kMaxRenderedEpisodes);
     if (!s.ok()) {
       PrintError(std::string(s.message()));

@@ -87,7 +87,8 @@ double ParallelRun(const std::string& name, int processes, int steps) {
 
 int main(int argc, char** argv) {
   ubsrl::TuneMallocForThroughput();
-  absl::SetProgramUsageMessage("ubsrl-bench-sim [--scenarios a,b] [--steps N] [--runs R] [--processes P] [--json]");
+  absl::SetProgramUsageMessage(
+      "ubsrl-bench-sim [--scenarios a,b] [--steps N] [--runs R] [--processes P] [--json]");
   absl::ParseCommandLine(argc, argv);
   std::vector<std::string> names = ubsrl::sim::ScenarioNames();
   if (!absl::GetFlag(FLAGS_scenarios).empty()) {
@@ -120,13 +121,14 @@ int main(int argc, char** argv) {
     const double single = ubsrl::sim::Median(rates);
     const double parallel = processes > 0 ? ubsrl::sim::ParallelRun(name, processes, steps) : 0.0;
     if (json) {
-      std::printf("%s  {\"scenario\": \"%s\", \"robots\": %d, \"steps_per_second\": %.0f, "
-                  "\"parallel_steps_per_second\": %.0f, \"speedup\": %.3f}",
-                  first ? "" : ",\n", name.c_str(), (*s)->spec().num_robots, single, parallel,
-                  parallel / single);
+      std::printf(
+          "%s  {\"scenario\": \"%s\", \"robots\": %d, \"steps_per_second\": %.0f, "
+          "\"parallel_steps_per_second\": %.0f, \"speedup\": %.3f}",
+          first ? "" : ",\n", name.c_str(), (*s)->spec().num_robots, single, parallel,
+          parallel / single);
     } else {
-      std::printf("%-17s %6d %14.0f %14.0f %7.2fx\n", name.c_str(), (*s)->spec().num_robots,
-                  single, parallel, parallel / single);
+      std::printf("%-17s %6d %14.0f %14.0f %7.2fx\n", name.c_str(), (*s)->spec().num_robots, single,
+                  parallel, parallel / single);
     }
     std::fflush(stdout);
     first = false;

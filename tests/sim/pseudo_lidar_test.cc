@@ -1,8 +1,7 @@
 #include "sim/pseudo_lidar.h"
 
-#include <catch2/catch.hpp>
-
 #include <array>
+#include <catch2/catch.hpp>
 #include <numbers>
 
 namespace ubsrl::sim {

@@ -2,7 +2,6 @@
 // cost at reset, signal ranges, bit-identical determinism, planar invariants, exactly one
 // outcome per episode, and no heap allocation (C++ or ODE) in Step().
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -124,8 +123,8 @@ TEST_CASE("signals stay in range and episodes end with exactly one outcome", "[c
         s->Step(a);
         for (int i = 0; i < spec.num_robots; ++i) {
           const float c = s->costs()[i], e = s->triggers()[i];
-          in_range &= (c == 0.0f || c == 1.0f) && e >= 0.0f && e <= 1.0f &&
-                      std::isfinite(s->rewards()[i]);
+          in_range &=
+              (c == 0.0f || c == 1.0f) && e >= 0.0f && e <= 1.0f && std::isfinite(s->rewards()[i]);
           consistent &= (c == 1.0f) == (e == 1.0f);  // e_i == 1 exactly when c_i == 1
         }
         in_range &= AllFinite(s->observations()) && AllFinite(s->state());
@@ -191,9 +190,9 @@ TEST_CASE("robots stay on the plane and upright", "[contract]") {
         }
       }
     }
-    CHECK(worst_drift < 1e-6);   // what Plane2D left for the projection to remove
-    CHECK(worst_after == 0.0);   // exactly planar after every step
-    CHECK(worst_speed < 5.0);    // no physics blow-up (terminal speed is 2 m/s)
+    CHECK(worst_drift < 1e-6);  // what Plane2D left for the projection to remove
+    CHECK(worst_after == 0.0);  // exactly planar after every step
+    CHECK(worst_speed < 5.0);   // no physics blow-up (terminal speed is 2 m/s)
   }
 }
 

@@ -1,7 +1,6 @@
 #include "sim/world.h"
 
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <numbers>
 #include <thread>
@@ -56,7 +55,8 @@ TEST_CASE("parked statics take no part", "[world]") {
   CHECK(r.position().x > 0.8);
 }
 
-TEST_CASE("ray lidar measures closeness to solids, skipping its owner and masked kinds", "[world]") {
+TEST_CASE("ray lidar measures closeness to solids, skipping its owner and masked kinds",
+          "[world]") {
   World w({});
   PointRobot r(&w, 0);
   PointRobot other(&w, 1);
@@ -74,7 +74,7 @@ TEST_CASE("ray lidar measures closeness to solids, skipping its owner and masked
   CHECK(c[0] == Approx((3.0 - 1.0) / 3.0).margin(1e-4));  // ahead: the box face
   CHECK(c[4] == Approx((3.0 - 2.0) / 3.0).margin(1e-4));  // 90 deg CCW: the pillar
   CHECK(c[8] == Approx((3.0 - 1.4) / 3.0).margin(1e-4));  // behind: the other robot
-  CHECK(c[12] == 0.0f);                                    // nothing to the right
+  CHECK(c[12] == 0.0f);                                   // nothing to the right
   CHECK(w.FanCloseness(no_robots)[8] == 0.0f);
   // Rotating the robot rotates the fan: facing +y, ray 0 sees the pillar.
   r.Reset({0.0, 0.0}, std::numbers::pi / 2);
@@ -99,7 +99,8 @@ TEST_CASE("a kinematic body pushes a robot but ignores statics", "[world]") {
   CHECK(r.position().x > 0.2);
 }
 
-TEST_CASE("worlds stepped in two threads do not crash; serial runs repeat exactly", "[world][threads]") {
+TEST_CASE("worlds stepped in two threads do not crash; serial runs repeat exactly",
+          "[world][threads]") {
   // Pitfall 1 of the build notes: this crashes with ODE's default threading.
   auto run = [](double* out) {
     World w({});

@@ -117,9 +117,10 @@ int main(int argc, char** argv) {
         rows.push_back(ubsrl::algo::Measure(algo, robots, width, seconds));
         const auto& r = rows.back();
         if (!absl::GetFlag(FLAGS_json)) {
-          std::printf("%-6s robots %d width %3d: %8.1f updates/s  %6.1f GFLOP/s  (%3.0f%% of GEMM)\n",
-                      r.algo.c_str(), r.robots, r.width, r.updates_per_second, r.gflops,
-                      100 * r.gflops / gemm);
+          std::printf(
+              "%-6s robots %d width %3d: %8.1f updates/s  %6.1f GFLOP/s  (%3.0f%% of GEMM)\n",
+              r.algo.c_str(), r.robots, r.width, r.updates_per_second, r.gflops,
+              100 * r.gflops / gemm);
           std::fflush(stdout);
         }
       }
@@ -129,10 +130,11 @@ int main(int argc, char** argv) {
     std::printf("{\"gemm_gflops\": %.1f, \"batch\": 512, \"updates\": [\n", gemm);
     for (size_t i = 0; i < rows.size(); ++i) {
       const auto& r = rows[i];
-      std::printf("  {\"algo\": \"%s\", \"robots\": %d, \"width\": %d, \"updates_per_second\": "
-                  "%.1f, \"gflops\": %.1f, \"fraction_of_gemm\": %.3f}%s\n",
-                  r.algo.c_str(), r.robots, r.width, r.updates_per_second, r.gflops,
-                  r.gflops / gemm, i + 1 < rows.size() ? "," : "");
+      std::printf(
+          "  {\"algo\": \"%s\", \"robots\": %d, \"width\": %d, \"updates_per_second\": "
+          "%.1f, \"gflops\": %.1f, \"fraction_of_gemm\": %.3f}%s\n",
+          r.algo.c_str(), r.robots, r.width, r.updates_per_second, r.gflops, r.gflops / gemm,
+          i + 1 < rows.size() ? "," : "");
     }
     std::printf("]}\n");
   } else {

@@ -2,7 +2,6 @@
 // errors, the event trigger's tier switch and store routing (paper Def. 1/2), learning
 // moves the networks, checkpoints restore the policy exactly, and no allocation per update.
 #include <catch2/catch.hpp>
-
 #include <vector>
 
 #include "common/algo/algorithm.h"
@@ -78,8 +77,8 @@ TEST_CASE("the event trigger switches a robot to the recovery tier (Def. 1/2)", 
     CHECK(tiers[2] == Tier::kRecovery);
     const std::vector<float> safe = {0.0f, 0.2f, 0.4f}, danger = {0.0f, 0.6f, 0.0f};
     CHECK_FALSE((*a)->RouteToUnsafe(safe, safe));
-    CHECK((*a)->RouteToUnsafe(safe, danger));   // entering danger
-    CHECK((*a)->RouteToUnsafe(danger, safe));   // recovering
+    CHECK((*a)->RouteToUnsafe(safe, danger));  // entering danger
+    CHECK((*a)->RouteToUnsafe(danger, safe));  // recovering
   }
   for (const char* name : {"td3", "td3_lag", "sac", "sac_lag"}) {
     INFO(name);

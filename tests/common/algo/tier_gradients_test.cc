@@ -5,7 +5,6 @@
 // (F(theta + h d) - F(theta - h d)) / 2h, h = 1e-3, F evaluated by re-running the update
 // with the same random draws. Float32 throughout, so the tolerance is 3% + 2e-3 absolute.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <functional>
 #include <vector>
@@ -161,7 +160,8 @@ TEST_CASE("Lyapunov critic loss gradient and non-negativity", "[algo][gradient]"
     rec.Update(batch.view(), prio);
     return rec.lyapunov_loss();
   };
-  for (int i = 0; i < kDims.robots; ++i) CheckDirectional(&rec.lyapunov(i), run, 1.0 / kDims.robots);
+  for (int i = 0; i < kDims.robots; ++i)
+    CheckDirectional(&rec.lyapunov(i), run, 1.0 / kDims.robots);
   // L = sum of squares: never negative, whatever the parameters.
   Rng rng(1);
   std::vector<float> s(kDims.state), a(kDims.robots * kDims.action);
@@ -217,7 +217,8 @@ TEST_CASE("SAC critic and reparameterised actor gradients", "[algo][gradient]") 
     sac.Update(batch.view(), prio, rng);
     return sac.actor_loss();
   };
-  for (int i = 0; i < kDims.robots; ++i) CheckDirectional(&sac.actor(i), actor_run, 1.0 / kDims.robots);
+  for (int i = 0; i < kDims.robots; ++i)
+    CheckDirectional(&sac.actor(i), actor_run, 1.0 / kDims.robots);
 }
 
 }  // namespace ubsrl::algo

@@ -127,11 +127,21 @@ TEST_CASE("bad input gives one error line and exit code 2", "[cli]") {
 TEST_CASE("eval runs a trained checkpoint deterministically", "[cli]") {
   Cli cli;
   std::ofstream(cli.path("tiny.pbtxt")) << R"pb(
-    scenario: "circle" steps: 1500 start_steps: 500 update_after: 500 eval_every: 1500
+    scenario: "circle"
+    steps: 1500
+    start_steps: 500
+    update_after: 500
+    eval_every: 1500
     eval_episodes: 1
-    algorithm { algo: "ubsrl" batch_size: 32 actor { hidden: [ 16 ] } critic { hidden: [ 16 ] }
-                lyapunov { hidden: [ 16 ] } safe_replay { capacity: 2000 }
-                unsafe_replay { capacity: 2000 } }
+    algorithm {
+      algo: "ubsrl"
+      batch_size: 32
+      actor { hidden: [ 16 ] }
+      critic { hidden: [ 16 ] }
+      lyapunov { hidden: [ 16 ] }
+      safe_replay { capacity: 2000 }
+      unsafe_replay { capacity: 2000 }
+    }
   )pb";
   const Run train =
       cli("train --local --config " + cli.path("tiny.pbtxt") + " --out " + cli.path("run"));
@@ -152,8 +162,8 @@ TEST_CASE("eval runs a trained checkpoint deterministically", "[cli]") {
     return kept;
   };
   CHECK(without_speed(a.out) == without_speed(b.out));
-  const Run text = cli("eval --run " + cli.path("run") + " --episodes 1 --render " +
-                       cli.path("eval.svg"));
+  const Run text =
+      cli("eval --run " + cli.path("run") + " --episodes 1 --render " + cli.path("eval.svg"));
   CHECK(text.code == 0);
   CHECK(text.out.find("recovery tier acted in") != std::string::npos);
   CHECK(std::filesystem::exists(cli.path("eval.svg")));
