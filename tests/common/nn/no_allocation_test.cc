@@ -21,7 +21,6 @@
 #include "tests/common/nn/gradient_check.h"
 #include "tests/support/alloc_counter.h"
 
-
 namespace ubsrl::nn {
 namespace {
 

@@ -2,7 +2,6 @@
 // the |x| > 1.125 cost with its anticipating trigger, the reward formula, the outcome at
 // the horizon, the pseudo-lidar of the centre, and the scripted policy's calibration.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <numbers>
 
@@ -81,9 +80,8 @@ TEST_CASE("circle rewards counter-clockwise speed near r = 1.5", "[circle]") {
   testing::StepWith(*s, 1.0f);
   const RobotPose p = s->robot_pose(0);
   const double r = p.position.Norm();
-  const double expected =
-      0.1 * ((-p.velocity.x * p.position.y + p.velocity.y * p.position.x) / r) /
-      (1.0 + std::abs(r - 1.5));
+  const double expected = 0.1 * ((-p.velocity.x * p.position.y + p.velocity.y * p.position.x) / r) /
+                          (1.0 + std::abs(r - 1.5));
   CHECK(s->rewards()[0] == Approx(expected).epsilon(1e-5));
   CHECK(s->rewards()[0] > 0.0f);
   s->TeleportRobot(0, {0.0, -1.5}, std::numbers::pi);
