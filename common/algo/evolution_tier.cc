@@ -49,7 +49,23 @@ EvolutionTier::EvolutionTier(const EnvDims& dims, const proto::AlgorithmConfig& 
   for (int i = 0; i < dims.robots; ++i) {
     nets_.push_back(
         std::make_unique<RobotNets>(dims.obs, joint, config, config.batch_size(), init_rng));
+    RobotNets& r = *nets_.back();
+    const std::string p = absl::StrCat("evolution.", i, ".");
+    parts_.networks.insert(parts_.networks.end(), {{p + "actor", &r.actor},
+                                                   {p + "actor_target", &r.actor_target},
+                                                   {p + "q1", &r.q1},
+                                                   {p + "q1_target", &r.q1_target},
+                                                   {p + "q2", &r.q2},
+                                                   {p + "q2_target", &r.q2_target}});
+    parts_.optimizers.insert(parts_.optimizers.end(),
+                             {{p + "actor_opt", &r.actor_opt}, {p + "critic_opt", &r.critic_opt}});
+    if (cost_critic_) {
+      parts_.networks.insert(parts_.networks.end(),
+                             {{p + "qc", &r.qc}, {p + "qc_target", &r.qc_target}});
+      parts_.optimizers.push_back({p + "cost_opt", &r.cost_opt});
+    }
   }
+  parts_.scalars.push_back({"evolution.lagrange", &lambda_});
 }
 
 void EvolutionTier::Step(nn::Adam& optimizer) {
@@ -189,46 +205,12 @@ void EvolutionTier::AppendMetrics(std::vector<Metric>* out) const {
 }
 
 void EvolutionTier::Save(proto::AlgorithmState* state) const {
-  for (int i = 0; i < dims_.robots; ++i) {
-    const RobotNets& r = *nets_[i];
-    const std::string p = absl::StrCat("evolution.", i, ".");
-    SaveNetwork(p + "actor", r.actor, state);
-    SaveNetwork(p + "actor_target", r.actor_target, state);
-    SaveNetwork(p + "q1", r.q1, state);
-    SaveNetwork(p + "q1_target", r.q1_target, state);
-    SaveNetwork(p + "q2", r.q2, state);
-    SaveNetwork(p + "q2_target", r.q2_target, state);
-    SaveOptimizer(p + "actor_opt", r.actor_opt, state);
-    SaveOptimizer(p + "critic_opt", r.critic_opt, state);
-    if (cost_critic_) {
-      SaveNetwork(p + "qc", r.qc, state);
-      SaveNetwork(p + "qc_target", r.qc_target, state);
-      SaveOptimizer(p + "cost_opt", r.cost_opt, state);
-    }
-  }
-  SaveScalar("evolution.lagrange", lambda_, state);
+  SaveParts(parts_, state);
   SaveScalar("evolution.critic_updates", static_cast<double>(critic_updates_), state);
 }
 
 absl::Status EvolutionTier::Load(const proto::AlgorithmState& state) {
-  for (int i = 0; i < dims_.robots; ++i) {
-    RobotNets& r = *nets_[i];
-    const std::string p = absl::StrCat("evolution.", i, ".");
-    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "actor", &r.actor));
-    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "actor_target", &r.actor_target));
-    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "q1", &r.q1));
-    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "q1_target", &r.q1_target));
-    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "q2", &r.q2));
-    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "q2_target", &r.q2_target));
-    UBSRL_RETURN_IF_ERROR(LoadOptimizer(state, p + "actor_opt", &r.actor_opt));
-    UBSRL_RETURN_IF_ERROR(LoadOptimizer(state, p + "critic_opt", &r.critic_opt));
-    if (cost_critic_) {
-      UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "qc", &r.qc));
-      UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "qc_target", &r.qc_target));
-      UBSRL_RETURN_IF_ERROR(LoadOptimizer(state, p + "cost_opt", &r.cost_opt));
-    }
-  }
-  UBSRL_RETURN_IF_ERROR(LoadScalar(state, "evolution.lagrange", &lambda_));
+  UBSRL_RETURN_IF_ERROR(LoadParts(state, parts_));
   double updates = 0;
   UBSRL_RETURN_IF_ERROR(LoadScalar(state, "evolution.critic_updates", &updates));
   critic_updates_ = static_cast<int64_t>(updates);

@@ -80,6 +80,7 @@ class EvolutionTier {
   proto::AlgorithmConfig config_;
   bool twin_, cost_critic_;
   std::vector<std::unique_ptr<RobotNets>> nets_;
+  CheckpointParts parts_;
   JointInput in_, next_in_;
   nn::Matrix target_, grad_, td_, dy_, action_grad_;
   double lambda_;

@@ -107,4 +107,23 @@ absl::Status LoadScalar(const proto::AlgorithmState& state, const std::string& n
   return absl::InvalidArgumentError(absl::StrFormat("checkpoint has no value '%s'", name));
 }
 
+void SaveParts(const CheckpointParts& parts, proto::AlgorithmState* state) {
+  for (const auto& [name, net] : parts.networks) SaveNetwork(name, *net, state);
+  for (const auto& [name, adam] : parts.optimizers) SaveOptimizer(name, *adam, state);
+  for (const auto& [name, value] : parts.scalars) SaveScalar(name, *value, state);
+}
+
+absl::Status LoadParts(const proto::AlgorithmState& state, const CheckpointParts& parts) {
+  for (const auto& [name, net] : parts.networks) {
+    if (absl::Status s = LoadNetwork(state, name, net); !s.ok()) return s;
+  }
+  for (const auto& [name, adam] : parts.optimizers) {
+    if (absl::Status s = LoadOptimizer(state, name, adam); !s.ok()) return s;
+  }
+  for (const auto& [name, value] : parts.scalars) {
+    if (absl::Status s = LoadScalar(state, name, value); !s.ok()) return s;
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace ubsrl::algo

@@ -5,6 +5,7 @@
 #define UBSRL_COMMON_ALGO_NETWORKS_H_
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -48,6 +49,17 @@ class JointInput {
   int state_dim_, action_dim_, rows_, batch_ = 0;
   nn::Matrix data_;
 };
+
+// Every part of a tier a checkpoint holds, by name. The pointers stay valid for the tier's
+// lifetime (its networks live behind unique_ptrs), so a tier builds this once.
+struct CheckpointParts {
+  std::vector<std::pair<std::string, nn::Mlp*>> networks;
+  std::vector<std::pair<std::string, nn::Adam*>> optimizers;
+  std::vector<std::pair<std::string, double*>> scalars;
+};
+void SaveParts(const CheckpointParts& parts, proto::AlgorithmState* state);
+// Loads every part; the first missing or mismatched one is the error.
+absl::Status LoadParts(const proto::AlgorithmState& state, const CheckpointParts& parts);
 
 // Named entries of a checkpoint.
 void SaveNetwork(const std::string& name, const nn::Mlp& net, proto::AlgorithmState* state);

@@ -44,6 +44,16 @@ RecoveryTier::RecoveryTier(const EnvDims& dims, const proto::AlgorithmConfig& co
   for (int i = 0; i < dims.robots; ++i) {
     robots_.push_back(
         std::make_unique<RobotNets>(dims.obs, joint, config, config.batch_size(), init_rng));
+    RobotNets& r = *robots_.back();
+    const std::string p = absl::StrCat("recovery.", i, ".");
+    parts_.networks.insert(parts_.networks.end(), {{p + "rho", &r.rho},
+                                                   {p + "rho_target", &r.rho_target},
+                                                   {p + "lyapunov", &r.lyap},
+                                                   {p + "lyapunov_target", &r.lyap_target}});
+    parts_.optimizers.insert(parts_.optimizers.end(),
+                             {{p + "rho_opt", &r.rho_opt}, {p + "lyapunov_opt", &r.lyap_opt}});
+    parts_.scalars.insert(parts_.scalars.end(),
+                          {{p + "lambda1", &r.lambda1}, {p + "lambda2", &r.lambda2}});
   }
 }
 
@@ -216,35 +226,10 @@ void RecoveryTier::AppendMetrics(std::vector<Metric>* out) const {
   out->push_back({"lambda2", l2 / dims_.robots});
 }
 
-void RecoveryTier::Save(proto::AlgorithmState* state) const {
-  for (int i = 0; i < dims_.robots; ++i) {
-    const RobotNets& r = *robots_[i];
-    const std::string p = absl::StrCat("recovery.", i, ".");
-    SaveNetwork(p + "rho", r.rho, state);
-    SaveNetwork(p + "rho_target", r.rho_target, state);
-    SaveNetwork(p + "lyapunov", r.lyap, state);
-    SaveNetwork(p + "lyapunov_target", r.lyap_target, state);
-    SaveOptimizer(p + "rho_opt", r.rho_opt, state);
-    SaveOptimizer(p + "lyapunov_opt", r.lyap_opt, state);
-    SaveScalar(p + "lambda1", r.lambda1, state);
-    SaveScalar(p + "lambda2", r.lambda2, state);
-  }
-}
+void RecoveryTier::Save(proto::AlgorithmState* state) const { SaveParts(parts_, state); }
 
 absl::Status RecoveryTier::Load(const proto::AlgorithmState& state) {
-  for (int i = 0; i < dims_.robots; ++i) {
-    RobotNets& r = *robots_[i];
-    const std::string p = absl::StrCat("recovery.", i, ".");
-    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "rho", &r.rho));
-    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "rho_target", &r.rho_target));
-    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "lyapunov", &r.lyap));
-    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "lyapunov_target", &r.lyap_target));
-    UBSRL_RETURN_IF_ERROR(LoadOptimizer(state, p + "rho_opt", &r.rho_opt));
-    UBSRL_RETURN_IF_ERROR(LoadOptimizer(state, p + "lyapunov_opt", &r.lyap_opt));
-    UBSRL_RETURN_IF_ERROR(LoadScalar(state, p + "lambda1", &r.lambda1));
-    UBSRL_RETURN_IF_ERROR(LoadScalar(state, p + "lambda2", &r.lambda2));
-  }
-  return absl::OkStatus();
+  return LoadParts(state, parts_);
 }
 
 }  // namespace ubsrl::algo

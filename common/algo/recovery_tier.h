@@ -89,6 +89,7 @@ class RecoveryTier {
   proto::AlgorithmConfig config_;
   EvolutionTier* evolution_;
   std::vector<std::unique_ptr<RobotNets>> robots_;
+  CheckpointParts parts_;
   nn::SumOfSquaresHead head_;
   JointInput in_, next_in_, x_in_;
   nn::Matrix target_, grad_, td_, dy_, dl_, l_sa_, action_grad_, own_action_, mask_;

@@ -67,7 +67,23 @@ SacTier::SacTier(const EnvDims& dims, const proto::AlgorithmConfig& config, bool
   for (int i = 0; i < dims.robots; ++i) {
     nets_.push_back(std::make_unique<RobotNets>(dims.obs, joint, dims.action, config,
                                                 config.batch_size(), init_rng));
+    RobotNets& r = *nets_.back();
+    const std::string p = absl::StrCat("sac.", i, ".");
+    parts_.networks.insert(parts_.networks.end(), {{p + "actor", &r.actor},
+                                                   {p + "q1", &r.q1},
+                                                   {p + "q2", &r.q2},
+                                                   {p + "q1_target", &r.q1_target},
+                                                   {p + "q2_target", &r.q2_target}});
+    parts_.optimizers.insert(parts_.optimizers.end(),
+                             {{p + "actor_opt", &r.actor_opt}, {p + "critic_opt", &r.critic_opt}});
+    if (cost_critic_) {
+      parts_.networks.insert(parts_.networks.end(),
+                             {{p + "qc", &r.qc}, {p + "qc_target", &r.qc_target}});
+      parts_.optimizers.push_back({p + "cost_opt", &r.cost_opt});
+    }
   }
+  parts_.scalars.insert(parts_.scalars.end(),
+                        {{"sac.log_alpha", &log_alpha_}, {"sac.lagrange", &lambda_}});
 }
 
 void SacTier::Sample(const nn::ConstMatrixMap& out, int n, Rng& rng, nn::Matrix* a,
@@ -232,47 +248,8 @@ void SacTier::AppendMetrics(std::vector<Metric>* out) const {
   if (cost_critic_) out->push_back({"lagrange", lambda_});
 }
 
-void SacTier::Save(proto::AlgorithmState* state) const {
-  for (int i = 0; i < dims_.robots; ++i) {
-    const RobotNets& r = *nets_[i];
-    const std::string p = absl::StrCat("sac.", i, ".");
-    SaveNetwork(p + "actor", r.actor, state);
-    SaveNetwork(p + "q1", r.q1, state);
-    SaveNetwork(p + "q2", r.q2, state);
-    SaveNetwork(p + "q1_target", r.q1_target, state);
-    SaveNetwork(p + "q2_target", r.q2_target, state);
-    SaveOptimizer(p + "actor_opt", r.actor_opt, state);
-    SaveOptimizer(p + "critic_opt", r.critic_opt, state);
-    if (cost_critic_) {
-      SaveNetwork(p + "qc", r.qc, state);
-      SaveNetwork(p + "qc_target", r.qc_target, state);
-      SaveOptimizer(p + "cost_opt", r.cost_opt, state);
-    }
-  }
-  SaveScalar("sac.log_alpha", log_alpha_, state);
-  SaveScalar("sac.lagrange", lambda_, state);
-}
+void SacTier::Save(proto::AlgorithmState* state) const { SaveParts(parts_, state); }
 
-absl::Status SacTier::Load(const proto::AlgorithmState& state) {
-  for (int i = 0; i < dims_.robots; ++i) {
-    RobotNets& r = *nets_[i];
-    const std::string p = absl::StrCat("sac.", i, ".");
-    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "actor", &r.actor));
-    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "q1", &r.q1));
-    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "q2", &r.q2));
-    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "q1_target", &r.q1_target));
-    UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "q2_target", &r.q2_target));
-    UBSRL_RETURN_IF_ERROR(LoadOptimizer(state, p + "actor_opt", &r.actor_opt));
-    UBSRL_RETURN_IF_ERROR(LoadOptimizer(state, p + "critic_opt", &r.critic_opt));
-    if (cost_critic_) {
-      UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "qc", &r.qc));
-      UBSRL_RETURN_IF_ERROR(LoadNetwork(state, p + "qc_target", &r.qc_target));
-      UBSRL_RETURN_IF_ERROR(LoadOptimizer(state, p + "cost_opt", &r.cost_opt));
-    }
-  }
-  UBSRL_RETURN_IF_ERROR(LoadScalar(state, "sac.log_alpha", &log_alpha_));
-  UBSRL_RETURN_IF_ERROR(LoadScalar(state, "sac.lagrange", &lambda_));
-  return absl::OkStatus();
-}
+absl::Status SacTier::Load(const proto::AlgorithmState& state) { return LoadParts(state, parts_); }
 
 }  // namespace ubsrl::algo

@@ -68,6 +68,7 @@ class SacTier {
   proto::AlgorithmConfig config_;
   bool cost_critic_;
   std::vector<std::unique_ptr<RobotNets>> nets_;
+  CheckpointParts parts_;
   JointInput in_, next_in_;
   nn::Matrix a_, logp_, eps_, target_, grad_, td_, dy_, action_grad_, out_grad_;
   double log_alpha_, target_entropy_, lambda_;
