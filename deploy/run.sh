@@ -11,3 +11,4 @@ mkdir -p "$here/runs"
 "$here/build/bin/ubsrl" train --local --config "$here/deploy/configs/circle_ubsrl.pbtxt" \
   --steps 40000 --seed 1 --out "$out" "$@"
 echo "logs: $out/episodes.csv, $out/eval.csv; checkpoint: $out/checkpoint.pb"
+echo "watch the policy: build/bin/ubsrl eval --run $out --episodes 3 --render $out/eval.svg"
