@@ -1,5 +1,5 @@
 // Insert, Sample and UpdatePriorities must not touch the heap (DESIGN: no allocation in hot
-// loops). This binary replaces the global allocation functions with counting ones.
+// loops). The allocation counter (tests/support) counts operator new and malloc.
 #include <catch2/catch.hpp>
 #include <cstddef>
 #include <cstdlib>
@@ -9,47 +9,7 @@
 
 #include "common/rng.h"
 #include "server/replay/prioritized_replay.h"
-
-namespace {
-size_t g_allocations = 0;
-
-void* CountedAlloc(size_t bytes) {
-  ++g_allocations;
-  if (void* p = std::malloc(bytes == 0 ? 1 : bytes)) return p;
-  throw std::bad_alloc();
-}
-void* CountedAlignedAlloc(size_t bytes, std::align_val_t align) {
-  ++g_allocations;
-  const size_t a = static_cast<size_t>(align);
-  if (void* p = std::aligned_alloc(a, (bytes + a - 1) / a * a)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-void* operator new(size_t bytes) { return CountedAlloc(bytes); }
-void* operator new[](size_t bytes) { return CountedAlloc(bytes); }
-void* operator new(size_t bytes, const std::nothrow_t&) noexcept {
-  ++g_allocations;
-  return std::malloc(bytes == 0 ? 1 : bytes);
-}
-void* operator new[](size_t bytes, const std::nothrow_t&) noexcept {
-  ++g_allocations;
-  return std::malloc(bytes == 0 ? 1 : bytes);
-}
-void* operator new(size_t bytes, std::align_val_t align) {
-  return CountedAlignedAlloc(bytes, align);
-}
-void* operator new[](size_t bytes, std::align_val_t align) {
-  return CountedAlignedAlloc(bytes, align);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, size_t) noexcept { std::free(p); }
-void operator delete[](void* p, size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, size_t, std::align_val_t) noexcept { std::free(p); }
+#include "tests/support/alloc_counter.h"
 
 namespace ubsrl::replay {
 namespace {
@@ -68,7 +28,7 @@ TEST_CASE("replay Insert, Sample and UpdatePriorities do not allocate", "[priori
   SampleBatch out(kBatch, kWidth);
   Rng rng(1);
 
-  const size_t before = g_allocations;
+  const uint64_t before = ubsrl::testing::AllocationCount();
   bool all_ok = true;
   // Fill, wrap the ring twice, and run sample/update rounds, with and without actor TD errors.
   for (size_t i = 0; i < 3 * config.capacity; ++i) {
@@ -82,16 +42,16 @@ TEST_CASE("replay Insert, Sample and UpdatePriorities do not allocate", "[priori
     const auto updated = replay.UpdatePriorities(out.ids(), td_errors);
     all_ok = all_ok && updated.ok() && *updated <= kBatch;
   }
-  const size_t allocations = g_allocations - before;
+  const uint64_t allocations = ubsrl::testing::AllocationCount() - before;
 
   CHECK(all_ok);
   CHECK(allocations == 0);
 }
 
 TEST_CASE("the replay allocation counter sees allocations", "[prioritized_replay]") {
-  const size_t before = g_allocations;
+  const uint64_t before = ubsrl::testing::NewCount();
   auto v = std::make_unique<std::vector<int>>(100);
-  CHECK(g_allocations - before == 2);
+  CHECK(ubsrl::testing::NewCount() - before == 2);  // the vector and its buffer
 }
 
 }  // namespace
