@@ -2,6 +2,7 @@ ubsrl_library(ubsrl_algo
   SOURCES
     algorithms.cc
     evolution_tier.cc
+    lagrangian.cc
     networks.cc
     recovery_tier.cc
     sac_tier.cc

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "common/algo/lagrangian.h"
 #include "common/nn/loss.h"
 #include "common/nn/target_update.h"
 #include "common/status.h"
@@ -124,14 +125,8 @@ void EvolutionTier::UpdateCritics(const Batch& batch, std::span<float> prioritie
     }
     Step(r.critic_opt);
     if (cost_critic_) {
-      // Cost critic: y_c = c_i + gamma_c (1 - d) Q_c'(s', a~').
-      const float gamma_c = static_cast<float>(config_.gamma_cost_lag());
-      auto qct = r.qc_target.Forward(next_in_.view());
-      auto cost = batch.cost(i);
-      for (int b = 0; b < n; ++b) target[b] = cost(b) + gamma_c * (1.0f - done(b)) * qct(0, b);
-      auto qc = r.qc.Forward(in_.view());
-      cost_loss += nn::WeightedMse(Span(qc), target, weights, grad, td);
-      r.qc.Backward(nn::ConstMatrixMap(grad_.data(), 1, n), nn::Backprop::kParametersOnly);
+      cost_loss += FitCostCritic(batch, i, static_cast<float>(config_.gamma_cost_lag()), in_,
+                                 next_in_, &r.qc, &r.qc_target, target, grad, td);
       Step(r.cost_opt);
     }
   }
@@ -158,11 +153,10 @@ void EvolutionTier::UpdateActors(const Batch& batch) {
     auto dx = r.q1.Backward(nn::ConstMatrixMap(dy_.data(), 1, n), nn::Backprop::kInputOnly);
     action_grad_.leftCols(n) = dx.middleRows(in_.action_row(i), dims_.action);
     if (cost_critic_) {
-      // OmniSafe TD3Lag: (-Q_r + lambda Q_c) / (1 + lambda).
-      r.qc.Forward(in_.view());
-      dy_.leftCols(n).setConstant(static_cast<float>(lambda_) * scale / static_cast<float>(n));
-      auto dxc = r.qc.Backward(nn::ConstMatrixMap(dy_.data(), 1, n), nn::Backprop::kInputOnly);
-      action_grad_.leftCols(n) += dxc.middleRows(in_.action_row(i), dims_.action);
+      // OmniSafe's Lagrangian actor: (-Q_r + lambda Q_c) / (1 + lambda).
+      AddCostActionGradient(&r.qc, in_, i, dims_.action, n,
+                            static_cast<float>(lambda_) * scale / static_cast<float>(n), &dy_,
+                            &action_grad_);
     }
     r.actor.Backward(nn::ConstMatrixMap(action_grad_.data(), dims_.action, n),
                      nn::Backprop::kParametersOnly);
@@ -185,13 +179,7 @@ void EvolutionTier::Update(const Batch& batch, std::span<float> priorities, Rng&
 }
 
 void EvolutionTier::OnEpisodeEnd(std::span<const double> robot_costs) {
-  if (!cost_critic_ || robot_costs.empty()) return;
-  double mean = 0;
-  for (double c : robot_costs) mean += c;
-  mean /= static_cast<double>(robot_costs.size());
-  // Projected gradient ascent on lambda (J_c - limit), as OmniSafe's Lagrange.
-  lambda_ = std::clamp(lambda_ + config_.lagrange_lr() * (mean - config_.cost_limit()), 0.0,
-                       config_.lambda_max());
+  if (cost_critic_) lambda_ = LagrangeStep(lambda_, robot_costs, config_);
 }
 
 void EvolutionTier::AppendMetrics(std::vector<Metric>* out) const {

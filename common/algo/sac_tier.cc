@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "absl/strings/str_cat.h"
+#include "common/algo/lagrangian.h"
 #include "common/nn/loss.h"
 #include "common/nn/target_update.h"
 #include "common/status.h"
@@ -157,13 +158,8 @@ void SacTier::Update(const Batch& batch, std::span<float> priorities, Rng& rng) 
     r.q2.Backward(nn::ConstMatrixMap(grad_.data(), 1, n), nn::Backprop::kParametersOnly);
     Step(r.critic_opt);
     if (cost_critic_) {
-      const float gamma_c = static_cast<float>(config_.gamma_cost_lag());
-      auto qct = r.qc_target.Forward(next_in_.view());
-      auto cost = batch.cost(i);
-      for (int b = 0; b < n; ++b) target[b] = cost(b) + gamma_c * (1.0f - done(b)) * qct(0, b);
-      auto qc = r.qc.Forward(in_.view());
-      nn::WeightedMse(Span(qc), target, weights, grad, td);
-      r.qc.Backward(nn::ConstMatrixMap(grad_.data(), 1, n), nn::Backprop::kParametersOnly);
+      FitCostCritic(batch, i, static_cast<float>(config_.gamma_cost_lag()), in_, next_in_, &r.qc,
+                    &r.qc_target, target, grad, td);
       Step(r.cost_opt);
     }
   }
@@ -189,10 +185,10 @@ void SacTier::Update(const Batch& batch, std::span<float> priorities, Rng& rng) 
     auto dx2 = r.q2.Backward(nn::ConstMatrixMap(dy_.data(), 1, n), nn::Backprop::kInputOnly);
     action_grad_.leftCols(n) += dx2.middleRows(in_.action_row(i), A);
     if (cost_critic_) {
-      r.qc.Forward(in_.view());
-      dy_.leftCols(n).setConstant(static_cast<float>(lambda_) * scale / n);
-      auto dxc = r.qc.Backward(nn::ConstMatrixMap(dy_.data(), 1, n), nn::Backprop::kInputOnly);
-      action_grad_.leftCols(n) += dxc.middleRows(in_.action_row(i), A);
+      // OmniSafe's Lagrangian actor: (-Q_r + lambda Q_c) / (1 + lambda).
+      AddCostActionGradient(&r.qc, in_, i, dims_.action, n,
+                            static_cast<float>(lambda_) * scale / static_cast<float>(n), &dy_,
+                            &action_grad_);
     }
     // Chain rule through a = tanh(u), u = mean + exp(log_std(raw)) eps, and the entropy term.
     const float w = alpha * scale / static_cast<float>(n);
@@ -232,12 +228,7 @@ void SacTier::Update(const Batch& batch, std::span<float> priorities, Rng& rng) 
 }
 
 void SacTier::OnEpisodeEnd(std::span<const double> robot_costs) {
-  if (!cost_critic_ || robot_costs.empty()) return;
-  double mean = 0;
-  for (double c : robot_costs) mean += c;
-  mean /= static_cast<double>(robot_costs.size());
-  lambda_ = std::clamp(lambda_ + config_.lagrange_lr() * (mean - config_.cost_limit()), 0.0,
-                       config_.lambda_max());
+  if (cost_critic_) lambda_ = LagrangeStep(lambda_, robot_costs, config_);
 }
 
 void SacTier::AppendMetrics(std::vector<Metric>* out) const {
