@@ -1,11 +1,14 @@
 #include "server/tool/episode_report.h"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 
 #include "google/protobuf/util/json_util.h"
+#include "server/tool/commands.h"
 #include "server/tool/scenario_info.h"
+#include "sim/render.h"
 
 namespace ubsrl::tool {
 
@@ -79,6 +82,40 @@ void PrintJson(const proto::SimSummary& summary) {
   options.always_print_primitive_fields = true;
   (void)google::protobuf::util::MessageToJsonString(summary, &out, options);
   std::printf("%s", out.c_str());
+}
+
+int RunAndReport(sim::Scenario& scenario, sim::ActionSource& policy, uint64_t seed, int episodes,
+                 const std::string& render, const std::string& title, bool json,
+                 proto::SimSummary* summary) {
+  constexpr int kMaxRenderedEpisodes = 6;
+  const int robots = scenario.spec().num_robots;
+  if (!json) PrintEpisodeHeader();
+  std::vector<float> actions;
+  std::vector<sim::EpisodeTrace> traces;
+  const auto start = std::chrono::steady_clock::now();
+  for (int e = 0; e < episodes; ++e) {
+    sim::EpisodeTrace* trace = nullptr;
+    if (!render.empty() && e < kMaxRenderedEpisodes) trace = &traces.emplace_back();
+    AddEpisode(sim::RunEpisode(scenario, policy, seed + e, actions, trace), robots, json, summary);
+  }
+  FinishSummary(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                summary);
+  if (!render.empty()) {
+    if (absl::Status s = sim::WriteSvg(render, title, traces, kMaxRenderedEpisodes); !s.ok()) {
+      PrintError(std::string(s.message()));
+      return kExitFailure;
+    }
+  }
+  if (json) {
+    PrintJson(*summary);
+    return kExitOk;
+  }
+  PrintSummary(*summary);
+  if (!render.empty()) {
+    std::printf("rendered %d of %d episode(s) to %s\n", static_cast<int>(traces.size()), episodes,
+                render.c_str());
+  }
+  return kExitOk;
 }
 
 }  // namespace ubsrl::tool

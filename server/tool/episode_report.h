@@ -5,6 +5,7 @@
 #include <string>
 
 #include "sim/rollout.h"
+#include "sim/scenario.h"
 #include "ubsrl/scenario.pb.h"
 
 namespace ubsrl::tool {
@@ -22,6 +23,13 @@ void PrintEpisodeHeader();
 void PrintSummary(const proto::SimSummary& summary);
 // protobuf's JSON of `summary` on stdout.
 void PrintJson(const proto::SimSummary& summary);
+
+// Runs `episodes` episodes of `policy` with seeds seed, seed + 1, ...; prints a line per
+// episode and the summary (or the JSON of `summary` when `json`), and draws the first
+// episodes into `render` under `title` when `render` is set. Returns the exit code.
+int RunAndReport(sim::Scenario& scenario, sim::ActionSource& policy, uint64_t seed, int episodes,
+                 const std::string& render, const std::string& title, bool json,
+                 proto::SimSummary* summary);
 
 }  // namespace ubsrl::tool
 

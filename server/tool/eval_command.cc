@@ -1,7 +1,6 @@
 // `ubsrl eval`: deterministic episodes (no exploration noise) of the policy checkpointed by a
 // training run, with the same per-episode lines, summary and pictures as `ubsrl sim`, plus
 // the share of robot-steps each tier acted.
-#include <chrono>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -15,13 +14,10 @@
 #include "server/tool/flags.h"
 #include "server/trainer/run_dir.h"
 #include "sim/registry.h"
-#include "sim/render.h"
 #include "sim/rollout.h"
 
 namespace ubsrl::tool {
 namespace {
-
-constexpr int kMaxRenderedEpisodes = 6;
 
 // A learned policy as an ActionSource: every robot acts with the tier its trigger selects.
 class LearnedPolicy final : public sim::ActionSource {
@@ -108,37 +104,15 @@ int EvalCommand(const std::vector<std::string>& args) {
                 static_cast<long long>(checkpoint->env_steps()),
                 static_cast<unsigned long long>(seed),
                 static_cast<unsigned long long>(seed + episodes - 1));
-    PrintEpisodeHeader();
   }
-  std::vector<float> actions;
-  std::vector<sim::EpisodeTrace> traces;
-  const auto start = std::chrono::steady_clock::now();
-  for (int e = 0; e < episodes; ++e) {
-    sim::EpisodeTrace* trace = nullptr;
-    if (!render.empty() && e < kMaxRenderedEpisodes) trace = &traces.emplace_back();
-    AddEpisode(sim::RunEpisode(scenario, policy, seed + e, actions, trace), spec.num_robots, json,
-               &summary);
+  const std::string title =
+      absl::StrFormat("%s, %s after %lld env steps (deterministic)", spec.name,
+                      config.algorithm().algo(), static_cast<long long>(checkpoint->env_steps()));
+  const int code = RunAndReport(scenario, policy, seed, episodes, render, title, json, &summary);
+  if (code == kExitOk && !json) {
+    std::printf("recovery tier acted in %.1f%% of robot-steps\n", 100 * policy.recovery_share());
   }
-  FinishSummary(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-                &summary);
-  if (!render.empty()) {
-    const std::string title =
-        absl::StrFormat("%s, %s after %lld env steps (deterministic)", spec.name,
-                        config.algorithm().algo(), static_cast<long long>(checkpoint->env_steps()));
-    if (absl::Status s = sim::WriteSvg(render, title, traces, kMaxRenderedEpisodes); !s.ok()) {
-      PrintError(std::string(s.message()));
-      return kExitFailure;
-    }
-  }
-  if (json) {
-    PrintJson(summary);
-    return kExitOk;
-  }
-  PrintSummary(summary);
-  std::printf("recovery tier acted in %.1f%% of robot-steps\n", 100 * policy.recovery_share());
-  if (!render.empty())
-    std::printf("rendered %d episode(s) to %s\n", int(traces.size()), render.c_str());
-  return kExitOk;
+  return code;
 }
 
 }  // namespace ubsrl::tool

@@ -1,6 +1,5 @@
 // `ubsrl sim`: episodes of one scenario under a hand-made policy, with per-episode lines, a
 // summary and an optional SVG picture.
-#include <chrono>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -12,14 +11,12 @@
 #include "server/tool/flags.h"
 #include "server/tool/scenario_info.h"
 #include "sim/registry.h"
-#include "sim/render.h"
 #include "sim/rollout.h"
 
 namespace ubsrl::tool {
 namespace {
 
 constexpr int kMaxEpisodes = 1000000;
-constexpr int kMaxRenderedEpisodes = 6;
 
 }  // namespace
 
@@ -63,8 +60,6 @@ int SimCommand(const std::vector<std::string>& args) {
   sim::Scenario& scenario = **made;
   const sim::ScenarioSpec& spec = scenario.spec();
   sim::HandPolicy policy(*policy_kind);
-  std::vector<float> actions;
-  std::vector<sim::EpisodeTrace> traces;
   proto::SimSummary summary;
   summary.set_scenario(spec.name);
   summary.set_policy(absl::GetFlag(FLAGS_policy));
@@ -75,36 +70,10 @@ int SimCommand(const std::vector<std::string>& args) {
     std::printf("scenario %s, %d robot(s), policy %s, seeds %llu..%llu\n", spec.name.c_str(),
                 spec.num_robots, summary.policy().c_str(), static_cast<unsigned long long>(seed),
                 static_cast<unsigned long long>(seed + episodes - 1));
-    PrintEpisodeHeader();
   }
-  const auto start = std::chrono::steady_clock::now();
-  for (int e = 0; e < episodes; ++e) {
-    sim::EpisodeTrace* trace = nullptr;
-    if (!render.empty() && e < kMaxRenderedEpisodes) trace = &traces.emplace_back();
-    const sim::EpisodeStats st = sim::RunEpisode(scenario, policy, seed + e, actions, trace);
-    AddEpisode(st, spec.num_robots, json, &summary);
-  }
-  FinishSummary(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-                &summary);
-  if (!render.empty()) {
-    const std::string title =
-        absl::StrFormat("%s, %d robot(s), policy %s", spec.name, spec.num_robots, summary.policy());
-    absl::Status s = sim::WriteSvg(render, title, traces, kMaxRenderedEpisodes);
-    if (!s.ok()) {
-      PrintError(std::string(s.message()));
-      return kExitFailure;
-    }
-  }
-  if (json) {
-    PrintJson(summary);
-    return kExitOk;
-  }
-  PrintSummary(summary);
-  if (!render.empty()) {
-    std::printf("rendered %d of %d episode(s) to %s\n", static_cast<int>(traces.size()), episodes,
-                render.c_str());
-  }
-  return kExitOk;
+  const std::string title =
+      absl::StrFormat("%s, %d robot(s), policy %s", spec.name, spec.num_robots, summary.policy());
+  return RunAndReport(scenario, policy, seed, episodes, render, title, json, &summary);
 }
 
 }  // namespace ubsrl::tool
