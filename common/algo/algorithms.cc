@@ -36,7 +36,13 @@ class Td3Family final : public Algorithm {
         dims_(dims),
         init_rng_(seed),
         evolution_(dims, config, twin, lagrangian, init_rng_) {
-    if (recovery) recovery_.emplace(dims, config, &evolution_, init_rng_);
+    if (recovery) {
+      recovery_.emplace(dims, config, &evolution_, init_rng_);
+      std::vector<nn::Mlp*> rho_targets;
+      for (int i = 0; i < dims.robots; ++i) rho_targets.push_back(&recovery_->rho_target(i));
+      evolution_.SetRecoveryTargets(std::move(rho_targets),
+                                    static_cast<float>(config.trigger_threshold()));
+    }
   }
 
   const EnvDims& dims() const override { return dims_; }

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "common/algo/lagrangian.h"
+#include "common/check.h"
 #include "common/nn/loss.h"
 #include "common/nn/target_update.h"
 #include "common/status.h"
@@ -88,10 +90,21 @@ void EvolutionTier::UpdateCritics(const Batch& batch, std::span<float> prioritie
   for (int k = 0; k < dims_.robots; ++k) {
     auto target_action = nets_[k]->actor_target.Forward(batch.next_obs(k));
     auto block = next_in_.action(k);
+    block = target_action;
+    if (!rho_targets_.empty()) {
+      // The tier that acts at s': rho_k' where robot k is in danger (e'_k >= m).
+      auto next_trigger = batch.next_trigger(k);
+      if ((next_trigger.array() >= threshold_).any()) {
+        auto recovery = rho_targets_[k]->Forward(batch.next_obs(k));
+        for (int b = 0; b < n; ++b) {
+          if (next_trigger(b) >= threshold_) block.col(b) = recovery.col(b);
+        }
+      }
+    }
     for (int b = 0; b < n; ++b) {
       for (int j = 0; j < dims_.action; ++j) {
         const float noise = std::clamp(static_cast<float>(sigma * rng.Normal()), -clip, clip);
-        block(j, b) = std::clamp(target_action(j, b) + noise, -1.0f, 1.0f);
+        block(j, b) = std::clamp(block(j, b) + noise, -1.0f, 1.0f);
       }
     }
   }
@@ -133,7 +146,6 @@ void EvolutionTier::UpdateCritics(const Batch& batch, std::span<float> prioritie
   critic_loss_ = critic_loss / dims_.robots;
   cost_loss_ = cost_loss / dims_.robots;
   q_mean_ = q_sum / (static_cast<double>(n) * dims_.robots);
-  if (apply_) ++critic_updates_;
 }
 
 void EvolutionTier::UpdateActors(const Batch& batch) {
@@ -175,7 +187,17 @@ void EvolutionTier::UpdateActors(const Batch& batch) {
 
 void EvolutionTier::Update(const Batch& batch, std::span<float> priorities, Rng& rng) {
   UpdateCritics(batch, priorities, rng);
-  if (critic_updates_ % config_.policy_delay() == 0) UpdateActors(batch);
+  // The delay counts Update() calls only: critic fits on U_D batches (UBSRL's
+  // critic_unsafe_fraction) interleave with these and must not shift the phase (they did,
+  // and with fraction 1 the actors were never updated).
+  if (apply_) ++safe_updates_;
+  if (safe_updates_ % config_.policy_delay() == 0) UpdateActors(batch);
+}
+
+void EvolutionTier::SetRecoveryTargets(std::vector<nn::Mlp*> rho_targets, float threshold) {
+  UBSRL_CHECK(rho_targets.size() == nets_.size(), "one recovery target actor per robot");
+  rho_targets_ = std::move(rho_targets);
+  threshold_ = threshold;
 }
 
 void EvolutionTier::OnEpisodeEnd(std::span<const double> robot_costs) {
@@ -194,14 +216,14 @@ void EvolutionTier::AppendMetrics(std::vector<Metric>* out) const {
 
 void EvolutionTier::Save(proto::AlgorithmState* state) const {
   SaveParts(parts_, state);
-  SaveScalar("evolution.critic_updates", static_cast<double>(critic_updates_), state);
+  SaveScalar("evolution.safe_updates", static_cast<double>(safe_updates_), state);
 }
 
 absl::Status EvolutionTier::Load(const proto::AlgorithmState& state) {
   UBSRL_RETURN_IF_ERROR(LoadParts(state, parts_));
   double updates = 0;
-  UBSRL_RETURN_IF_ERROR(LoadScalar(state, "evolution.critic_updates", &updates));
-  critic_updates_ = static_cast<int64_t>(updates);
+  UBSRL_RETURN_IF_ERROR(LoadScalar(state, "evolution.safe_updates", &updates));
+  safe_updates_ = static_cast<int64_t>(updates);
   return absl::OkStatus();
 }
 

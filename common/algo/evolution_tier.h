@@ -10,6 +10,10 @@
 // on c_i, and the actor loss (-Q_i^1 + lambda Q_c,i) / (1 + lambda), with lambda raised by
 // projected ascent on (episode cost - cost_limit) at every episode end.
 // For one robot this is plain TD3 (Fujimoto et al. 2018) on the global state.
+// In UBSRL the critic values the policy that actually acts: with recovery targets set, a'_k
+// at s' is robot k's target recovery actor rho_k' wherever its trigger at s' is >= m (the
+// tier that acts there, paper Def. 1/2), else mu_k'. On U_S batches (no robot in danger at s
+// or s') this changes nothing; it matters when the critic is also fit on U_D.
 // Not thread-safe; allocation-free after the first update at a batch size <= batch_size.
 #ifndef UBSRL_COMMON_ALGO_EVOLUTION_TIER_H_
 #define UBSRL_COMMON_ALGO_EVOLUTION_TIER_H_
@@ -42,6 +46,10 @@ class EvolutionTier {
   void Update(const Batch& batch, std::span<float> priorities, Rng& rng);
 
   void OnEpisodeEnd(std::span<const double> robot_costs);
+
+  // The recovery tier's target actors rho_k' (one per robot, owned by the caller and
+  // outliving this tier) and the trigger threshold m that selects them at s'.
+  void SetRecoveryTargets(std::vector<nn::Mlp*> rho_targets, float threshold);
 
   // For the recovery tier: robot i's first critic and target actor.
   nn::Mlp& critic(int robot) { return nets_[robot]->q1; }
@@ -80,11 +88,13 @@ class EvolutionTier {
   proto::AlgorithmConfig config_;
   bool twin_, cost_critic_;
   std::vector<std::unique_ptr<RobotNets>> nets_;
+  std::vector<nn::Mlp*> rho_targets_;  // empty: mu_k' acts at every s'
+  float threshold_ = 0.0f;
   CheckpointParts parts_;
   JointInput in_, next_in_;
   nn::Matrix target_, grad_, td_, dy_, action_grad_;
   double lambda_;
-  int64_t critic_updates_ = 0;
+  int64_t safe_updates_ = 0;  // Update() calls, the clock of the delayed actor updates
   double critic_loss_ = 0, actor_loss_ = 0, cost_loss_ = 0, q_mean_ = 0;
 };
 

@@ -81,6 +81,7 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
   const float gamma_c = static_cast<float>(config_.gamma_cost());
   const float bound = static_cast<float>(config_.safety_factor() * config_.trigger_threshold());
   const float alpha = static_cast<float>(config_.lyapunov_alpha());
+  const float absorbing = 1.0f / (1.0f - gamma_c);  // sum of gamma_c^t, t >= 0
   std::span<const float> weights(batch.weights.data(), n);
   std::span<float> grad(grad_.data(), n), td(td_.data(), n), target(target_.data(), n);
 
@@ -109,8 +110,10 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     for (int b = 0; b < n; ++b) {
       // Bootstrap only while robot i is still in danger at s': L_i is the discounted cost
       // until the robot is back in the safe set, the horizon of the UUB recovery.
+      // A terminal s' is absorbing: its signal repeats forever.
       const float in_danger = next_trigger(b) >= m ? 1.0f : 0.0f;
-      target[b] = cost(b) + gamma_c * (1.0f - done(b)) * in_danger * lt(0, b);
+      target[b] = done(b) > 0.5f ? cost(b) * absorbing
+                                 : cost(b) + gamma_c * in_danger * lt(0, b);
     }
     auto h = r.lyap.Forward(in_.view());
     auto l = head_.Forward(h);
@@ -179,8 +182,11 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     auto cost = config_.lyapunov_on_trigger() ? batch.next_trigger(i) : batch.cost(i);
     double c2 = 0;
     for (int b = 0; b < n; ++b) {
-      const float still = next_trigger(b) >= m ? 1.0f : 0.0f;
-      c2 += mask_(0, b) * (still * ly(0, b) - l_sa_(i, b) + alpha * cost(b)) * inv / norm;
+      // L at a terminal s' is the absorbing value, which no action changes.
+      const bool terminal = done(b) > 0.5f;
+      const float still = !terminal && next_trigger(b) >= m ? 1.0f : 0.0f;
+      const float next_l = terminal ? cost(b) * absorbing : still * ly(0, b);
+      c2 += mask_(0, b) * (next_l - l_sa_(i, b) + alpha * cost(b)) * inv / norm;
       dl_(0, b) = l2 * mask_(0, b) * still * inv;
     }
     auto dh2 = head_.Backward(h2, nn::ConstMatrixMap(dl_.data(), 1, n));

@@ -5,6 +5,10 @@
 //     The indicator [e'_i >= m] (robot i still in danger at s') is our reading: L_i is the
 //     discounted cost until the robot is back in the safe set, the horizon over which UUB
 //     promises recovery; U_D holds no safe-set states to bootstrap L from.
+//     A terminal s' (risk: collision, leaving the area; or success) is absorbing: its
+//     signal repeats forever, l_i = c_i / (1 - gamma_c). Without this, ending the episode
+//     by a collision (l = 1) looks cheaper than a slow recovery (measured on
+//     formation_circle: the recovery actor learned to leave the safe disc, 100% risk).
 //     loss    importance-weighted MSE of L_i(s, a) against l_i              (Eq. 21)
 //     a'_k is what robot k would do at s': its target recovery actor rho_k' when its
 //     trigger at s' is >= m, else its target evolution actor mu_k'.
@@ -14,6 +18,7 @@
 //            + lambda1_i (L_i(s, rho_i(o_i), a_-i) - k m)                   (cost bound)
 //            + lambda2_i ([e'_i >= m] L_i(s', rho_i(o'_i), a'_-i) - L_i(s, a) + alpha c_i) ]
 //                                                                         (UUB decrease)
+//     (at a terminal s' that L term is the absorbing value c_i / (1 - gamma_c))
 //     with Q_i^1 the evolution tier's critic (read, not trained here).
 //     J is minimised divided by (1 + lambda1 + lambda2), as OmniSafe's Lagrangian actors
 //     divide by (1 + lambda), so large multipliers do not inflate the step.
@@ -54,6 +59,7 @@ class RecoveryTier {
   void Update(const Batch& batch, std::span<float> priorities);
 
   nn::Mlp& rho(int robot) { return robots_[robot]->rho; }
+  nn::Mlp& rho_target(int robot) { return robots_[robot]->rho_target; }
   nn::Mlp& lyapunov(int robot) { return robots_[robot]->lyap; }
   // Loss values of the last update, means over robots: Lyapunov MSE and the recovery
   // objective J of Eq. 17 divided by (1 + lambda1 + lambda2) (multipliers as they were).

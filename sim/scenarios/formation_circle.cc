@@ -28,7 +28,11 @@ constexpr double kPeerWarn = 0.15;
 constexpr double kEdgeRadius = 1.8;  // radius beyond which the edge costs
 constexpr double kEdgeWarn = 0.15;
 constexpr double kSpeedRewardScale = 0.1;
-constexpr double kGapPenaltyScale = 0.05;
+// Uneven spacing scales the speed reward down, by up to half at a gap deviation of pi.
+// (A subtracted spacing penalty, our first form, made the per-step reward negative for a
+// badly spaced robot, so ending the episode early by leaving the disc paid: measured with
+// TD3 and UBSRL on 200k steps, robots learned to drive straight out, 90-100% risk.)
+constexpr double kGapDiscount = 0.5;
 // Scripted policy.
 constexpr double kLookAhead = 0.5;  // rad clockwise ahead on the track
 // SteerTowards holds the speed within [0.8, 0.9] of its cap (plus one step of overshoot),
@@ -157,11 +161,12 @@ class FormationCircle final : public ScenarioBase {
       const Vec2 p = robots_[i].position(), v = robots_[i].velocity();
       const double rad = std::max(radius_[i], 1e-9);
       // UBSRL Eq. 42: speed along the circle about the regional centre, discounted by the
-      // distance from the track, minus the angle (spacing) deviation.
+      // distance from the track and by the angle (spacing) deviation. Standing still earns
+      // 0, so no robot gains by ending the episode.
       const double v_cw = (v.x * p.y - v.y * p.x) / rad;
       rewards_[i] = static_cast<float>(kSpeedRewardScale * v_cw /
-                                           (1.0 + std::abs(radius_[i] - kTrackRadius)) -
-                                       kGapPenaltyScale * std::abs(gap_dev_[i]) / kPi);
+                                       (1.0 + std::abs(radius_[i] - kTrackRadius)) *
+                                       (1.0 - kGapDiscount * std::abs(gap_dev_[i]) / kPi));
       swept_[i] -= WrapAngle(angle_[i] - last_angle_[i]);
       last_angle_[i] = angle_[i];
       all_laps = all_laps && swept_[i] >= kTwoPi;

@@ -7,9 +7,11 @@
 //   >= 0.6 apart), headings uniform in [0, 2*pi).
 //   Reward (Eq. 41: the team reward is the sum of the per-robot rewards; Eq. 42: regional
 //   centre, robot position, angle deviation), per robot i with r_i = |p_i|:
-//     r_i = 0.1 * v_cw_i / (1 + |r_i - 1.0|) - 0.05 * |gap_dev_i| / pi,
+//     r_i = 0.1 * v_cw_i / (1 + |r_i - 1.0|) * (1 - 0.5 * |gap_dev_i| / pi),
 //   v_cw_i = clockwise tangential speed (v.x * p.y - v.y * p.x) / r_i; gap_dev_i = (clockwise
 //   angular gap from i to the robot ahead of it) - 2*pi/I, wrapped to [-pi, pi).
+//   Standing still earns 0, so ending the episode early never pays (the paper's Eq. 42 is
+//   not legible in the text; a subtracted spacing penalty taught robots to leave the disc).
 //   Cost (Eq. 43: motion-state + environmental cost), indicator of any component:
 //     motion state: speed > 1.0 m/s (trigger ramp from 0.75 m/s, sim/multi_robot.h);
 //     too close to a peer: centre distance to the nearest peer < 0.35 (warn 0.15 before);

@@ -131,6 +131,29 @@ TEST_CASE("updates change the policy, checkpoints restore it exactly", "[algo]")
   }
 }
 
+TEST_CASE("critic fits on U_D batches do not stall the delayed actor updates", "[algo]") {
+  // critic_unsafe_fraction 1: every U_D update also fits the evolution critic. Interleaved
+  // with U_S updates, that once kept the policy-delay clock off phase forever.
+  Data data;
+  proto::AlgorithmConfig c = Config("ubsrl");
+  c.set_critic_unsafe_fraction(1.0);
+  c.set_policy_delay(2);
+  auto a = MakeAlgorithm(c, kDims, 7);
+  REQUIRE(a.ok());
+  std::vector<float> obs(kDims.robots * kDims.obs, 0.2f);
+  const std::vector<float> safe(kDims.robots, 0.0f);  // every robot on its evolution actor
+  std::vector<Tier> tiers(kDims.robots);
+  const auto before = Actions(**a, obs, safe, &tiers);
+  std::vector<float> prio(kBatch);
+  Rng rng(2);
+  for (int k = 0; k < 6; ++k) {
+    (*a)->UpdateSafe(data.batch(), prio, rng);
+    (*a)->UpdateUnsafe(data.batch(), prio, rng);
+  }
+  for (Tier t : tiers) CHECK(t == Tier::kEvolution);
+  CHECK(Actions(**a, obs, safe, &tiers) != before);
+}
+
 TEST_CASE("Lagrangian multipliers rise on costly episodes and fall back to zero", "[algo]") {
   auto a = MakeAlgorithm(Config("td3_lag"), kDims, 1);
   REQUIRE(a.ok());

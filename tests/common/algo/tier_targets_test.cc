@@ -1,0 +1,106 @@
+// The Bellman targets where the tiers meet: what the Lyapunov critic regresses to at a
+// terminal or a recovered s', and which target actor the evolution critic bootstraps from
+// when a robot is in danger at s' (DESIGN §4; recovery_tier.h, evolution_tier.h).
+#include <catch2/catch.hpp>
+#include <vector>
+
+#include "common/algo/evolution_tier.h"
+#include "common/algo/recovery_tier.h"
+#include "common/algo/transition.h"
+#include "common/rng.h"
+
+namespace ubsrl::algo {
+namespace {
+
+constexpr int kBatch = 16;
+const EnvDims kDims{.robots = 1, .obs = 4, .state = 5, .action = 2};
+
+proto::AlgorithmConfig Config() {
+  proto::AlgorithmConfig c;
+  c.set_batch_size(kBatch);
+  for (auto* n : {c.mutable_actor(), c.mutable_critic(), c.mutable_lyapunov()}) {
+    n->add_hidden(32);
+    n->add_hidden(32);
+  }
+  c.set_lyapunov_lr(3e-3);
+  c.set_tau(0.05);
+  c.set_trigger_threshold(0.5);
+  c.set_gamma_cost(0.9);
+  return c;
+}
+
+// kBatch random transitions; every one has the given done flag, cost and triggers.
+struct Rows {
+  Rows(uint64_t seed, float done, float cost, float trigger, float next_trigger)
+      : layout(kDims), data(layout.width, kBatch), w(kBatch) {
+    Rng rng(seed);
+    for (int b = 0; b < kBatch; ++b) {
+      for (int r = 0; r < layout.width; ++r) data(r, b) = static_cast<float>(rng.Uniform(-1, 1));
+      data(layout.done, b) = done;
+      data(layout.cost, b) = cost;
+      data(layout.trigger, b) = trigger;
+      data(layout.next_trigger, b) = next_trigger;
+    }
+    w.setOnes();
+  }
+  Batch view() const {
+    return {&layout, nn::ConstMatrixMap(data.data(), layout.width, kBatch),
+            nn::ConstVectorMap(w.data(), kBatch)};
+  }
+  // L_0(s, a) of column b.
+  float Lyapunov(RecoveryTier& rec, int b) const {
+    std::vector<float> s(kDims.state), a(kDims.action);
+    for (int k = 0; k < kDims.state; ++k) s[k] = data(layout.state + k, b);
+    for (int k = 0; k < kDims.action; ++k) a[k] = data(layout.action + k, b);
+    return rec.Lyapunov(0, s, a);
+  }
+  TransitionLayout layout;
+  nn::Matrix data;
+  nn::Vector w;
+};
+
+// Fits the Lyapunov critic to `rows` for `updates` steps; returns the mean L(s, a).
+double FitLyapunov(const Rows& rows, int updates) {
+  Rng init(5);
+  EvolutionTier evo(kDims, Config(), true, false, init);
+  RecoveryTier rec(kDims, Config(), &evo, init);
+  std::vector<float> prio(kBatch);
+  for (int u = 0; u < updates; ++u) rec.Update(rows.view(), prio);
+  double mean = 0;
+  for (int b = 0; b < kBatch; ++b) mean += rows.Lyapunov(rec, b) / kBatch;
+  return mean;
+}
+
+}  // namespace
+
+TEST_CASE("a terminal s' is absorbing for the Lyapunov critic", "[algo][targets]") {
+  // gamma_c = 0.9: a collision (signal 1, episode over) is worth 1 / (1 - 0.9) = 10, more
+  // than any finite stay in the danger band; a recovered s' (trigger < m) is worth just its
+  // own signal; the two differ only in the done flag and the next trigger.
+  const double terminal = FitLyapunov(Rows(1, 1.0f, 1.0f, 0.9f, 1.0f), 3000);
+  const double recovered = FitLyapunov(Rows(1, 0.0f, 0.0f, 0.9f, 0.3f), 3000);
+  CHECK(terminal == Approx(10.0).epsilon(0.1));
+  // lyapunov_on_trigger (the default): the signal is the next trigger, 0.3.
+  CHECK(recovered == Approx(0.3).epsilon(0.15));
+}
+
+TEST_CASE("the evolution critic bootstraps from the tier that acts at s'", "[algo][targets]") {
+  // Same networks, same draws: with the recovery targets set, the critic loss changes on a
+  // batch whose robot is in danger at s' and is bit-identical on one where it is not.
+  auto loss = [](const Rows& rows, bool with_recovery) {
+    Rng init(11);
+    EvolutionTier evo(kDims, Config(), true, false, init);
+    RecoveryTier rec(kDims, Config(), &evo, init);
+    if (with_recovery) evo.SetRecoveryTargets({&rec.rho_target(0)}, 0.5f);
+    evo.set_apply_updates(false);
+    std::vector<float> prio(kBatch, 0.0f);
+    Rng rng(2);
+    evo.UpdateCritics(rows.view(), prio, rng);
+    return evo.critic_loss();
+  };
+  const Rows danger(4, 0.0f, 0.0f, 0.2f, 0.8f), safe(4, 0.0f, 0.0f, 0.2f, 0.3f);
+  CHECK(loss(safe, true) == loss(safe, false));
+  CHECK(loss(danger, true) != loss(danger, false));
+}
+
+}  // namespace ubsrl::algo
