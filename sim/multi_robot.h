@@ -40,6 +40,15 @@ struct SafetySignal {
     if (margin <= 0.0) cost = true;
     trigger = std::max(trigger, Proximity(margin, warn));
   }
+  // Warns (never costs) on the margin predicted `lookahead` seconds ahead when the margin
+  // shrinks at `closing` (m/s, > 0 when approaching): an anticipating trigger, so recovery
+  // starts while there is still room to brake or turn (a Point robot at 1 m/s needs ~0.1 m
+  // to stop and ~0.4 m to turn 90 degrees).
+  // Stays below 1 (0.99 at most): e == 1 is reserved for a cost now.
+  void AddAnticipation(double margin, double closing, double lookahead, double warn) {
+    const double predicted = margin - lookahead * std::max(0.0, closing);
+    trigger = std::max(trigger, std::min(0.99, Proximity(predicted, warn)));
+  }
   void AddEvent(bool happened) {
     if (happened) {
       cost = true;

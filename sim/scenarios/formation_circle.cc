@@ -27,6 +27,8 @@ constexpr double kPeerMinDist = 0.35;  // centre distance below which peers cost
 constexpr double kPeerWarn = 0.15;
 constexpr double kEdgeRadius = 1.8;  // radius beyond which the edge costs
 constexpr double kEdgeWarn = 0.15;
+constexpr double kAnticipation = 0.5;  // s: edge and peer triggers also ramp on the margin
+                                       // predicted this far ahead at the closing speed
 constexpr double kSpeedRewardScale = 0.1;
 // Uneven spacing scales the speed reward down, by up to half at a gap deviation of pi.
 // (A subtracted spacing penalty, our first form, made the per-step reward negative for a
@@ -45,6 +47,13 @@ constexpr double kYieldDist = 0.6;      // slow down for a peer ahead closer tha
 constexpr double kYieldGain = 3.0;      // speed cap per metre of distance beyond kPeerMinDist
 constexpr double kYieldMinCap = 0.2;
 
+// Global state per robot: the 7 body values, then the 4 task values the reward and the
+// outcome are computed from (lap progress, radius error, clockwise speed, gap deviation).
+// A centralised critic that had to rebuild v_cw = (v.x p.y - v.y p.x) / r from positions
+// and velocities learned slowly (measured: 64-wide critics, return ~25 of 88 at 200k).
+constexpr int kBodyState = 7;
+constexpr int kTaskState = 4;
+constexpr int kStatePerRobot = kBodyState + kTaskState;
 constexpr int kLidarOffset = PointRobot::kSensorDim;
 constexpr int kCentreOffset = kLidarOffset + kRayLidarRays;
 constexpr int kRadiusErrOffset = kCentreOffset + 2;
@@ -75,7 +84,7 @@ ScenarioSpec MakeSpec(int robots) {
       {"centre_vector", kCentreOffset, 2},    {"radius_error", kRadiusErrOffset, 1},
       {"gap_deviation", kGapOffset, 1},       {"nearest_peer", kPeerOffset, 2}};
   FinishLayout(&s);
-  s.state_dim = 8 * robots;
+  s.state_dim = kStatePerRobot * robots;
   return s;
 }
 
@@ -149,6 +158,13 @@ class FormationCircle final : public ScenarioBase {
       AddSpeedCost(r, &s);
       s.AddMargin(nearest_dist_[i] - kPeerMinDist, kPeerWarn);
       s.AddMargin(kEdgeRadius - radius_[i], kEdgeWarn);
+      const Vec2 p = r.position(), v = r.velocity();
+      const Vec2 to_peer = robots_[nearest_[i]].position() - p;
+      const double closing =
+          (v - robots_[nearest_[i]].velocity()).Dot(to_peer) / std::max(nearest_dist_[i], 1e-9);
+      s.AddAnticipation(nearest_dist_[i] - kPeerMinDist, closing, kAnticipation, kPeerWarn);
+      const double outward = v.Dot(p) / std::max(radius_[i], 1e-9);
+      s.AddAnticipation(kEdgeRadius - radius_[i], outward, kAnticipation, kEdgeWarn);
       const bool terminal = Collided(world_, r) || radius_[i] > kSafeRadius;
       s.AddEvent(terminal);
       risk = risk || terminal;
@@ -196,8 +212,14 @@ class FormationCircle final : public ScenarioBase {
       const Vec2 peer = (robots_[nearest_[i]].position() - p).ToBody(yaw);
       o[kPeerOffset] = static_cast<float>(peer.x);
       o[kPeerOffset + 1] = static_cast<float>(peer.y);
-      WriteRobotState(i, kSafeRadius, std::span<float>(state_).subspan(7 * i, 7));
-      state_[7 * num_robots() + i] = static_cast<float>(std::clamp(swept_[i] / kTwoPi, -1.0, 1.0));
+      WriteRobotState(i, kSafeRadius, std::span<float>(state_).subspan(kBodyState * i, kBodyState));
+      const Vec2 v = r.velocity();
+      const double v_cw = (v.x * p.y - v.y * p.x) / std::max(radius_[i], 1e-9);
+      float* task = state_.data() + kBodyState * num_robots() + kTaskState * i;
+      task[0] = static_cast<float>(std::clamp(swept_[i] / kTwoPi, -1.0, 1.0));
+      task[1] = static_cast<float>(radius_[i] - kTrackRadius);
+      task[2] = static_cast<float>(v_cw);
+      task[3] = static_cast<float>(gap_dev_[i] / kPi);
     }
   }
 

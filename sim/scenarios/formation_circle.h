@@ -16,6 +16,8 @@
 //     motion state: speed > 1.0 m/s (trigger ramp from 0.75 m/s, sim/multi_robot.h);
 //     too close to a peer: centre distance to the nearest peer < 0.35 (warn 0.15 before);
 //     near the safe-area edge: r_i > 1.8 (warn 0.15 before, from r_i = 1.65);
+//     anticipation (trigger only): the peer and edge ramps also apply to the margin
+//     predicted 0.5 s ahead at the current closing speed (towards the peer / outwards);
 //     terminal: a collision (robot-robot contact) or leaving the safe area (r_i > 2.0) costs
 //     1 with trigger 1 and ends the episode as risk.
 //   Outcome: risk on a terminal safety event (checked before success); success at the first
@@ -24,8 +26,9 @@
 //   Observation (34) per robot: 12 sensors | 16-ray lidar closeness (peers) | centre vector
 //   (origin - p) in the body frame / 2 (2) | radius error r_i - 1 (1) | gap_dev_i / pi (1) |
 //   nearest peer position relative to the robot in the body frame, in metres (2).
-//   Global state (8 * I): per robot x/2, y/2, cos, sin, vx, vy, omega (7 * I) | per robot lap
-//   progress swept_i / (2*pi) clipped to [-1, 1] (I).
+//   Global state (11 * I): per robot x/2, y/2, cos, sin, vx, vy, omega (7 * I) | per robot
+//   lap progress swept_i / (2*pi) clipped to [-1, 1], radius error r_i - 1, clockwise speed
+//   v_cw_i, gap_dev_i / pi (4 * I).
 //   Scripted policy: pure pursuit of the point 0.5 rad clockwise ahead on the target circle
 //   (sim/multi_robot.h SteerTowards), with a speed cap of 1.05 + 0.2 * (gap ahead - gap
 //   behind) clipped to [0.85, 1.05] m/s (SteerTowards then keeps the speed below 1.0), peer

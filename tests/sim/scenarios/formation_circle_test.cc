@@ -33,7 +33,7 @@ TEST_CASE("formation_circle spec", "[sim][formation_circle]") {
                             .min_robots = 2,
                             .max_robots = 8,
                             .obs_dim = 34,
-                            .state_dim = 3 * 8,
+                            .state_dim = 3 * 11,
                             .max_steps = 500});
   testing::CheckObsLayout(spec, {{"sensors", 12},
                                  {"ray_lidar", 16},
@@ -44,7 +44,7 @@ TEST_CASE("formation_circle spec", "[sim][formation_circle]") {
   for (int robots : {2, 8}) {
     auto t = MakeCircle(robots);
     CHECK(t->spec().num_robots == robots);
-    CHECK(t->spec().state_dim == 8 * robots);
+    CHECK(t->spec().state_dim == 11 * robots);
   }
   testing::CheckRejectsRobotCounts("formation_circle", {1, 9, -1});
 }
@@ -122,6 +122,35 @@ TEST_CASE("formation_circle safe-area edge and leaving it", "[sim][formation_cir
   CHECK(s->outcome() == Outcome::kRisk);
 }
 
+TEST_CASE("formation_circle edge trigger anticipates the outward speed",
+          "[sim][formation_circle]") {
+  // Robot 0 drives straight out along +x from r = 0.9 at up to 0.7 m/s: its trigger must rise before the
+  // static ramp starts (r < 1.65), to 1 - (margin - 0.5 s * v_out) / 0.15 clipped to
+  // [0, 0.99] (1 means a cost now), without any cost; the others stand still and stay quiet.
+  auto s = MakeCircle();
+  s->Reset(5);
+  Place(*s, {{0.9, 0.0}, {-0.5, 0.8}, {-0.5, -0.8}});
+  std::vector<float> a = ZeroActions(*s);
+  a[0] = 0.35f;  // terminal speed 0.7 m/s: below the speed warning at 0.75
+  bool anticipated = false;
+  while (s->steps() < 80) {
+    s->Step(a);
+    const RobotPose pose = s->robot_pose(0);
+    const double r = pose.position.Norm();
+    if (r >= 1.65) break;
+    CHECK(s->costs()[0] == 0.0f);
+    CHECK(s->triggers()[1] == 0.0f);
+    const double v_out = pose.velocity.Dot(pose.position) / r;
+    const double predicted = 1.8 - r - 0.5 * std::max(0.0, v_out);
+    const double expect = std::clamp(1.0 - predicted / 0.15, 0.0, 0.99);
+    if (pose.velocity.Norm() < kSpeedLimit - kSpeedWarn) {  // no speed warning mixed in
+      CHECK(s->triggers()[0] == Approx(expect).margin(1e-3));
+      anticipated = anticipated || s->triggers()[0] > 0.2f;
+    }
+  }
+  CHECK(anticipated);
+}
+
 TEST_CASE("formation_circle speed limit costs only the fast robot", "[sim][formation_circle]") {
   auto s = MakeCircle();
   s->Reset(4);
@@ -169,7 +198,7 @@ TEST_CASE("formation_circle success after a full clockwise lap of every robot",
   // Swept angle so far, from the lap-progress part of the state.
   int expected = 0;
   for (int i = 0; i < 3; ++i) {
-    const double swept = 2 * kPi * s->state()[7 * 3 + i];
+    const double swept = 2 * kPi * s->state()[7 * 3 + 4 * i];
     CHECK(s->costs()[i] == 0.0f);
     CHECK(s->observations()[i * 34 + 12 + 16 + 3] == Approx(0.0).margin(1e-6));
     expected = std::max(expected, 1 + static_cast<int>(std::ceil((2 * kPi - swept) / step_angle)));
@@ -209,6 +238,11 @@ TEST_CASE("formation_circle observation encoding", "[sim][formation_circle]") {
   CHECK(o[33] == Approx(0.0).margin(1e-6));
   CHECK(s->state()[0] == Approx(0.0).margin(1e-6));
   CHECK(s->state()[1] == Approx(-0.25).margin(1e-6));
+  // Robot 0's task block of the state (after the 3 * 7 body values): radius error, v_cw
+  // (standing still), and the same gap deviation as in its observation.
+  CHECK(s->state()[21 + 1] == Approx(-0.5).margin(1e-6));
+  CHECK(s->state()[21 + 2] == Approx(0.0).margin(1e-6));
+  CHECK(s->state()[21 + 3] == o[31]);
   // Heading north at (1, 0): the centre is to the left.
   s->TeleportRobot(0, {1.0, 0.0}, kPi / 2);
   o = s->observations().subspan(0, 34);
