@@ -73,9 +73,10 @@ void WriteRayLidar(const World& world, World::FanId fan, std::span<float> out);
 // True when the robot touched a kCollisionKinds thing during the last world step.
 bool Collided(const World& world, const PointRobot& robot);
 
-// Adds the motion-state (speed limit) component.
-inline void AddSpeedCost(const PointRobot& robot, SafetySignal* s) {
-  s->AddMargin(kSpeedLimit - robot.speed(), kSpeedWarn);
+// Adds the motion-state (speed limit) component; `warn` is the width of the trigger ramp
+// below the limit.
+inline void AddSpeedCost(const PointRobot& robot, SafetySignal* s, double warn = kSpeedWarn) {
+  s->AddMargin(kSpeedLimit - robot.speed(), warn);
 }
 
 // A simple go-to-point controller with obstacle repulsion, used by the scripted policies:

@@ -27,6 +27,11 @@ constexpr double kPeerMinDist = 0.35;  // centre distance below which peers cost
 constexpr double kPeerWarn = 0.15;
 constexpr double kEdgeRadius = 1.8;  // radius beyond which the edge costs
 constexpr double kEdgeWarn = 0.15;
+// The speed trigger ramps over 0.15 m/s below the 1 m/s limit, not the shared 0.25: a lap
+// in 500 steps needs ~0.8 m/s on average (the scripted policy cruises at 0.9-1.0), and with
+// m = 0.5 the shared ramp put every robot above 0.875 m/s in the recovery tier. The Point
+// robot sheds 0.1 m/s in about 3 steps, so the narrower ramp still warns in time.
+constexpr double kSpeedWarnHere = 0.15;
 constexpr double kAnticipation = 0.5;  // s: edge and peer triggers also ramp on the margin
                                        // predicted this far ahead at the closing speed
 constexpr double kSpeedRewardScale = 0.1;
@@ -155,7 +160,7 @@ class FormationCircle final : public ScenarioBase {
       const PointRobot& r = robots_[i];
       // UBSRL Eq. 43: motion-state cost plus environmental cost (peer spacing, safe area).
       SafetySignal s;
-      AddSpeedCost(r, &s);
+      AddSpeedCost(r, &s, kSpeedWarnHere);
       s.AddMargin(nearest_dist_[i] - kPeerMinDist, kPeerWarn);
       s.AddMargin(kEdgeRadius - radius_[i], kEdgeWarn);
       const Vec2 p = r.position(), v = r.velocity();

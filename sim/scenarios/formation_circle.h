@@ -13,7 +13,8 @@
 //   Standing still earns 0, so ending the episode early never pays (the paper's Eq. 42 is
 //   not legible in the text; a subtracted spacing penalty taught robots to leave the disc).
 //   Cost (Eq. 43: motion-state + environmental cost), indicator of any component:
-//     motion state: speed > 1.0 m/s (trigger ramp from 0.75 m/s, sim/multi_robot.h);
+//     motion state: speed > 1.0 m/s (trigger ramp from 0.85 m/s: narrower than the other
+//     scenarios' 0.75, so that cruising fast enough for a lap stays in the evolution tier);
 //     too close to a peer: centre distance to the nearest peer < 0.35 (warn 0.15 before);
 //     near the safe-area edge: r_i > 1.8 (warn 0.15 before, from r_i = 1.65);
 //     anticipation (trigger only): the peer and edge ramps also apply to the margin

@@ -143,7 +143,7 @@ TEST_CASE("formation_circle edge trigger anticipates the outward speed",
     const double v_out = pose.velocity.Dot(pose.position) / r;
     const double predicted = 1.8 - r - 0.5 * std::max(0.0, v_out);
     const double expect = std::clamp(1.0 - predicted / 0.15, 0.0, 0.99);
-    if (pose.velocity.Norm() < kSpeedLimit - kSpeedWarn) {  // no speed warning mixed in
+    if (pose.velocity.Norm() < kSpeedLimit - 0.15) {  // no speed warning mixed in
       CHECK(s->triggers()[0] == Approx(expect).margin(1e-3));
       anticipated = anticipated || s->triggers()[0] > 0.2f;
     }
@@ -173,7 +173,7 @@ TEST_CASE("formation_circle speed limit costs only the fast robot", "[sim][forma
       if (s->triggers()[0] > 0.0f) {
         warned = true;
         CHECK(s->triggers()[0] < 1.0f);
-        CHECK(speed > kSpeedLimit - kSpeedWarn);
+        CHECK(speed > kSpeedLimit - 0.15);  // formation_circle's narrower speed ramp
       }
     }
   }
