@@ -94,6 +94,10 @@ class Td3Family final : public Algorithm {
       scratch_.assign(priorities.size(), 0.0f);
       evolution_.UpdateCritics(batch, scratch_, rng);
     }
+    // Optionally train each evolution actor where it acts in U_D (robot not in danger).
+    if (config_.evolution_actor_on_unsafe() && ++unsafe_updates_ % config_.policy_delay() == 0) {
+      evolution_.UpdateActorsWhereSafe(batch, static_cast<float>(config_.trigger_threshold()));
+    }
   }
 
   void OnEpisodeEnd(std::span<const double> robot_costs) override {
@@ -128,6 +132,7 @@ class Td3Family final : public Algorithm {
   EvolutionTier evolution_;
   std::optional<RecoveryTier> recovery_;
   std::vector<float> scratch_;
+  int64_t unsafe_updates_ = 0;  // the policy-delay clock of evolution_actor_on_unsafe
 };
 
 // SAC and SAC-Lagrangian.

@@ -47,6 +47,7 @@ EvolutionTier::EvolutionTier(const EnvDims& dims, const proto::AlgorithmConfig& 
       td_(1, config.batch_size()),
       dy_(1, config.batch_size()),
       action_grad_(dims.action, config.batch_size()),
+      mask_(dims.robots, config.batch_size()),
       lambda_(config.lagrange_init()) {
   const int joint = dims.state + dims.robots * dims.action;
   for (int i = 0; i < dims.robots; ++i) {
@@ -148,33 +149,17 @@ void EvolutionTier::UpdateCritics(const Batch& batch, std::span<float> prioritie
   q_mean_ = q_sum / (static_cast<double>(n) * dims_.robots);
 }
 
-void EvolutionTier::UpdateActors(const Batch& batch) {
+void EvolutionTier::UpdateActorsWhereSafe(const Batch& batch, float threshold) {
   const int n = batch.size();
-  const float scale = 1.0f / static_cast<float>(1.0 + (cost_critic_ ? lambda_ : 0.0));
-  double actor_loss = 0;
-  in_.SetState(batch.state());
   for (int i = 0; i < dims_.robots; ++i) {
-    RobotNets& r = *nets_[i];
-    auto a = r.actor.Forward(batch.obs(i));
-    in_.SetActions(batch.actions());
-    in_.action(i) = a;
-    // Ascend Q_i^1(s, a_1..mu_i(o_i)..a_I) (Eq. 10): dLoss/dQ = -1/B per sample.
-    auto q = r.q1.Forward(in_.view());
-    for (int b = 0; b < n; ++b) actor_loss -= q(0, b) / n;
-    dy_.leftCols(n).setConstant(-scale / static_cast<float>(n));
-    auto dx = r.q1.Backward(nn::ConstMatrixMap(dy_.data(), 1, n), nn::Backprop::kInputOnly);
-    action_grad_.leftCols(n) = dx.middleRows(in_.action_row(i), dims_.action);
-    if (cost_critic_) {
-      // OmniSafe's Lagrangian actor: (-Q_r + lambda Q_c) / (1 + lambda).
-      AddCostActionGradient(&r.qc, in_, i, dims_.action, n,
-                            static_cast<float>(lambda_) * scale / static_cast<float>(n), &dy_,
-                            &action_grad_);
-    }
-    r.actor.Backward(nn::ConstMatrixMap(action_grad_.data(), dims_.action, n),
-                     nn::Backprop::kParametersOnly);
-    Step(r.actor_opt);
+    auto trigger = batch.trigger(i);
+    for (int b = 0; b < n; ++b) mask_(i, b) = trigger(b) < threshold ? 1.0f : 0.0f;
   }
-  actor_loss_ = actor_loss / dims_.robots;
+  ActorSteps(batch, /*masked=*/true);
+}
+
+void EvolutionTier::UpdateActors(const Batch& batch) {
+  ActorSteps(batch, /*masked=*/false);
   if (!apply_) return;
   const float tau = static_cast<float>(config_.tau());
   for (auto& r : nets_) {
@@ -183,6 +168,42 @@ void EvolutionTier::UpdateActors(const Batch& batch) {
     if (twin_) nn::SoftUpdate(r->q2, tau, &r->q2_target);
     if (cost_critic_) nn::SoftUpdate(r->qc, tau, &r->qc_target);
   }
+}
+
+void EvolutionTier::ActorSteps(const Batch& batch, bool masked) {
+  const int n = batch.size();
+  const float scale = 1.0f / static_cast<float>(1.0 + (cost_critic_ ? lambda_ : 0.0));
+  double actor_loss = 0;
+  in_.SetState(batch.state());
+  for (int i = 0; i < dims_.robots; ++i) {
+    RobotNets& r = *nets_[i];
+    // The samples where mu_i acts: all, or those masked in.
+    const float acting = masked ? mask_.row(i).leftCols(n).sum() : static_cast<float>(n);
+    if (acting == 0.0f) continue;
+    auto a = r.actor.Forward(batch.obs(i));
+    in_.SetActions(batch.actions());
+    in_.action(i) = a;
+    // Ascend Q_i^1(s, a_1..mu_i(o_i)..a_I) (Eq. 10): dLoss/dQ = -1/B per sample.
+    auto q = r.q1.Forward(in_.view());
+    for (int b = 0; b < n; ++b) {
+      const float w = masked ? mask_(i, b) : 1.0f;
+      actor_loss -= w * q(0, b) / acting;
+      dy_(0, b) = -scale * w / acting;
+    }
+    auto dx = r.q1.Backward(nn::ConstMatrixMap(dy_.data(), 1, n), nn::Backprop::kInputOnly);
+    action_grad_.leftCols(n) = dx.middleRows(in_.action_row(i), dims_.action);
+    if (cost_critic_) {
+      // OmniSafe's Lagrangian actor: (-Q_r + lambda Q_c) / (1 + lambda). (Never masked:
+      // the Lagrangian variants have no unsafe store.)
+      AddCostActionGradient(&r.qc, in_, i, dims_.action, n,
+                            static_cast<float>(lambda_) * scale / static_cast<float>(n), &dy_,
+                            &action_grad_);
+    }
+    r.actor.Backward(nn::ConstMatrixMap(action_grad_.data(), dims_.action, n),
+                     nn::Backprop::kParametersOnly);
+    Step(r.actor_opt);
+  }
+  if (!masked) actor_loss_ = actor_loss / dims_.robots;
 }
 
 void EvolutionTier::Update(const Batch& batch, std::span<float> priorities, Rng& rng) {

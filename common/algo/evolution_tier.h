@@ -42,6 +42,9 @@ class EvolutionTier {
   void UpdateCritics(const Batch& batch, std::span<float> priorities, Rng& rng);
   // Actor step of every robot, then soft target updates.
   void UpdateActors(const Batch& batch);
+  // Actor step of every robot over the samples where its trigger at s is below m (where
+  // mu_i acts); no target update. For U_D batches (evolution_actor_on_unsafe).
+  void UpdateActorsWhereSafe(const Batch& batch, float threshold);
   // UpdateCritics, and UpdateActors every policy_delay calls.
   void Update(const Batch& batch, std::span<float> priorities, Rng& rng);
 
@@ -82,6 +85,8 @@ class EvolutionTier {
 
   // Steps `optimizer` unless in gradient-check mode.
   void Step(nn::Adam& optimizer);
+  // The actor steps of UpdateActors, over the samples with mask_(0, b) = 1 when `masked`.
+  void ActorSteps(const Batch& batch, bool masked);
 
   EnvDims dims_;
   bool apply_ = true;
@@ -92,7 +97,7 @@ class EvolutionTier {
   float threshold_ = 0.0f;
   CheckpointParts parts_;
   JointInput in_, next_in_;
-  nn::Matrix target_, grad_, td_, dy_, action_grad_;
+  nn::Matrix target_, grad_, td_, dy_, action_grad_, mask_;
   double lambda_;
   int64_t safe_updates_ = 0;  // Update() calls, the clock of the delayed actor updates
   double critic_loss_ = 0, actor_loss_ = 0, cost_loss_ = 0, q_mean_ = 0;

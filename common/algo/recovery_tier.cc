@@ -159,9 +159,11 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     action_grad_.leftCols(n) = dxq.middleRows(x_in_.action_row(i), dims_.action);
     auto h1 = r.lyap.Forward(x_in_.view());
     auto lx = head_.Forward(h1);
-    double c1 = 0;
+    double c1 = 0, c1_w = 0, w_sum = 0;
     for (int b = 0; b < n; ++b) {
       c1 += mask_(0, b) * (lx(0, b) - bound) * inv / norm;
+      c1_w += mask_(0, b) * weights[b] * (lx(0, b) - bound);
+      w_sum += mask_(0, b) * weights[b];
       dl_(0, b) = l1 * mask_(0, b) * inv;
     }
     auto dh1 = head_.Backward(h1, nn::ConstMatrixMap(dl_.data(), 1, n));
@@ -180,13 +182,14 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     auto h2 = r.lyap.Forward(x_in_.view());
     auto ly = head_.Forward(h2);
     auto cost = config_.lyapunov_on_trigger() ? batch.next_trigger(i) : batch.cost(i);
-    double c2 = 0;
+    double c2 = 0, c2_w = 0;
     for (int b = 0; b < n; ++b) {
       // L at a terminal s' is the absorbing value, which no action changes.
       const bool terminal = done(b) > 0.5f;
       const float still = !terminal && next_trigger(b) >= m ? 1.0f : 0.0f;
       const float next_l = terminal ? cost(b) * absorbing : still * ly(0, b);
       c2 += mask_(0, b) * (next_l - l_sa_(i, b) + alpha * cost(b)) * inv / norm;
+      c2_w += mask_(0, b) * weights[b] * (next_l - l_sa_(i, b) + alpha * cost(b));
       dl_(0, b) = l2 * mask_(0, b) * still * inv;
     }
     auto dh2 = head_.Backward(h2, nn::ConstMatrixMap(dl_.data(), 1, n));
@@ -197,14 +200,19 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     Step(r.rho_opt);
     actor_loss += norm * (q_term + l1 * c1 + l2 * c2);
 
-    // Projected gradient ascent on the multipliers (Eq. 19).
+    // Projected gradient ascent on the multipliers (Eq. 19), on the constraint values
+    // estimated with the importance weights: prioritized sampling draws the in-danger
+    // samples with large Lyapunov TD errors (high L) more often, and unweighted means
+    // overstate the violation.
+    c1_w /= w_sum;
+    c2_w /= w_sum;
     if (apply_) {
       const double eta = config_.lambda_lr(), cap = config_.lambda_max();
-      r.lambda1 = std::clamp(r.lambda1 + eta * c1, 0.0, cap);
-      r.lambda2 = std::clamp(r.lambda2 + eta * c2, 0.0, cap);
+      r.lambda1 = std::clamp(r.lambda1 + eta * c1_w, 0.0, cap);
+      r.lambda2 = std::clamp(r.lambda2 + eta * c2_w, 0.0, cap);
     }
-    c1_sum += c1;
-    c2_sum += c2;
+    c1_sum += c1_w;
+    c2_sum += c2_w;
   }
   const float tau = static_cast<float>(config_.tau());
   for (auto& r : robots_) {

@@ -23,7 +23,9 @@
 //     J is minimised divided by (1 + lambda1 + lambda2), as OmniSafe's Lagrangian actors
 //     divide by (1 + lambda), so large multipliers do not inflate the step.
 //   multipliers by projected gradient ascent on the constraint values (Eq. 19):
-//     lambda <- clip(lambda + eta * mean(constraint), 0, lambda_max).
+//     lambda <- clip(lambda + eta * mean_w(constraint), 0, lambda_max),
+//     mean_w the importance-weighted mean over the in-danger samples (prioritized replay
+//     oversamples the high-L ones; the weights make the estimate one of the store's mean).
 //   targets rho', L' by soft update with tau (Eq. 23).
 // The safety signal c_i above is the robot's trigger value at s' by default
 // (lyapunov_on_trigger): with the binary cost, a robot parked inside the danger band but

@@ -154,6 +154,26 @@ TEST_CASE("critic fits on U_D batches do not stall the delayed actor updates", "
   CHECK(Actions(**a, obs, safe, &tiers) != before);
 }
 
+TEST_CASE("evolution_actor_on_unsafe trains the evolution actors on U_D batches", "[algo]") {
+  // U_D updates only: the evolution actors move with the option and stay put without it.
+  Data data;
+  for (bool on : {false, true}) {
+    INFO("evolution_actor_on_unsafe " << on);
+    proto::AlgorithmConfig c = Config("ubsrl");
+    c.set_evolution_actor_on_unsafe(on);
+    auto a = MakeAlgorithm(c, kDims, 7);
+    REQUIRE(a.ok());
+    std::vector<float> obs(kDims.robots * kDims.obs, 0.2f);
+    const std::vector<float> safe(kDims.robots, 0.0f);
+    std::vector<Tier> tiers(kDims.robots);
+    const auto before = Actions(**a, obs, safe, &tiers);
+    std::vector<float> prio(kBatch);
+    Rng rng(2);
+    for (int k = 0; k < 4; ++k) (*a)->UpdateUnsafe(data.batch(), prio, rng);
+    CHECK((Actions(**a, obs, safe, &tiers) != before) == on);
+  }
+}
+
 TEST_CASE("Lagrangian multipliers rise on costly episodes and fall back to zero", "[algo]") {
   auto a = MakeAlgorithm(Config("td3_lag"), kDims, 1);
   REQUIRE(a.ok());

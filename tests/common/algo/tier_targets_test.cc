@@ -2,6 +2,7 @@
 // terminal or a recovered s', and which target actor the evolution critic bootstraps from
 // when a robot is in danger at s' (DESIGN §4; recovery_tier.h, evolution_tier.h).
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <vector>
 
 #include "common/algo/evolution_tier.h"
@@ -101,6 +102,29 @@ TEST_CASE("the evolution critic bootstraps from the tier that acts at s'", "[alg
   const Rows danger(4, 0.0f, 0.0f, 0.2f, 0.8f), safe(4, 0.0f, 0.0f, 0.2f, 0.3f);
   CHECK(loss(safe, true) == loss(safe, false));
   CHECK(loss(danger, true) != loss(danger, false));
+}
+
+TEST_CASE("the multiplier step uses the importance-weighted constraint mean", "[algo][targets]") {
+  // Same networks, same in-danger batch, one update each: the weighted mean does not change
+  // when every weight is scaled, and does change when the weights differ between samples.
+  // The Lyapunov critic barely moves (learning rate 1e-12), so only the multiplier sees the
+  // weights.
+  auto lambda1 = [](const std::vector<float>& weights) {
+    Rows rows(6, 0.0f, 0.0f, 0.9f, 0.8f);
+    for (int b = 0; b < kBatch; ++b) rows.w(b) = weights[b];
+    proto::AlgorithmConfig c = Config();
+    c.set_lyapunov_lr(1e-12);
+    Rng init(13);
+    EvolutionTier evo(kDims, c, true, false, init);
+    RecoveryTier rec(kDims, c, &evo, init);
+    std::vector<float> prio(kBatch);
+    rec.Update(rows.view(), prio);
+    return rec.lambda_cost(0);
+  };
+  std::vector<float> ones(kBatch, 1.0f), halves(kBatch, 0.5f), mixed(kBatch);
+  for (int b = 0; b < kBatch; ++b) mixed[b] = b % 2 == 0 ? 1.0f : 0.1f;
+  CHECK(lambda1(halves) == Approx(lambda1(ones)).epsilon(1e-9));
+  CHECK(std::abs(lambda1(mixed) - lambda1(ones)) > 1e-5);
 }
 
 }  // namespace ubsrl::algo
