@@ -202,8 +202,8 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
 
     // Projected gradient ascent on the multipliers (Eq. 19), on the constraint values
     // estimated with the importance weights: prioritized sampling draws the in-danger
-    // samples with large Lyapunov TD errors (high L) more often, and unweighted means
-    // overstate the violation.
+    // samples with large Lyapunov TD errors more often, so unweighted means estimate the
+    // constraint under that sampling distribution, not the store's.
     c1_w /= w_sum;
     c2_w /= w_sum;
     if (apply_) {

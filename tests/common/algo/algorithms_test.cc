@@ -195,9 +195,13 @@ TEST_CASE("Lagrangian multipliers rise on costly episodes and fall back to zero"
 
 TEST_CASE("updates allocate nothing after warm-up", "[algo][alloc]") {
   Data data;
-  for (const char* name : kAll) {
-    INFO(name);
-    auto a = MakeAlgorithm(Config(name), kDims, 7);
+  std::vector<proto::AlgorithmConfig> configs;
+  for (const char* name : kAll) configs.push_back(Config(name));
+  configs.push_back(Config("ubsrl"));
+  configs.back().set_evolution_actor_on_unsafe(true);
+  for (const proto::AlgorithmConfig& c : configs) {
+    INFO(c.algo() << (c.evolution_actor_on_unsafe() ? " evolution_actor_on_unsafe" : ""));
+    auto a = MakeAlgorithm(c, kDims, 7);
     REQUIRE(a.ok());
     std::vector<float> prio(kBatch), act(kDims.robots * kDims.action);
     std::vector<float> obs(kDims.robots * kDims.obs, 0.1f), trig = {0.0f, 0.9f, 0.2f};
