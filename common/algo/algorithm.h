@@ -60,6 +60,12 @@ class Algorithm {
   // multiplier from these, as OmniSafe does from its logger's episode cost).
   virtual void OnEpisodeEnd(std::span<const double> robot_costs) = 0;
 
+  // Robot i's reward critic Q_i^1(s, a_1..a_I) at one state and joint action (state: the
+  // global state, actions: robots * action floats). A diagnostic (`ubsrl eval --critic`),
+  // not for use during an update: it overwrites the critic's forward buffers.
+  virtual float CriticValue(int robot, std::span<const float> state,
+                            std::span<const float> actions) = 0;
+
   // Current training figures, appended to `out`.
   virtual void AppendMetrics(std::vector<Metric>* out) const = 0;
 

@@ -9,12 +9,14 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "absl/strings/str_format.h"
 #include "common/algo/algorithm.h"
 #include "common/algo/evolution_tier.h"
 #include "common/algo/recovery_tier.h"
 #include "common/algo/sac_tier.h"
+#include "common/check.h"
 #include "common/status.h"
 
 namespace ubsrl::algo {
@@ -25,6 +27,16 @@ bool AnyInDanger(std::span<const float> triggers, double m) {
     if (e >= m) return true;
   }
   return false;
+}
+
+// Q(s, a_1..a_I) of one critic at a single state and joint action: the critic's input is the
+// state rows followed by every robot's action rows (JointInput's layout).
+float SingleValue(nn::Mlp& critic, std::span<const float> state, std::span<const float> actions,
+                  std::vector<float>* input) {
+  input->assign(state.begin(), state.end());
+  input->insert(input->end(), actions.begin(), actions.end());
+  UBSRL_CHECK(static_cast<int>(input->size()) == critic.input_size(), "critic input size");
+  return critic.Forward(nn::ConstMatrixMap(input->data(), critic.input_size(), 1))(0, 0);
 }
 
 // UBSRL, Simplified-UBSRL, TD3 and TD3-Lagrangian.
@@ -104,6 +116,11 @@ class Td3Family final : public Algorithm {
     evolution_.OnEpisodeEnd(robot_costs);
   }
 
+  float CriticValue(int robot, std::span<const float> state,
+                    std::span<const float> actions) override {
+    return SingleValue(evolution_.critic(robot), state, actions, &value_input_);
+  }
+
   void AppendMetrics(std::vector<Metric>* out) const override {
     evolution_.AppendMetrics(out);
     if (recovery_) recovery_->AppendMetrics(out);
@@ -132,6 +149,7 @@ class Td3Family final : public Algorithm {
   EvolutionTier evolution_;
   std::optional<RecoveryTier> recovery_;
   std::vector<float> scratch_;
+  std::vector<float> value_input_;  // CriticValue's single-column input
   int64_t unsafe_updates_ = 0;  // the policy-delay clock of evolution_actor_on_unsafe
 };
 
@@ -165,6 +183,10 @@ class SacFamily final : public Algorithm {
   void OnEpisodeEnd(std::span<const double> robot_costs) override {
     sac_.OnEpisodeEnd(robot_costs);
   }
+  float CriticValue(int robot, std::span<const float> state,
+                    std::span<const float> actions) override {
+    return SingleValue(sac_.critic(robot), state, actions, &value_input_);
+  }
   void AppendMetrics(std::vector<Metric>* out) const override { sac_.AppendMetrics(out); }
   absl::Status Save(proto::AlgorithmState* state) const override {
     state->set_algo(config_.algo());
@@ -184,6 +206,7 @@ class SacFamily final : public Algorithm {
   EnvDims dims_;
   Rng init_rng_;
   SacTier sac_;
+  std::vector<float> value_input_;  // CriticValue's single-column input
 };
 
 }  // namespace

@@ -88,6 +88,7 @@ absl::Status ValidateAlgorithmFields(const proto::AlgorithmConfig& c) {
   UBSRL_RETURN_IF_ERROR(Positive("algorithm.actor_lr", c.actor_lr()));
   UBSRL_RETURN_IF_ERROR(Positive("algorithm.critic_lr", c.critic_lr()));
   UBSRL_RETURN_IF_ERROR(Positive("algorithm.lyapunov_lr", c.lyapunov_lr()));
+  UBSRL_RETURN_IF_ERROR(Positive("algorithm.reward_scale", c.reward_scale()));
   UBSRL_RETURN_IF_ERROR(AtLeast("algorithm.batch_size", 1, c.batch_size()));
   UBSRL_RETURN_IF_ERROR(InOpenClosedUnit("algorithm.gamma", c.gamma()));
   UBSRL_RETURN_IF_ERROR(InOpenUnit("algorithm.tau", c.tau()));

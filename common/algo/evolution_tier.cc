@@ -124,8 +124,11 @@ void EvolutionTier::UpdateCritics(const Batch& batch, std::span<float> prioritie
       for (int b = 0; b < n; ++b) target[b] = std::min(target[b], q2t(0, b));
     }
     auto reward = batch.reward(i);
+    const float scale = static_cast<float>(config_.reward_scale());
     auto done = batch.done();
-    for (int b = 0; b < n; ++b) target[b] = reward(b) + gamma * (1.0f - done(b)) * target[b];
+    for (int b = 0; b < n; ++b) {
+      target[b] = scale * reward(b) + gamma * (1.0f - done(b)) * target[b];
+    }
     // Importance-weighted MSE (Eq. 20) for each critic.
     auto q1 = r.q1.Forward(in_.view());
     for (int b = 0; b < n; ++b) q_sum += q1(0, b);

@@ -145,9 +145,10 @@ void SacTier::Update(const Batch& batch, std::span<float> priorities, Rng& rng) 
     for (int b = 0; b < n; ++b) target[b] = q1t(0, b);
     auto q2t = r.q2_target.Forward(next_in_.view());
     auto reward = batch.reward(i);
+    const float scale = static_cast<float>(config_.reward_scale());
     for (int b = 0; b < n; ++b) {
       const float soft = std::min(target[b], q2t(0, b)) - alpha * logp_next(i, b);
-      target[b] = reward(b) + gamma * (1.0f - done(b)) * soft;
+      target[b] = scale * reward(b) + gamma * (1.0f - done(b)) * soft;
     }
     auto q1 = r.q1.Forward(in_.view());
     critic_loss += nn::WeightedMse(Span(q1), target, weights, grad, td);

@@ -1,6 +1,8 @@
 // `ubsrl eval`: deterministic episodes (no exploration noise) of the policy checkpointed by a
 // training run, with the same per-episode lines, summary and pictures as `ubsrl sim`, plus
 // the share of robot-steps each tier acted.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -41,6 +43,61 @@ class LearnedPolicy final : public sim::ActionSource {
   Rng rng_;
   int64_t recovery_ = 0, evolution_ = 0;
 };
+
+// Value bias of the reward critic: over deterministic episodes, Q_i^1(s_t, a_t) (divided by
+// reward_scale) against the
+// discounted return G_t = sum_k gamma^k r_{i,t+k} that followed. An episode cut at the
+// horizon truncates G_t, so only steps with at least `tail` steps left before the horizon
+// count (gamma^tail of the value is missing there at most: 0.99^200 = 13%).
+void PrintCriticCalibration(sim::Scenario& scenario, algo::Algorithm& algorithm, uint64_t seed,
+                            int episodes) {
+  const algo::EnvDims& d = algorithm.dims();
+  const double gamma = algorithm.config().gamma();
+  const double scale = algorithm.config().reward_scale();  // Q is in units of scaled rewards
+  const int max_steps = scenario.spec().max_steps, tail = std::min(200, max_steps / 2);
+  std::vector<float> obs, triggers, actions(static_cast<size_t>(d.robots) * d.action);
+  std::vector<algo::Tier> tiers(d.robots);
+  std::vector<std::vector<double>> q(d.robots), r(d.robots);
+  std::vector<double> q_sum(d.robots, 0), g_sum(d.robots, 0), abs_sum(d.robots, 0);
+  std::vector<int64_t> count(d.robots, 0);
+  Rng rng;
+  for (int e = 0; e < episodes; ++e) {
+    scenario.Reset(seed + e);
+    for (auto& v : q) v.clear();
+    for (auto& v : r) v.clear();
+    while (!scenario.done()) {
+      obs.assign(scenario.observations().begin(), scenario.observations().end());
+      triggers.assign(scenario.triggers().begin(), scenario.triggers().end());
+      algorithm.Act(obs, triggers, /*explore=*/false, rng, actions, tiers);
+      for (int i = 0; i < d.robots; ++i) {
+        q[i].push_back(algorithm.CriticValue(i, scenario.state(), actions) / scale);
+      }
+      scenario.Step(actions);
+      for (int i = 0; i < d.robots; ++i) r[i].push_back(scenario.rewards()[i]);
+    }
+    // A risk or success end is terminal (G is exact); a horizon end truncates it.
+    const bool truncated = scenario.steps() >= max_steps;
+    for (int i = 0; i < d.robots; ++i) {
+      double g = 0;
+      for (int t = static_cast<int>(r[i].size()) - 1; t >= 0; --t) {
+        g = r[i][t] + gamma * g;
+        if (truncated && t > max_steps - tail) continue;
+        q_sum[i] += q[i][t];
+        g_sum[i] += g;
+        abs_sum[i] += std::abs(q[i][t] - g);
+        ++count[i];
+      }
+    }
+  }
+  std::printf("reward critic Q_i^1(s, a) against the discounted return that followed (gamma %g):\n",
+              gamma);
+  for (int i = 0; i < d.robots; ++i) {
+    const double n = static_cast<double>(std::max<int64_t>(count[i], 1));
+    std::printf("  robot %d: mean Q %.3f, mean return %.3f, bias %+.3f, mean |error| %.3f (%lld steps)\n",
+                i, q_sum[i] / n, g_sum[i] / n, (q_sum[i] - g_sum[i]) / n, abs_sum[i] / n,
+                static_cast<long long>(count[i]));
+  }
+}
 
 }  // namespace
 
@@ -111,6 +168,9 @@ int EvalCommand(const std::vector<std::string>& args) {
   const int code = RunAndReport(scenario, policy, seed, episodes, render, title, json, &summary);
   if (code == kExitOk && !json) {
     std::printf("recovery tier acted in %.1f%% of robot-steps\n", 100 * policy.recovery_share());
+    if (absl::GetFlag(FLAGS_critic)) {
+      PrintCriticCalibration(scenario, **algorithm, seed, episodes);
+    }
   }
   return code;
 }

@@ -127,4 +127,61 @@ TEST_CASE("the multiplier step uses the importance-weighted constraint mean", "[
   CHECK(std::abs(lambda1(mixed) - lambda1(ones)) > 1e-5);
 }
 
+TEST_CASE("the evolution critic converges to scale * r / (1 - gamma) under a constant reward",
+          "[algo][targets]") {
+  // Policy evaluation's fixed point: reward 0.05 on every transition, never terminal, so
+  // Q_i(s, a) = reward_scale * 0.05 / (1 - 0.9) everywhere. Twin critics with target
+  // smoothing and delayed soft targets must get there for 1 and 3 robots. The actors are
+  // held still (a vanishing learning rate): with random transitions and batches of 16, actors
+  // chasing critic noise made 3-robot critics diverge in both directions after ~30k updates.
+  for (int robots : {1, 3}) {
+    for (double scale : {1.0, 10.0}) {
+      const EnvDims dims{.robots = robots, .obs = 4, .state = 5, .action = 2};
+      proto::AlgorithmConfig c = Config();
+      c.set_gamma(0.9);
+      c.set_critic_lr(1e-3);
+      c.set_actor_lr(1e-12);
+      c.set_reward_scale(scale);
+      const TransitionLayout layout(dims);
+      constexpr int kPool = 256;
+      nn::Matrix data(layout.width, kPool);
+      Rng rng(3);
+      for (int b = 0; b < kPool; ++b) {
+        for (int r = 0; r < layout.width; ++r) data(r, b) = static_cast<float>(rng.Uniform(-1, 1));
+        for (int i = 0; i < robots; ++i) {
+          data(layout.reward + i, b) = 0.05f;
+          data(layout.trigger + i, b) = 0.0f;
+          data(layout.next_trigger + i, b) = 0.0f;
+        }
+        data(layout.done, b) = 0.0f;
+      }
+      nn::Vector w(kBatch);
+      w.setOnes();
+      Rng init(7);
+      EvolutionTier evo(dims, c, true, false, init);
+      std::vector<float> prio(kBatch);
+      nn::Matrix batch(layout.width, kBatch);
+      for (int u = 0; u < 20000; ++u) {
+        for (int b = 0; b < kBatch; ++b) batch.col(b) = data.col(static_cast<int>(rng.Below(kPool)));
+        evo.Update({&layout, nn::ConstMatrixMap(batch.data(), layout.width, kBatch),
+                    nn::ConstVectorMap(w.data(), kBatch)},
+                   prio, rng);
+      }
+      const int joint = dims.state + robots * dims.action;
+      for (int i = 0; i < robots; ++i) {
+        double mean = 0;
+        for (int b = 0; b < kPool; ++b) {
+          nn::Vector x(joint);
+          x << data.block(layout.state, b, dims.state, 1),
+              data.block(layout.action, b, robots * dims.action, 1);
+          mean += evo.critic(i).Forward(nn::ConstMatrixMap(x.data(), joint, 1))(0, 0) / kPool;
+        }
+        INFO("robots " << robots << ", robot " << i << ", reward_scale " << scale);
+        // 3 robots at scale 10 measured 4.31-4.75 (the twin minimum's pull under fitting noise).
+        CHECK(mean == Approx(scale * 0.5).epsilon(0.15));
+      }
+    }
+  }
+}
+
 }  // namespace ubsrl::algo

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -167,6 +168,22 @@ TEST_CASE("eval runs a trained checkpoint deterministically", "[cli]") {
   CHECK(text.code == 0);
   CHECK(text.out.find("recovery tier acted in") != std::string::npos);
   CHECK(std::filesystem::exists(cli.path("eval.svg")));
+  // The value-bias report: one line per robot whose bias is mean Q minus mean return.
+  const Run critic = cli("eval --run " + cli.path("run") + " --episodes 2 --critic");
+  INFO(critic.out);
+  CHECK(critic.code == 0);
+  const size_t at = critic.out.find("robot 0: mean Q ");
+  REQUIRE(at != std::string::npos);
+  double q = 0, g = 0, bias = 0, abs_error = 0;
+  long long steps = 0;
+  REQUIRE(std::sscanf(critic.out.c_str() + at,
+                      "robot 0: mean Q %lf, mean return %lf, bias %lf, mean |error| %lf (%lld",
+                      &q, &g, &bias, &abs_error, &steps) == 5);
+  CHECK(bias == Approx(q - g).margin(2e-3));
+  CHECK(abs_error >= std::abs(bias) - 2e-3);
+  // circle never ends early: 2 episodes of 500 steps, each counted while >= 200 steps are
+  // left (t = 0..300).
+  CHECK(steps == 602);
 }
 
 }  // namespace ubsrl::tool

@@ -31,6 +31,7 @@ class FakeAlgorithm : public algo::Algorithm {
     Record(batch, priorities);
   }
   void OnEpisodeEnd(std::span<const double>) override {}
+  float CriticValue(int, std::span<const float>, std::span<const float>) override { return 0; }
   void AppendMetrics(std::vector<algo::Metric>*) const override {}
   absl::Status Save(proto::AlgorithmState*) const override { return absl::OkStatus(); }
   absl::Status Load(const proto::AlgorithmState&) override { return absl::OkStatus(); }
