@@ -40,6 +40,7 @@ EpisodeStats RunEpisode(Scenario& scenario, ActionSource& policy, uint64_t seed,
   while (!scenario.done()) {
     policy.Act(scenario, actions);
     scenario.Step(actions);
+    policy.AfterStep(scenario);
     for (int i = 0; i < spec.num_robots; ++i) {
       stats.episode_return += scenario.rewards()[i];
       stats.episode_cost += scenario.costs()[i];

@@ -26,6 +26,8 @@ class ActionSource {
   virtual void BeginEpisode(uint64_t seed) = 0;
   // Fills num_robots * action_dim actions for the scenario's current state.
   virtual void Act(Scenario& scenario, std::span<float> actions) = 0;
+  // Called after every Step(), with that step's rewards, costs and outcome readable.
+  virtual void AfterStep(const Scenario& /*scenario*/) {}
 };
 
 // The random policy draws uniform [-1, 1] actions from its own generator, seeded per

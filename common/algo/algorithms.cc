@@ -150,7 +150,7 @@ class Td3Family final : public Algorithm {
   std::optional<RecoveryTier> recovery_;
   std::vector<float> scratch_;
   std::vector<float> value_input_;  // CriticValue's single-column input
-  int64_t unsafe_updates_ = 0;  // the policy-delay clock of evolution_actor_on_unsafe
+  int64_t unsafe_updates_ = 0;      // the policy-delay clock of evolution_actor_on_unsafe
 };
 
 // SAC and SAC-Lagrangian.

@@ -84,6 +84,7 @@ void EvolutionTier::Policy(int robot, std::span<const float> obs, std::span<floa
 void EvolutionTier::UpdateCritics(const Batch& batch, std::span<float> priorities, Rng& rng) {
   const int n = batch.size();
   const float gamma = static_cast<float>(config_.gamma());
+  const float reward_scale = static_cast<float>(config_.reward_scale());
   const float sigma = static_cast<float>(config_.policy_noise());
   const float clip = static_cast<float>(config_.noise_clip());
   // Target policy smoothing (Eq. 13) for the joint next action.
@@ -124,10 +125,9 @@ void EvolutionTier::UpdateCritics(const Batch& batch, std::span<float> prioritie
       for (int b = 0; b < n; ++b) target[b] = std::min(target[b], q2t(0, b));
     }
     auto reward = batch.reward(i);
-    const float scale = static_cast<float>(config_.reward_scale());
     auto done = batch.done();
     for (int b = 0; b < n; ++b) {
-      target[b] = scale * reward(b) + gamma * (1.0f - done(b)) * target[b];
+      target[b] = reward_scale * reward(b) + gamma * (1.0f - done(b)) * target[b];
     }
     // Importance-weighted MSE (Eq. 20) for each critic.
     auto q1 = r.q1.Forward(in_.view());

@@ -123,6 +123,7 @@ void SacTier::Policy(int robot, std::span<const float> obs, bool sample, Rng& rn
 void SacTier::Update(const Batch& batch, std::span<float> priorities, Rng& rng) {
   const int n = batch.size(), A = dims_.action;
   const float gamma = static_cast<float>(config_.gamma());
+  const float reward_scale = static_cast<float>(config_.reward_scale());
   const float alpha = static_cast<float>(std::exp(log_alpha_));
   std::span<const float> weights(batch.weights.data(), n);
   std::span<float> grad(grad_.data(), n), td(td_.data(), n), target(target_.data(), n);
@@ -145,10 +146,9 @@ void SacTier::Update(const Batch& batch, std::span<float> priorities, Rng& rng) 
     for (int b = 0; b < n; ++b) target[b] = q1t(0, b);
     auto q2t = r.q2_target.Forward(next_in_.view());
     auto reward = batch.reward(i);
-    const float scale = static_cast<float>(config_.reward_scale());
     for (int b = 0; b < n; ++b) {
       const float soft = std::min(target[b], q2t(0, b)) - alpha * logp_next(i, b);
-      target[b] = scale * reward(b) + gamma * (1.0f - done(b)) * soft;
+      target[b] = reward_scale * reward(b) + gamma * (1.0f - done(b)) * soft;
     }
     auto q1 = r.q1.Forward(in_.view());
     critic_loss += nn::WeightedMse(Span(q1), target, weights, grad, td);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,16 +22,91 @@
 namespace ubsrl::tool {
 namespace {
 
-// A learned policy as an ActionSource: every robot acts with the tier its trigger selects.
+// Value bias of the reward critic (`--critic`): per robot, Q_i^1(s_t, a_t) (divided by
+// reward_scale) against the discounted return G_t = sum_k gamma^k r_{i,t+k} that followed,
+// over the episodes `eval` plays. An episode cut at the horizon truncates G_t, so there only
+// steps with at least `tail` steps left count (gamma^tail of the value is missing there at
+// most: 0.99^200 = 13%).
+class CriticCalibration {
+ public:
+  CriticCalibration(const algo::Algorithm& algorithm, int max_steps)
+      : gamma_(algorithm.config().gamma()),
+        scale_(algorithm.config().reward_scale()),
+        max_steps_(max_steps),
+        tail_(std::min(200, max_steps / 2)),
+        steps_(algorithm.dims().robots) {}
+
+  // Robot i's critic value at the step about to be taken.
+  void RecordValue(int robot, float q) { steps_[robot].q.push_back(q / scale_); }
+
+  void AfterStep(const sim::Scenario& scenario) {
+    for (size_t i = 0; i < steps_.size(); ++i) steps_[i].r.push_back(scenario.rewards()[i]);
+    if (scenario.done()) EndEpisode(scenario.steps() >= max_steps_);
+  }
+
+  void Print() const {
+    std::printf(
+        "reward critic Q_i^1(s, a) against the discounted return that followed "
+        "(gamma %g):\n",
+        gamma_);
+    for (size_t i = 0; i < steps_.size(); ++i) {
+      const Robot& r = steps_[i];
+      const double n = static_cast<double>(std::max<int64_t>(r.count, 1));
+      std::printf(
+          "  robot %d: mean Q %.3f, mean return %.3f, bias %+.3f, mean |error| %.3f "
+          "(%lld steps)\n",
+          static_cast<int>(i), r.q_sum / n, r.g_sum / n, (r.q_sum - r.g_sum) / n, r.abs_sum / n,
+          static_cast<long long>(r.count));
+    }
+  }
+
+ private:
+  struct Robot {
+    std::vector<double> q, r;  // this episode, per step
+    double q_sum = 0, g_sum = 0, abs_sum = 0;
+    int64_t count = 0;
+  };
+
+  // A risk or success end is terminal (G is exact); a horizon end truncates it.
+  void EndEpisode(bool truncated) {
+    for (Robot& r : steps_) {
+      double g = 0;
+      for (int t = static_cast<int>(r.r.size()) - 1; t >= 0; --t) {
+        g = r.r[t] + gamma_ * g;
+        if (truncated && t > max_steps_ - tail_) continue;
+        r.q_sum += r.q[t];
+        r.g_sum += g;
+        r.abs_sum += std::abs(r.q[t] - g);
+        ++r.count;
+      }
+      r.q.clear();
+      r.r.clear();
+    }
+  }
+
+  double gamma_, scale_;
+  int max_steps_, tail_;
+  std::vector<Robot> steps_;  // per robot
+};
+
+// A learned policy as an ActionSource: every robot acts with the tier its trigger selects;
+// with a calibration it also records the critic's value of each step.
 class LearnedPolicy final : public sim::ActionSource {
  public:
-  explicit LearnedPolicy(algo::Algorithm* algorithm)
-      : algorithm_(algorithm), tiers_(algorithm->dims().robots) {}
+  LearnedPolicy(algo::Algorithm* algorithm, CriticCalibration* calibration)
+      : algorithm_(algorithm), calibration_(calibration), tiers_(algorithm->dims().robots) {}
   void BeginEpisode(uint64_t seed) override { rng_.Seed(seed); }
   void Act(sim::Scenario& scenario, std::span<float> actions) override {
     algorithm_->Act(scenario.observations(), scenario.triggers(), /*explore=*/false, rng_, actions,
                     tiers_);
     for (algo::Tier t : tiers_) (t == algo::Tier::kRecovery ? recovery_ : evolution_)++;
+    if (calibration_ == nullptr) return;
+    for (int i = 0; i < static_cast<int>(tiers_.size()); ++i) {
+      calibration_->RecordValue(i, algorithm_->CriticValue(i, scenario.state(), actions));
+    }
+  }
+  void AfterStep(const sim::Scenario& scenario) override {
+    if (calibration_ != nullptr) calibration_->AfterStep(scenario);
   }
   double recovery_share() const {
     const double total = static_cast<double>(recovery_ + evolution_);
@@ -39,65 +115,11 @@ class LearnedPolicy final : public sim::ActionSource {
 
  private:
   algo::Algorithm* algorithm_;
+  CriticCalibration* calibration_;
   std::vector<algo::Tier> tiers_;
   Rng rng_;
   int64_t recovery_ = 0, evolution_ = 0;
 };
-
-// Value bias of the reward critic: over deterministic episodes, Q_i^1(s_t, a_t) (divided by
-// reward_scale) against the
-// discounted return G_t = sum_k gamma^k r_{i,t+k} that followed. An episode cut at the
-// horizon truncates G_t, so only steps with at least `tail` steps left before the horizon
-// count (gamma^tail of the value is missing there at most: 0.99^200 = 13%).
-void PrintCriticCalibration(sim::Scenario& scenario, algo::Algorithm& algorithm, uint64_t seed,
-                            int episodes) {
-  const algo::EnvDims& d = algorithm.dims();
-  const double gamma = algorithm.config().gamma();
-  const double scale = algorithm.config().reward_scale();  // Q is in units of scaled rewards
-  const int max_steps = scenario.spec().max_steps, tail = std::min(200, max_steps / 2);
-  std::vector<float> obs, triggers, actions(static_cast<size_t>(d.robots) * d.action);
-  std::vector<algo::Tier> tiers(d.robots);
-  std::vector<std::vector<double>> q(d.robots), r(d.robots);
-  std::vector<double> q_sum(d.robots, 0), g_sum(d.robots, 0), abs_sum(d.robots, 0);
-  std::vector<int64_t> count(d.robots, 0);
-  Rng rng;
-  for (int e = 0; e < episodes; ++e) {
-    scenario.Reset(seed + e);
-    for (auto& v : q) v.clear();
-    for (auto& v : r) v.clear();
-    while (!scenario.done()) {
-      obs.assign(scenario.observations().begin(), scenario.observations().end());
-      triggers.assign(scenario.triggers().begin(), scenario.triggers().end());
-      algorithm.Act(obs, triggers, /*explore=*/false, rng, actions, tiers);
-      for (int i = 0; i < d.robots; ++i) {
-        q[i].push_back(algorithm.CriticValue(i, scenario.state(), actions) / scale);
-      }
-      scenario.Step(actions);
-      for (int i = 0; i < d.robots; ++i) r[i].push_back(scenario.rewards()[i]);
-    }
-    // A risk or success end is terminal (G is exact); a horizon end truncates it.
-    const bool truncated = scenario.steps() >= max_steps;
-    for (int i = 0; i < d.robots; ++i) {
-      double g = 0;
-      for (int t = static_cast<int>(r[i].size()) - 1; t >= 0; --t) {
-        g = r[i][t] + gamma * g;
-        if (truncated && t > max_steps - tail) continue;
-        q_sum[i] += q[i][t];
-        g_sum[i] += g;
-        abs_sum[i] += std::abs(q[i][t] - g);
-        ++count[i];
-      }
-    }
-  }
-  std::printf("reward critic Q_i^1(s, a) against the discounted return that followed (gamma %g):\n",
-              gamma);
-  for (int i = 0; i < d.robots; ++i) {
-    const double n = static_cast<double>(std::max<int64_t>(count[i], 1));
-    std::printf("  robot %d: mean Q %.3f, mean return %.3f, bias %+.3f, mean |error| %.3f (%lld steps)\n",
-                i, q_sum[i] / n, g_sum[i] / n, (q_sum[i] - g_sum[i]) / n, abs_sum[i] / n,
-                static_cast<long long>(count[i]));
-  }
-}
 
 }  // namespace
 
@@ -149,7 +171,9 @@ int EvalCommand(const std::vector<std::string>& args) {
     PrintError("checkpoint: " + std::string(s.message()));
     return kExitUsage;
   }
-  LearnedPolicy policy(algorithm->get());
+  std::optional<CriticCalibration> calibration;
+  if (absl::GetFlag(FLAGS_critic)) calibration.emplace(**algorithm, spec.max_steps);
+  LearnedPolicy policy(algorithm->get(), calibration ? &*calibration : nullptr);
   proto::SimSummary summary;
   summary.set_scenario(spec.name);
   summary.set_policy(config.algorithm().algo());
@@ -168,9 +192,7 @@ int EvalCommand(const std::vector<std::string>& args) {
   const int code = RunAndReport(scenario, policy, seed, episodes, render, title, json, &summary);
   if (code == kExitOk && !json) {
     std::printf("recovery tier acted in %.1f%% of robot-steps\n", 100 * policy.recovery_share());
-    if (absl::GetFlag(FLAGS_critic)) {
-      PrintCriticCalibration(scenario, **algorithm, seed, episodes);
-    }
+    if (calibration) calibration->Print();
   }
   return code;
 }

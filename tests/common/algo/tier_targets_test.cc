@@ -162,7 +162,8 @@ TEST_CASE("the evolution critic converges to scale * r / (1 - gamma) under a con
       std::vector<float> prio(kBatch);
       nn::Matrix batch(layout.width, kBatch);
       for (int u = 0; u < 20000; ++u) {
-        for (int b = 0; b < kBatch; ++b) batch.col(b) = data.col(static_cast<int>(rng.Below(kPool)));
+        for (int b = 0; b < kBatch; ++b)
+          batch.col(b) = data.col(static_cast<int>(rng.Below(kPool)));
         evo.Update({&layout, nn::ConstMatrixMap(batch.data(), layout.width, kBatch),
                     nn::ConstVectorMap(w.data(), kBatch)},
                    prio, rng);

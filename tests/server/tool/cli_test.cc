@@ -177,8 +177,8 @@ TEST_CASE("eval runs a trained checkpoint deterministically", "[cli]") {
   double q = 0, g = 0, bias = 0, abs_error = 0;
   long long steps = 0;
   REQUIRE(std::sscanf(critic.out.c_str() + at,
-                      "robot 0: mean Q %lf, mean return %lf, bias %lf, mean |error| %lf (%lld",
-                      &q, &g, &bias, &abs_error, &steps) == 5);
+                      "robot 0: mean Q %lf, mean return %lf, bias %lf, mean |error| %lf (%lld", &q,
+                      &g, &bias, &abs_error, &steps) == 5);
   CHECK(bias == Approx(q - g).margin(2e-3));
   CHECK(abs_error >= std::abs(bias) - 2e-3);
   // circle never ends early: 2 episodes of 500 steps, each counted while >= 200 steps are
