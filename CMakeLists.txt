@@ -46,6 +46,9 @@ pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 find_package(Eigen3 3.3 CONFIG REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(absl CONFIG REQUIRED)
+# oneDNN: bf16 matrix products (common/nn/bf16_gemm.h); its CPU runtime is OpenMP.
+find_package(dnnl CONFIG REQUIRED)
+find_package(OpenMP REQUIRED)
 
 # Warnings for our own targets only (generated and third-party code stay quiet).
 add_library(ubsrl_warnings INTERFACE)

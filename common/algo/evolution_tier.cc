@@ -70,6 +70,7 @@ EvolutionTier::EvolutionTier(const EnvDims& dims, const proto::AlgorithmConfig& 
     }
   }
   parts_.scalars.push_back({"evolution.lagrange", &lambda_});
+  SetPrecision(config, parts_);
 }
 
 void EvolutionTier::Step(nn::Adam& optimizer) {

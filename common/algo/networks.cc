@@ -24,6 +24,12 @@ nn::Mlp MakeNet(int in, const proto::NetworkConfig& config, int out, nn::Activat
   return net;
 }
 
+void SetPrecision(const proto::AlgorithmConfig& config, const CheckpointParts& parts) {
+  const nn::Precision p =
+      config.precision() == "bf16" ? nn::Precision::kBf16 : nn::Precision::kFp32;
+  for (const auto& [name, net] : parts.networks) net->set_precision(p);
+}
+
 float ClippedStep(nn::Adam& optimizer, float max_norm) {
   const nn::ParameterSet& set = optimizer.parameters();
   float norm = set.GradNorm();

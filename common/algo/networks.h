@@ -61,6 +61,10 @@ void SaveParts(const CheckpointParts& parts, proto::AlgorithmState* state);
 // Loads every part; the first missing or mismatched one is the error.
 absl::Status LoadParts(const proto::AlgorithmState& state, const CheckpointParts& parts);
 
+// Sets every network of `parts` to the products' precision that config.precision() names
+// ("bf16", else fp32; config_validation checks the name).
+void SetPrecision(const proto::AlgorithmConfig& config, const CheckpointParts& parts);
+
 // Named entries of a checkpoint.
 void SaveNetwork(const std::string& name, const nn::Mlp& net, proto::AlgorithmState* state);
 void SaveOptimizer(const std::string& name, const nn::Adam& adam, proto::AlgorithmState* state);

@@ -55,6 +55,7 @@ RecoveryTier::RecoveryTier(const EnvDims& dims, const proto::AlgorithmConfig& co
     parts_.scalars.insert(parts_.scalars.end(),
                           {{p + "lambda1", &r.lambda1}, {p + "lambda2", &r.lambda2}});
   }
+  SetPrecision(config, parts_);
 }
 
 void RecoveryTier::Step(nn::Adam& optimizer) {
@@ -82,6 +83,7 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
   const float bound = static_cast<float>(config_.safety_factor() * config_.trigger_threshold());
   const float alpha = static_cast<float>(config_.lyapunov_alpha());
   const float absorbing = 1.0f / (1.0f - gamma_c);  // sum of gamma_c^t, t >= 0
+  const bool clip = config_.lyapunov_target_clip();
   std::span<const float> weights(batch.weights.data(), n);
   std::span<float> grad(grad_.data(), n), td(td_.data(), n), target(target_.data(), n);
 
@@ -100,7 +102,7 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
   in_.SetActions(batch.actions());
   auto done = batch.done();
 
-  double lyap_loss = 0;
+  double lyap_loss = 0, clipped = 0;
   for (int i = 0; i < dims_.robots; ++i) {
     RobotNets& r = *robots_[i];
     // l_i = c_i + gamma_c (1 - d) L_i'(s', a')  (Eq. 22).
@@ -111,9 +113,14 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
       // Bootstrap only while robot i is still in danger at s': L_i is the discounted cost
       // until the robot is back in the safe set, the horizon of the UUB recovery.
       // A terminal s' is absorbing: its signal repeats forever.
+      // Signals are in [0, 1], so every true L_i is in [0, 1 / (1 - gamma_c)]: with
+      // lyapunov_target_clip L_i' is clipped to that bound, or an over-estimate feeds
+      // itself through the target (measured on formation_circle seed 2: loss 0.2 -> 2,850
+      // -> 94,000 from 518k steps).
       const float in_danger = next_trigger(b) >= m ? 1.0f : 0.0f;
-      target[b] = done(b) > 0.5f ? cost(b) * absorbing
-                                 : cost(b) + gamma_c * in_danger * lt(0, b);
+      const float next_l = clip ? std::min(lt(0, b), absorbing) : lt(0, b);
+      clipped += in_danger * (lt(0, b) > absorbing ? 1.0f : 0.0f);
+      target[b] = done(b) > 0.5f ? cost(b) * absorbing : cost(b) + gamma_c * in_danger * next_l;
     }
     auto h = r.lyap.Forward(in_.view());
     auto l = head_.Forward(h);
@@ -221,6 +228,7 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     nn::SoftUpdate(r->lyap, tau, &r->lyap_target);
   }
   lyap_loss_ = lyap_loss / dims_.robots;
+  lyap_clipped_ = clipped / (static_cast<double>(n) * dims_.robots);
   actor_loss_ = actor_loss / dims_.robots;
   cost_constraint_ = c1_sum / dims_.robots;
   decrease_constraint_ = c2_sum / dims_.robots;
@@ -236,6 +244,7 @@ void RecoveryTier::AppendMetrics(std::vector<Metric>* out) const {
   out->push_back({"recovery_loss", actor_loss_});
   out->push_back({"cost_constraint", cost_constraint_});
   out->push_back({"decrease_constraint", decrease_constraint_});
+  out->push_back({"lyapunov_clipped", lyap_clipped_});
   out->push_back({"lambda1", l1 / dims_.robots});
   out->push_back({"lambda2", l2 / dims_.robots});
 }

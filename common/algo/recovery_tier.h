@@ -9,6 +9,9 @@
 //     signal repeats forever, l_i = c_i / (1 - gamma_c). Without this, ending the episode
 //     by a collision (l = 1) looks cheaper than a slow recovery (measured on
 //     formation_circle: the recovery actor learned to leave the safe disc, 100% risk).
+//     With lyapunov_target_clip, L_i' there is min(L_i', 1 / (1 - gamma_c)) (ours): signals
+//     are in [0, 1], so that bounds every true L_i, and an over-estimate of L_i' would
+//     otherwise feed itself through the target.
 //     loss    importance-weighted MSE of L_i(s, a) against l_i              (Eq. 21)
 //     a'_k is what robot k would do at s': its target recovery actor rho_k' when its
 //     trigger at s' is >= m, else its target evolution actor mu_k'.
@@ -63,6 +66,7 @@ class RecoveryTier {
   nn::Mlp& rho(int robot) { return robots_[robot]->rho; }
   nn::Mlp& rho_target(int robot) { return robots_[robot]->rho_target; }
   nn::Mlp& lyapunov(int robot) { return robots_[robot]->lyap; }
+  nn::Mlp& lyapunov_target(int robot) { return robots_[robot]->lyap_target; }
   // Loss values of the last update, means over robots: Lyapunov MSE and the recovery
   // objective J of Eq. 17 divided by (1 + lambda1 + lambda2) (multipliers as they were).
   double lyapunov_loss() const { return lyap_loss_; }
@@ -102,6 +106,7 @@ class RecoveryTier {
   JointInput in_, next_in_, x_in_;
   nn::Matrix target_, grad_, td_, dy_, dl_, l_sa_, action_grad_, own_action_, mask_;
   double lyap_loss_ = 0, actor_loss_ = 0, cost_constraint_ = 0, decrease_constraint_ = 0;
+  double lyap_clipped_ = 0;  // fraction of the last batch's bootstraps above the bound
 };
 
 }  // namespace ubsrl::algo

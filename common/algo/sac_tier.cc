@@ -85,6 +85,7 @@ SacTier::SacTier(const EnvDims& dims, const proto::AlgorithmConfig& config, bool
   }
   parts_.scalars.insert(parts_.scalars.end(),
                         {{"sac.log_alpha", &log_alpha_}, {"sac.lagrange", &lambda_}});
+  SetPrecision(config, parts_);
 }
 
 void SacTier::Sample(const nn::ConstMatrixMap& out, int n, Rng& rng, nn::Matrix* a,

@@ -2,6 +2,7 @@ ubsrl_library(ubsrl_nn
   SOURCES
     activation.cc
     adam.cc
+    bf16_gemm.cc
     dense.cc
     gemm.cc
     grad_clip.cc
@@ -12,5 +13,5 @@ ubsrl_library(ubsrl_nn
     serialization.cc
     sum_of_squares.cc
     target_update.cc
-  DEPS ubsrl_common Eigen3::Eigen ubsrl_proto absl::status absl::statusor absl::str_format
+  DEPS ubsrl_common Eigen3::Eigen DNNL::dnnl OpenMP::OpenMP_CXX ubsrl_proto absl::status absl::statusor absl::str_format
        absl::strings)

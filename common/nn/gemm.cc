@@ -61,10 +61,17 @@ void Gemm(Transpose transpose_a, const ConstMatrixRef& a, Transpose transpose_b,
   const Index n = tb ? b.rows() : b.cols();
   UBSRL_CHECK((tb ? b.cols() : b.rows()) == k, "Gemm: inner dimensions differ");
   UBSRL_CHECK(c.rows() == m && c.cols() == n, "Gemm: output has the wrong shape");
-  if (update == GemmUpdate::kAssign) c.setZero();
-  if (m == 0 || n == 0 || k == 0) return;
+  if (m == 0 || n == 0 || k == 0) {
+    if (update == GemmUpdate::kAssign) c.setZero();
+    return;
+  }
   gemm_flops += static_cast<uint64_t>(2 * m * n * k);
+  if (workspace->precision_ == Precision::kBf16 && m * n * k >= kBf16MinMacs) {
+    workspace->bf16_.Run(ta, a, tb, b, update == GemmUpdate::kAdd, c);
+    return;
+  }
 
+  if (update == GemmUpdate::kAssign) c.setZero();
   Blocking blocking(m, n, k);
   Grow(&workspace->lhs_, blocking.lhs_size());
   Grow(&workspace->rhs_, blocking.rhs_size());

@@ -13,12 +13,19 @@
 
 #include <cstdint>
 
+#include "common/nn/bf16_gemm.h"
 #include "common/nn/eigen_types.h"
 
 namespace ubsrl::nn {
 
 enum class Transpose { kNo, kYes };
 enum class GemmUpdate { kAssign, kAdd };
+
+// The arithmetic of a workspace's products. kBf16 (bf16_gemm.h: bf16 operands, fp32 sums)
+// applies to products of at least kBf16MinMacs multiply-adds; smaller ones (acting on one
+// observation, 256 x 256 x 1) stay fp32, where oneDNN's per-call cost would dominate.
+enum class Precision { kFp32, kBf16 };
+inline constexpr Index kBf16MinMacs = Index{1} << 18;
 
 // Packing buffers for Gemm(). Grows on demand; never shrinks.
 class GemmWorkspace {
@@ -32,12 +39,17 @@ class GemmWorkspace {
   // Bytes held by the two buffers.
   Index bytes() const { return (lhs_.size() + rhs_.size()) * Index{sizeof(float)}; }
 
+  Precision precision() const { return precision_; }
+  void set_precision(Precision precision) { precision_ = precision; }
+
  private:
   friend void Gemm(Transpose, const ConstMatrixRef&, Transpose, const ConstMatrixRef&, GemmUpdate,
                    MatrixRef, GemmWorkspace*);
 
   Vector lhs_;  // Eigen's "blockA" (aligned to EIGEN_MAX_ALIGN_BYTES by Eigen's allocator)
   Vector rhs_;  // Eigen's "blockB"
+  Precision precision_ = Precision::kFp32;
+  Bf16Gemm bf16_;
 };
 
 // Floating-point operations (2 m n k per product) done by Gemm() in this thread so far:

@@ -71,6 +71,10 @@ class Mlp {
 
   void ZeroGrad() { grads_.setZero(); }
 
+  // The arithmetic of this network's products (gemm.h); fp32 unless set. A copy keeps it.
+  Precision precision() const { return workspace_.precision(); }
+  void set_precision(Precision precision) { workspace_.set_precision(precision); }
+
   VectorMap parameters() { return VectorMap(params_.data(), params_.size()); }
   ConstVectorMap parameters() const { return ConstVectorMap(params_.data(), params_.size()); }
   VectorMap gradients() { return VectorMap(grads_.data(), grads_.size()); }

@@ -10,9 +10,13 @@
 // FLOPs are counted exactly: every matrix product goes through nn::Gemm, which counts
 // 2 m n k per call. Elementwise work (activations, Adam) is time but not counted.
 //
-//   ubsrl-bench-learner [--seconds S] [--json]
+//   - with --precision bf16 (or both), the same updates with algorithm.precision "bf16"
+//     (bf16 operands, fp32 sums: common/nn/bf16_gemm.h), next to the bf16 GEMM rate.
+//
+//   ubsrl-bench-learner [--seconds S] [--algo ubsrl,td3] [--precision fp32|bf16|both] [--json]
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -27,6 +31,10 @@
 
 ABSL_FLAG(double, seconds, 2.0, "timed seconds per configuration");
 ABSL_FLAG(bool, json, false, "print JSON");
+ABSL_FLAG(std::vector<std::string>, algo, std::vector<std::string>({"ubsrl", "td3"}),
+          "algorithms to measure (comma-separated)");
+ABSL_FLAG(std::string, precision, "fp32",
+          "products' arithmetic: fp32, bf16 (algorithm.precision) or both");
 
 namespace ubsrl::algo {
 namespace {
@@ -34,15 +42,16 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 struct Row {
-  std::string algo;
+  std::string algo, precision;
   int robots, width;
   double updates_per_second, gflops;
 };
 
-double GemmRate(double seconds) {
+double GemmRate(double seconds, nn::Precision precision) {
   nn::Matrix a = nn::Matrix::Random(512, 256), b = nn::Matrix::Random(256, 256);
   nn::Matrix c(512, 256);
   nn::GemmWorkspace ws;
+  ws.set_precision(precision);
   double best = 0;
   for (int rep = 0; rep < 5; ++rep) {
     nn::Gemm(nn::Transpose::kNo, a, nn::Transpose::kNo, b, nn::GemmUpdate::kAssign, c, &ws);
@@ -59,16 +68,22 @@ double GemmRate(double seconds) {
   return best;
 }
 
-Row Measure(const std::string& algo, int robots, int width, double seconds) {
+Row Measure(const std::string& algo, const std::string& precision, int robots, int width,
+            double seconds) {
   const EnvDims dims{.robots = robots, .obs = 60, .state = 60 * robots, .action = 2};
   proto::AlgorithmConfig config;
   config.set_algo(algo);
+  config.set_precision(precision);
   config.set_batch_size(512);
   for (auto* n : {config.mutable_actor(), config.mutable_critic(), config.mutable_lyapunov()}) {
     n->add_hidden(width);
     n->add_hidden(width);
   }
   auto made = MakeAlgorithm(config, dims, 1);
+  if (!made.ok()) {
+    std::fprintf(stderr, "ubsrl-bench-learner: %s\n", made.status().ToString().c_str());
+    std::exit(2);
+  }
   Algorithm& a = **made;
   const TransitionLayout layout(dims);
   nn::Matrix rows = nn::Matrix::Random(layout.width, 512);
@@ -94,7 +109,7 @@ Row Measure(const std::string& algo, int robots, int width, double seconds) {
     elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
   }
   const double flops = static_cast<double>(nn::GemmFlops() - flops0);
-  return {algo, robots, width, n / elapsed, flops / elapsed / 1e9};
+  return {algo, precision, robots, width, n / elapsed, flops / elapsed / 1e9};
 }
 
 }  // namespace
@@ -102,43 +117,70 @@ Row Measure(const std::string& algo, int robots, int width, double seconds) {
 
 int main(int argc, char** argv) {
   ubsrl::TuneMallocForThroughput();
-  absl::SetProgramUsageMessage("ubsrl-bench-learner [--seconds S] [--json]");
+  absl::SetProgramUsageMessage(
+      "ubsrl-bench-learner [--seconds S] [--precision fp32|bf16|both] [--json]");
   absl::ParseCommandLine(argc, argv);
   const double seconds = absl::GetFlag(FLAGS_seconds);
   if (!(seconds > 0)) {
     std::fprintf(stderr, "ubsrl-bench-learner: --seconds must be > 0\n");
     return 2;
   }
-  const double gemm = ubsrl::algo::GemmRate(seconds);
+  const std::string precision = absl::GetFlag(FLAGS_precision);
+  std::vector<std::string> precisions;
+  if (precision == "fp32" || precision == "both") precisions.push_back("fp32");
+  if (precision == "bf16" || precision == "both") precisions.push_back("bf16");
+  if (precisions.empty()) {
+    std::fprintf(stderr, "ubsrl-bench-learner: --precision must be fp32, bf16 or both\n");
+    return 2;
+  }
+  if (precisions.back() == "bf16" && !ubsrl::nn::Bf16Supported()) {
+    std::fprintf(stderr, "ubsrl-bench-learner: bf16 needs a CPU with AVX512-BF16\n");
+    return 2;
+  }
+  const bool json = absl::GetFlag(FLAGS_json);
+  // The efficiency figure is against the fp32 GEMM, the rate Eigen reaches on this core.
+  const double gemm = ubsrl::algo::GemmRate(seconds, ubsrl::nn::Precision::kFp32);
+  double gemm_bf16 = 0;
+  if (precisions.back() == "bf16") {
+    gemm_bf16 = ubsrl::algo::GemmRate(seconds, ubsrl::nn::Precision::kBf16);
+  }
   std::vector<ubsrl::algo::Row> rows;
-  for (const char* algo : {"ubsrl", "td3"}) {
-    for (int robots : {1, 3}) {
-      for (int width : {64, 256}) {
-        rows.push_back(ubsrl::algo::Measure(algo, robots, width, seconds));
-        const auto& r = rows.back();
-        if (!absl::GetFlag(FLAGS_json)) {
-          std::printf(
-              "%-6s robots %d width %3d: %8.1f updates/s  %6.1f GFLOP/s  (%3.0f%% of GEMM)\n",
-              r.algo.c_str(), r.robots, r.width, r.updates_per_second, r.gflops,
-              100 * r.gflops / gemm);
-          std::fflush(stdout);
+  for (const std::string& p : precisions) {
+    for (const std::string& algo : absl::GetFlag(FLAGS_algo)) {
+      for (int robots : {1, 3}) {
+        for (int width : {64, 256}) {
+          rows.push_back(ubsrl::algo::Measure(algo, p, robots, width, seconds));
+          const auto& r = rows.back();
+          if (!json) {
+            std::printf(
+                "%-6s %s robots %d width %3d: %8.1f updates/s  %6.1f GFLOP/s  (%3.0f%% of fp32 "
+                "GEMM)\n",
+                r.algo.c_str(), r.precision.c_str(), r.robots, r.width, r.updates_per_second,
+                r.gflops, 100 * r.gflops / gemm);
+            std::fflush(stdout);
+          }
         }
       }
     }
   }
-  if (absl::GetFlag(FLAGS_json)) {
-    std::printf("{\"gemm_gflops\": %.1f, \"batch\": 512, \"updates\": [\n", gemm);
+  if (json) {
+    std::printf(
+        "{\"gemm_gflops\": %.1f, \"gemm_bf16_gflops\": %.1f, \"batch\": 512, "
+        "\"updates\": [\n",
+        gemm, gemm_bf16);
     for (size_t i = 0; i < rows.size(); ++i) {
       const auto& r = rows[i];
       std::printf(
-          "  {\"algo\": \"%s\", \"robots\": %d, \"width\": %d, \"updates_per_second\": "
-          "%.1f, \"gflops\": %.1f, \"fraction_of_gemm\": %.3f}%s\n",
-          r.algo.c_str(), r.robots, r.width, r.updates_per_second, r.gflops, r.gflops / gemm,
-          i + 1 < rows.size() ? "," : "");
+          "  {\"algo\": \"%s\", \"precision\": \"%s\", \"robots\": %d, \"width\": %d, "
+          "\"updates_per_second\": %.1f, \"gflops\": %.1f, \"fraction_of_gemm\": %.3f}%s\n",
+          r.algo.c_str(), r.precision.c_str(), r.robots, r.width, r.updates_per_second, r.gflops,
+          r.gflops / gemm, i + 1 < rows.size() ? "," : "");
     }
     std::printf("]}\n");
   } else {
-    std::printf("single-core GEMM 512x256*256x256: %.1f GFLOP/s\n", gemm);
+    std::printf("single-core GEMM 512x256*256x256: %.1f GFLOP/s fp32", gemm);
+    if (gemm_bf16 > 0) std::printf(", %.1f GFLOP/s bf16", gemm_bf16);
+    std::printf("\n");
   }
   return 0;
 }

@@ -222,4 +222,58 @@ TEST_CASE("updates allocate nothing after warm-up", "[algo][alloc]") {
   }
 }
 
+TEST_CASE("bf16 updates track the fp32 ones from the same initial weights", "[algo][bf16]") {
+  // 64-wide layers at batch 512: the hidden products (64 x 64 x 512) run in bf16, so the
+  // two runs differ, but only by bf16 rounding (relative 2^-8 per operand).
+  constexpr int kBig = 512;
+  const TransitionLayout layout(kDims);
+  nn::Matrix rows(layout.width, kBig);
+  Rng data_rng(5);
+  for (Eigen::Index i = 0; i < rows.size(); ++i) {
+    rows.data()[i] = static_cast<float>(data_rng.Uniform(-1, 1));
+  }
+  rows.row(layout.done).setZero();
+  const nn::Vector weights = nn::Vector::Ones(kBig);
+  const Batch batch{&layout, nn::ConstMatrixMap(rows.data(), layout.width, kBig),
+                    nn::ConstVectorMap(weights.data(), kBig)};
+  for (const char* name : kAll) {
+    INFO(name);
+    auto run = [&](const std::string& precision) {
+      proto::AlgorithmConfig c = Config(name);
+      c.set_batch_size(kBig);
+      for (auto* n : {c.mutable_actor(), c.mutable_critic(), c.mutable_lyapunov()}) {
+        n->clear_hidden();
+        n->add_hidden(64);
+        n->add_hidden(64);
+      }
+      c.set_precision(precision);
+      auto a = MakeAlgorithm(c, kDims, 7);
+      REQUIRE(a.ok());
+      std::vector<float> prio(kBig);
+      Rng rng(2);
+      for (int k = 0; k < 4; ++k) {
+        (*a)->UpdateSafe(batch, prio, rng);
+        (*a)->UpdateUnsafe(batch, prio, rng);
+      }
+      std::vector<Metric> metrics;
+      (*a)->AppendMetrics(&metrics);
+      std::vector<Tier> tiers(kDims.robots);
+      return std::make_pair(metrics,
+                            Actions(**a, std::vector<float>(kDims.robots * kDims.obs, 0.2f),
+                                    {0.0f, 0.9f, 0.0f}, &tiers));
+    };
+    const auto [m32, act32] = run("fp32");
+    const auto [m16, act16] = run("bf16");
+    REQUIRE(m32.size() == m16.size());
+    bool any_differs = false;
+    for (size_t i = 0; i < m32.size(); ++i) {
+      INFO(m32[i].name);
+      CHECK(m16[i].value == Approx(m32[i].value).epsilon(0.05).margin(1e-3));
+      any_differs = any_differs || m16[i].value != m32[i].value;
+    }
+    CHECK(any_differs);
+    for (size_t j = 0; j < act32.size(); ++j) CHECK(act16[j] == Approx(act32[j]).margin(0.02));
+  }
+}
+
 }  // namespace ubsrl::algo

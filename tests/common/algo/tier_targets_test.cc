@@ -3,6 +3,7 @@
 // when a robot is in danger at s' (DESIGN §4; recovery_tier.h, evolution_tier.h).
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "common/algo/evolution_tier.h"
@@ -60,13 +61,38 @@ struct Rows {
   nn::Vector w;
 };
 
+// The value of metric `name` in `rec`'s last update.
+double MetricValue(const RecoveryTier& rec, const std::string& name) {
+  std::vector<Metric> metrics;
+  rec.AppendMetrics(&metrics);
+  for (const Metric& m : metrics) {
+    if (m.name == name) return m.value;
+  }
+  FAIL("no metric " << name);
+  return 0;
+}
+
 // Fits the Lyapunov critic to `rows` for `updates` steps; returns the mean L(s, a).
-double FitLyapunov(const Rows& rows, int updates) {
+// `feature_scale` multiplies the last layer of L and L' first (L = sum h^2 grows by its
+// square); `first_clipped` receives the first update's fraction of bootstraps above the
+// bound; `clip` is lyapunov_target_clip.
+double FitLyapunov(const Rows& rows, int updates, float feature_scale = 1.0f,
+                   double* first_clipped = nullptr, bool clip = true) {
   Rng init(5);
-  EvolutionTier evo(kDims, Config(), true, false, init);
-  RecoveryTier rec(kDims, Config(), &evo, init);
+  proto::AlgorithmConfig config = Config();
+  config.set_lyapunov_target_clip(clip);
+  EvolutionTier evo(kDims, config, true, false, init);
+  RecoveryTier rec(kDims, config, &evo, init);
+  for (nn::Mlp* net : {&rec.lyapunov(0), &rec.lyapunov_target(0)}) {
+    const int last = net->num_layers() - 1;
+    net->weight(last) *= feature_scale;
+    net->bias(last) *= feature_scale;
+  }
   std::vector<float> prio(kBatch);
-  for (int u = 0; u < updates; ++u) rec.Update(rows.view(), prio);
+  for (int u = 0; u < updates; ++u) {
+    rec.Update(rows.view(), prio);
+    if (u == 0 && first_clipped != nullptr) *first_clipped = MetricValue(rec, "lyapunov_clipped");
+  }
   double mean = 0;
   for (int b = 0; b < kBatch; ++b) mean += rows.Lyapunov(rec, b) / kBatch;
   return mean;
@@ -83,6 +109,25 @@ TEST_CASE("a terminal s' is absorbing for the Lyapunov critic", "[algo][targets]
   CHECK(terminal == Approx(10.0).epsilon(0.1));
   // lyapunov_on_trigger (the default): the signal is the next trigger, 0.3.
   CHECK(recovered == Approx(0.3).epsilon(0.15));
+}
+
+TEST_CASE("lyapunov_target_clip bounds the Lyapunov bootstrap by 1 / (1 - gamma_c)",
+          "[algo][targets]") {
+  // Robot in danger at s' with signal 1 forever: the true L is 1 / (1 - 0.9) = 10. L and L'
+  // start near 10^4 (features x 30). Clipped, the target is <= 10 from the first update and
+  // L comes down within 1,500 updates; unclipped, the target tracks L' and shrinks by only
+  // (1 - tau (1 - gamma_c)) = 0.995 per update.
+  const Rows stuck(3, 0.0f, 1.0f, 0.9f, 1.0f);
+  double first_clipped = -1;
+  const double scaled = FitLyapunov(stuck, 1500, 30.0f, &first_clipped);
+  CHECK(first_clipped > 0.9);
+  CHECK(scaled == Approx(10.0).epsilon(0.15));
+  // lyapunov_target_clip off (the default): still far above 10 (measured 55).
+  CHECK(FitLyapunov(stuck, 1500, 30.0f, nullptr, false) > 20.0);
+  // At the usual initial scale (L' well under 10) nothing is clipped.
+  double plain_clipped = -1;
+  FitLyapunov(stuck, 1, 1.0f, &plain_clipped);
+  CHECK(plain_clipped == 0.0);
 }
 
 TEST_CASE("the evolution critic bootstraps from the tier that acts at s'", "[algo][targets]") {

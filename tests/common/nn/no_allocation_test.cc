@@ -58,11 +58,13 @@ struct Learner {
   Matrix td = Matrix::Zero(1, kBatch);
   Matrix dq = Matrix::Constant(1, kBatch, -1.0f / kBatch);
 
-  explicit Learner(Rng* rng) : x(RandomMatrix(rng, kObs + kAct, kBatch)) {
+  explicit Learner(Rng* rng, Precision precision = Precision::kFp32)
+      : x(RandomMatrix(rng, kObs + kAct, kBatch)) {
     InitUniformFanIn(rng, &critic);
     InitUniformFanIn(rng, &actor);
     InitUniformFanIn(rng, &lyapunov);
     HardUpdate(critic, &target_critic);
+    for (Mlp* net : {&critic, &target_critic, &actor, &lyapunov}) net->set_precision(precision);
   }
 
   // Critic: weighted MSE on the batch; actor: ascend Q(s, mu(s)); Lyapunov: MSE on sum of
@@ -128,6 +130,28 @@ TEST_CASE("Training steps allocate nothing after construction at the max batch",
     CHECK(counter.news() == 0);
     CHECK(counter.mallocs() == 0);
   }
+  CHECK(learner.critic.parameters().allFinite());
+  CHECK(learner.actor.parameters().allFinite());
+}
+
+TEST_CASE("bf16 training steps allocate no buffers once each product shape has run",
+          "[nn][allocation][bf16]") {
+  // bf16_gemm.h: the first product of each shape builds its oneDNN primitive and grows the
+  // operand buffers. After that only oneDNN's execute allocates: the small maps it builds
+  // of each call's arguments (measured: 6 per product, 48 with accumulation). The count
+  // per step is therefore the same every step (nothing grows) and bounded.
+  Rng rng(73);
+  Learner learner(&rng, Precision::kBf16);
+  learner.Step(kBatch);
+  std::vector<long> per_step;
+  per_step.reserve(5);
+  for (int i = 0; i < 5; ++i) {
+    const AllocationCounter counter;
+    learner.Step(kBatch);
+    per_step.push_back(counter.news() + counter.mallocs());
+  }
+  for (long n : per_step) CHECK(n == per_step[0]);
+  CHECK(per_step[0] < 2000);
   CHECK(learner.critic.parameters().allFinite());
   CHECK(learner.actor.parameters().allFinite());
 }

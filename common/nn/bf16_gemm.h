@@ -1,0 +1,50 @@
+// Mixed-precision matrix products: operands rounded to bfloat16 (round to nearest even),
+// products accumulated and stored in float32, by oneDNN's matmul (Debian's libdnnl, whose
+// AVX512-BF16 kernels run two multiply-adds per fp32 lane per instruction; Eigen 3.4 has no
+// bf16 kernel). The same contract as Gemm() (gemm.h), with the precision of bf16 inputs:
+// each product term carries a relative error of up to 2^-8 per operand, sums are exact
+// fp32 accumulations.
+//
+// Bf16Gemm keeps one oneDNN primitive per product shape it has seen (created on first use:
+// that call allocates) plus the bf16 copies of the operands and oneDNN's scratchpad, so
+// repeated shapes allocate nothing. oneDNN runs single-threaded here: the caller's thread
+// is the one core this product gets (the learner and actors own their cores).
+//
+// Thread-safety: one thread at a time per Bf16Gemm. The cache (and oneDNN's engine) is
+// made on the first Run(); copying gives an empty one.
+#ifndef UBSRL_COMMON_NN_BF16_GEMM_H_
+#define UBSRL_COMMON_NN_BF16_GEMM_H_
+
+#include <memory>
+
+#include "common/nn/eigen_types.h"
+
+namespace ubsrl::nn {
+
+// Whether this CPU runs oneDNN's bf16 matmul in hardware (AVX512-BF16 or AMX). Without it
+// oneDNN emulates bf16 and is slower than Eigen's fp32; callers report that as an error.
+bool Bf16Supported();
+
+class Bf16Gemm {
+ public:
+  Bf16Gemm();
+  ~Bf16Gemm();
+  Bf16Gemm(const Bf16Gemm&);
+  Bf16Gemm& operator=(const Bf16Gemm&);
+  Bf16Gemm(Bf16Gemm&&) noexcept;
+  Bf16Gemm& operator=(Bf16Gemm&&) noexcept;
+
+  // C = op(A) * op(B), or C += op(A) * op(B) when `accumulate`; op(X) = X^T when its
+  // transpose flag is set. Called by Gemm() (gemm.h), which has checked the shapes; C must
+  // not alias A or B.
+  void Run(bool transpose_a, const ConstMatrixRef& a, bool transpose_b, const ConstMatrixRef& b,
+           bool accumulate, MatrixRef c);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace ubsrl::nn
+
+#endif  // UBSRL_COMMON_NN_BF16_GEMM_H_
