@@ -121,7 +121,8 @@ absl::Status ValidateAlgorithmFields(const proto::AlgorithmConfig& c) {
   }
 
   UBSRL_RETURN_IF_ERROR(InOpenClosedUnit("algorithm.trigger_threshold", c.trigger_threshold()));
-  UBSRL_RETURN_IF_ERROR(InOpenClosedUnit("algorithm.gamma_cost", c.gamma_cost()));
+  // < 1: a terminal s' is worth c / (1 - gamma_cost), and the clip bound is the same value.
+  UBSRL_RETURN_IF_ERROR(InOpenUnit("algorithm.gamma_cost", c.gamma_cost()));
   UBSRL_RETURN_IF_ERROR(Positive("algorithm.safety_factor", c.safety_factor()));
   UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.lyapunov_alpha", c.lyapunov_alpha()));
   UBSRL_RETURN_IF_ERROR(Positive("algorithm.lambda_lr", c.lambda_lr()));

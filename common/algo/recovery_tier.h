@@ -106,7 +106,9 @@ class RecoveryTier {
   JointInput in_, next_in_, x_in_;
   nn::Matrix target_, grad_, td_, dy_, dl_, l_sa_, action_grad_, own_action_, mask_;
   double lyap_loss_ = 0, actor_loss_ = 0, cost_constraint_ = 0, decrease_constraint_ = 0;
-  double lyap_clipped_ = 0;  // fraction of the last batch's bootstraps above the bound
+  // Of the last batch's targets that bootstrap from L_i' (in danger at s', not terminal),
+  // the fraction whose L_i' was above 1 / (1 - gamma_c) (clipped or not).
+  double lyap_clipped_ = 0;
 };
 
 }  // namespace ubsrl::algo

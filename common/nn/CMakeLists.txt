@@ -13,5 +13,7 @@ ubsrl_library(ubsrl_nn
     serialization.cc
     sum_of_squares.cc
     target_update.cc
-  DEPS ubsrl_common Eigen3::Eigen DNNL::dnnl OpenMP::OpenMP_CXX ubsrl_proto absl::status absl::statusor absl::str_format
+  DEPS ubsrl_common Eigen3::Eigen ubsrl_proto absl::status absl::statusor absl::str_format
        absl::strings)
+# oneDNN stays behind bf16_gemm.cc: no -fopenmp or oneDNN headers for our other targets.
+target_link_libraries(ubsrl_nn PRIVATE DNNL::dnnl OpenMP::OpenMP_CXX)

@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <vector>
 
@@ -16,11 +17,13 @@ namespace {
 using Bf16 = uint16_t;
 using dnnl::memory;
 
-// Round to nearest even; a NaN stays a (quiet) NaN.
+// Round to nearest even; a NaN stays a (quiet) NaN; a denormal becomes a signed zero, as
+// the AVX512-BF16 instruction below treats denormal inputs.
 inline Bf16 ToBf16(float x) {
   uint32_t u;
   std::memcpy(&u, &x, sizeof(u));
   if ((u & 0x7fffffffu) > 0x7f800000u) return static_cast<Bf16>((u >> 16) | 0x40u);
+  if ((u & 0x7f800000u) == 0) return static_cast<Bf16>((u >> 16) & 0x8000u);
   u += 0x7fffu + ((u >> 16) & 1u);
   return static_cast<Bf16>(u >> 16);
 }
@@ -69,6 +72,8 @@ struct Bf16Gemm::State {
     memory src, weights, dst, scratchpad;
   };
 
+  // Constructed on a Bf16Gemm's first Run() (which catches nothing: making a CPU engine
+  // and stream only fails when oneDNN itself cannot run, and then terminating is right).
   dnnl::engine engine{dnnl::engine::kind::cpu, 0};
   dnnl::stream stream{engine};
   std::vector<Entry> entries;
@@ -79,6 +84,18 @@ struct Bf16Gemm::State {
     for (Entry& e : entries) {
       if (e.key == key) return e;
     }
+    try {
+      return Create(key);
+    } catch (const dnnl::error& e) {
+      // A library exception, caught at its edge: a shape or CPU oneDNN cannot serve is a
+      // programming or deployment error (config validation checks the CPU first).
+      std::fprintf(stderr, "oneDNN: %s (status %d)\n", e.what(), static_cast<int>(e.status));
+      UBSRL_CHECK(false, "oneDNN could not create a bf16 matmul");
+      throw;
+    }
+  }
+
+  Entry& Create(const Key& key) {
     const auto bf16 = memory::data_type::bf16;
     const memory::dim m = key.m, n = key.n, k = key.k;
     const memory::desc s_desc({n, k}, bf16, key.tb ? memory::dims{1, n} : memory::dims{k, 1});
@@ -120,6 +137,9 @@ Bf16Gemm& Bf16Gemm::operator=(Bf16Gemm&&) noexcept = default;
 
 void Bf16Gemm::Run(bool transpose_a, const ConstMatrixRef& a, bool transpose_b,
                    const ConstMatrixRef& b, bool accumulate, MatrixRef c) {
+  // oneDNN fixes a primitive's thread count when it is created, from this thread's OpenMP
+  // setting, so this must precede Find().
+  omp_set_num_threads(1);
   if (state_ == nullptr) state_ = std::make_unique<State>();
   State& s = *state_;
   const Key key{.m = c.rows(),
@@ -144,7 +164,6 @@ void Bf16Gemm::Run(bool transpose_a, const ConstMatrixRef& a, bool transpose_b,
                                   {DNNL_ARG_WEIGHTS, e.weights.get()},
                                   {DNNL_ARG_DST, e.dst.get()},
                                   {DNNL_ARG_SCRATCHPAD, e.scratchpad.get()}};
-  omp_set_num_threads(1);
   const dnnl_status_t status = dnnl_primitive_execute(e.matmul.get(), s.stream.get(), 4, args);
   UBSRL_CHECK(status == dnnl_success, "oneDNN matmul failed");
   s.stream.wait();

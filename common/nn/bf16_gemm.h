@@ -5,10 +5,12 @@
 // each product term carries a relative error of up to 2^-8 per operand, sums are exact
 // fp32 accumulations.
 //
-// Bf16Gemm keeps one oneDNN primitive per product shape it has seen (created on first use:
-// that call allocates) plus the bf16 copies of the operands and oneDNN's scratchpad, so
-// repeated shapes allocate nothing. oneDNN runs single-threaded here: the caller's thread
-// is the one core this product gets (the learner and actors own their cores).
+// Bf16Gemm keeps one oneDNN primitive per product shape it has seen (created on first use)
+// plus the bf16 copies of the operands and oneDNN's scratchpad, so a repeated shape grows
+// no buffer. It is NOT allocation-free: oneDNN's execute builds small maps of each call's
+// arguments (measured: 6 allocations per product, 48 with accumulation); the fp32 path of
+// gemm.h is the allocation-free one. oneDNN runs single-threaded here: Run() sets the
+// calling thread's OpenMP thread count to 1 (that thread's one core is the product's).
 //
 // Thread-safety: one thread at a time per Bf16Gemm. The cache (and oneDNN's engine) is
 // made on the first Run(); copying gives an empty one.

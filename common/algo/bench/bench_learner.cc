@@ -13,7 +13,8 @@
 //   - with --precision bf16 (or both), the same updates with algorithm.precision "bf16"
 //     (bf16 operands, fp32 sums: common/nn/bf16_gemm.h), next to the bf16 GEMM rate.
 //
-//   ubsrl-bench-learner [--seconds S] [--algo ubsrl,td3] [--precision fp32|bf16|both] [--json]
+//   ubsrl-bench-learner [--seconds S] [--algo ubsrl,td3] [--robots 1,3] [--widths 64,256]
+//                       [--precision fp32|bf16|both] [--json]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -23,6 +24,7 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
+#include "absl/strings/numbers.h"
 #include "common/algo/algorithm.h"
 #include "common/algo/transition.h"
 #include "common/malloc_tuning.h"
@@ -33,6 +35,10 @@ ABSL_FLAG(double, seconds, 2.0, "timed seconds per configuration");
 ABSL_FLAG(bool, json, false, "print JSON");
 ABSL_FLAG(std::vector<std::string>, algo, std::vector<std::string>({"ubsrl", "td3"}),
           "algorithms to measure (comma-separated)");
+ABSL_FLAG(std::vector<std::string>, robots, std::vector<std::string>({"1", "3"}),
+          "robot counts to measure (comma-separated)");
+ABSL_FLAG(std::vector<std::string>, widths, std::vector<std::string>({"64", "256"}),
+          "hidden-layer widths to measure (comma-separated)");
 ABSL_FLAG(std::string, precision, "fp32",
           "products' arithmetic: fp32, bf16 (algorithm.precision) or both");
 
@@ -118,7 +124,8 @@ Row Measure(const std::string& algo, const std::string& precision, int robots, i
 int main(int argc, char** argv) {
   ubsrl::TuneMallocForThroughput();
   absl::SetProgramUsageMessage(
-      "ubsrl-bench-learner [--seconds S] [--precision fp32|bf16|both] [--json]");
+      "ubsrl-bench-learner [--seconds S] [--algo ubsrl,td3] [--robots 1,3] [--widths 64,256] "
+      "[--precision fp32|bf16|both] [--json]");
   absl::ParseCommandLine(argc, argv);
   const double seconds = absl::GetFlag(FLAGS_seconds);
   if (!(seconds > 0)) {
@@ -138,6 +145,19 @@ int main(int argc, char** argv) {
     return 2;
   }
   const bool json = absl::GetFlag(FLAGS_json);
+  std::vector<int> counts, widths;
+  for (const auto& [flag, out] : {std::pair{absl::GetFlag(FLAGS_robots), &counts},
+                                  std::pair{absl::GetFlag(FLAGS_widths), &widths}}) {
+    for (const std::string& v : flag) {
+      int n = 0;
+      if (!absl::SimpleAtoi(v, &n) || n < 1 || n > 4096) {
+        std::fprintf(stderr, "ubsrl-bench-learner: '%s' is not a robot count or width\n",
+                     v.c_str());
+        return 2;
+      }
+      out->push_back(n);
+    }
+  }
   // The efficiency figure is against the fp32 GEMM, the rate Eigen reaches on this core.
   const double gemm = ubsrl::algo::GemmRate(seconds, ubsrl::nn::Precision::kFp32);
   double gemm_bf16 = 0;
@@ -147,8 +167,8 @@ int main(int argc, char** argv) {
   std::vector<ubsrl::algo::Row> rows;
   for (const std::string& p : precisions) {
     for (const std::string& algo : absl::GetFlag(FLAGS_algo)) {
-      for (int robots : {1, 3}) {
-        for (int width : {64, 256}) {
+      for (int robots : counts) {
+        for (int width : widths) {
           rows.push_back(ubsrl::algo::Measure(algo, p, robots, width, seconds));
           const auto& r = rows.back();
           if (!json) {

@@ -4,10 +4,14 @@
 Same update as common/algo (batch 512, 60-dim observations per robot, 2-dim actions, two
 hidden layers of the given width, twin centralised critics, target smoothing, actor every
 2nd update, Adam, soft targets), in fp32 and under CPU bf16 autocast (torch.autocast
-"cpu", bfloat16: the products in bf16 through oneDNN, as ubsrl's precision "bf16").
-Needs Debian's python3-torch (1.13); not part of the build or the tests.
+"cpu", bfloat16: the products in bf16 through oneDNN, as ubsrl's precision "bf16", but
+autocast also rounds the small output layers that ubsrl keeps in fp32). Gradient norms are
+clipped at 10 as in ubsrl's default. Needs Debian's python3-torch (1.13); not part of the
+build or the tests. OpenBLAS (PyTorch's fp32 BLAS here) detects this CPU as Haswell; its
+SkylakeX kernels were faster, so the README's figures use
 
-    taskset -c 0 /usr/bin/python3 common/algo/bench/pytorch_td3.py [--seconds S]
+    OPENBLAS_CORETYPE=SKYLAKEX OPENBLAS_NUM_THREADS=1 taskset -c 0 \
+      /usr/bin/python3 common/algo/bench/pytorch_td3.py [--seconds S]
 """
 import argparse
 import time
@@ -49,36 +53,50 @@ def measure(robots, width, bf16, seconds):
     w = torch.ones(batch, 1)
     step = [0]
 
+    def autocast():
+        return torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16)
+
     def update():
-        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
-            with torch.no_grad():
-                nxt = []
-                for k in range(robots):
-                    noise = (torch.randn(batch, act) * 0.2).clamp(-0.5, 0.5)
-                    nxt.append((actor_t[k](o2[:, k]) + noise).clamp(-1, 1))
-                x2 = torch.cat([s2] + nxt, 1)
+        # One autocast region per phase, so no phase reuses bf16 weight copies cast before
+        # an optimizer step.
+        with torch.no_grad(), autocast():
+            nxt = []
+            for k in range(robots):
+                noise = (torch.randn(batch, act) * 0.2).clamp(-0.5, 0.5)
+                nxt.append((actor_t[k](o2[:, k]).float() + noise).clamp(-1, 1))
+            x2 = torch.cat([s2] + nxt, 1)
+            targets = []
             for i in range(robots):
-                with torch.no_grad():
-                    q_t = torch.min(critic_t[i][0](x2), critic_t[i][1](x2)).float()
-                    y = r[:, i:i + 1] + 0.99 * (1 - d) * q_t
-                x = torch.cat([s, a], 1)
-                loss = sum((w * (c(x).float() - y) ** 2).mean() for c in critics[i])
-                c_opt[i].zero_grad()
-                loss.backward()
-                c_opt[i].step()
-            if step[0] % 2 == 0:
-                for i in range(robots):
+                q_t = torch.min(critic_t[i][0](x2), critic_t[i][1](x2)).float()
+                targets.append(r[:, i:i + 1] + 0.99 * (1 - d) * q_t)
+        x = torch.cat([s, a], 1)
+        for i in range(robots):
+            with autocast():
+                loss = sum((w * (c(x).float() - targets[i]) ** 2).mean() for c in critics[i])
+            c_opt[i].zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(
+                list(critics[i][0].parameters()) + list(critics[i][1].parameters()), 10.0)
+            c_opt[i].step()
+        if step[0] % 2 == 0:
+            for i in range(robots):
+                with autocast():
                     acts = [a[:, k * act:(k + 1) * act] for k in range(robots)]
-                    acts[i] = actors[i](o[:, i])
+                    acts[i] = actors[i](o[:, i]).float()
                     q = critics[i][0](torch.cat([s] + acts, 1)).float()
-                    a_opt[i].zero_grad()
-                    (-q.mean()).backward()
-                    a_opt[i].step()
-                with torch.no_grad():
-                    for net, t in zip(actors + [c for cs in critics for c in cs],
-                                      actor_t + [c for cs in critic_t for c in cs]):
-                        for p, pt in zip(net.parameters(), t.parameters()):
-                            pt.mul_(0.99).add_(p, alpha=0.01)
+                # dQ/da through the critic, parameter gradients of the actor only (the C++
+                # update backpropagates the critic in kInputOnly mode).
+                params = list(actors[i].parameters())
+                grads = torch.autograd.grad(-q.mean(), params)
+                for p, g in zip(params, grads):
+                    p.grad = g
+                torch.nn.utils.clip_grad_norm_(params, 10.0)
+                a_opt[i].step()
+            with torch.no_grad():
+                for net, t in zip(actors + [c for cs in critics for c in cs],
+                                  actor_t + [c for cs in critic_t for c in cs]):
+                    for p, pt in zip(net.parameters(), t.parameters()):
+                        pt.mul_(0.99).add_(p, alpha=0.01)
         step[0] += 1
 
     for _ in range(5):

@@ -104,6 +104,7 @@ std::vector<Rule> Rules() {
        [](auto* c) { A(c)->set_trigger_threshold(1.5); },
        {"algorithm.trigger_threshold must be in (0, 1], got 1.5"}},
       {"gamma_cost 0", [](auto* c) { A(c)->set_gamma_cost(0); }, {"algorithm.gamma_cost"}},
+      {"gamma_cost 1", [](auto* c) { A(c)->set_gamma_cost(1); }, {"algorithm.gamma_cost"}},
       {"safety_factor 0",
        [](auto* c) { A(c)->set_safety_factor(0); },
        {"algorithm.safety_factor must be > 0"}},

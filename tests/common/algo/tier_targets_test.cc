@@ -77,7 +77,7 @@ double MetricValue(const RecoveryTier& rec, const std::string& name) {
 // square); `first_clipped` receives the first update's fraction of bootstraps above the
 // bound; `clip` is lyapunov_target_clip.
 double FitLyapunov(const Rows& rows, int updates, float feature_scale = 1.0f,
-                   double* first_clipped = nullptr, bool clip = true) {
+                   double* first_clipped = nullptr, bool clip = false) {
   Rng init(5);
   proto::AlgorithmConfig config = Config();
   config.set_lyapunov_target_clip(clip);
@@ -119,14 +119,19 @@ TEST_CASE("lyapunov_target_clip bounds the Lyapunov bootstrap by 1 / (1 - gamma_
   // (1 - tau (1 - gamma_c)) = 0.995 per update.
   const Rows stuck(3, 0.0f, 1.0f, 0.9f, 1.0f);
   double first_clipped = -1;
-  const double scaled = FitLyapunov(stuck, 1500, 30.0f, &first_clipped);
+  const double scaled = FitLyapunov(stuck, 1500, 30.0f, &first_clipped, true);
   CHECK(first_clipped > 0.9);
   CHECK(scaled == Approx(10.0).epsilon(0.15));
   // lyapunov_target_clip off (the default): still far above 10 (measured 55).
   CHECK(FitLyapunov(stuck, 1500, 30.0f, nullptr, false) > 20.0);
+  // Terminal rows do not bootstrap, so none of them counts as clipped.
+  const Rows ended(3, 1.0f, 1.0f, 0.9f, 1.0f);
+  double ended_clipped = -1;
+  FitLyapunov(ended, 1, 30.0f, &ended_clipped, true);
+  CHECK(ended_clipped == 0.0);
   // At the usual initial scale (L' well under 10) nothing is clipped.
   double plain_clipped = -1;
-  FitLyapunov(stuck, 1, 1.0f, &plain_clipped);
+  FitLyapunov(stuck, 1, 1.0f, &plain_clipped, true);
   CHECK(plain_clipped == 0.0);
 }
 

@@ -64,23 +64,34 @@ TEST_CASE("bf16 products are exact sums of the bf16-rounded operands in every la
 }
 
 TEST_CASE("bf16 products read and write strided blocks", "[nn][gemm][bf16]") {
+  // op(A) (130 x 100) and op(B) (100 x 125) are blocks of larger matrices, transposed or not;
+  // C = big_c[4:134, 2:127]; assigned, then accumulated.
   Rng rng(12);
   GemmWorkspace ws;
   ws.set_precision(Precision::kBf16);
-  const Matrix big_a = RandomMatrix(&rng, 150, 140);
-  const Matrix big_b = RandomMatrix(&rng, 160, 130);
-  Matrix big_c = Matrix::Zero(145, 135);
-  // op(A) = A[3:103, 5:135]^T (130 x 100), B = B[10:110, 0:125] (100 x 125), C = C[4:134, 2:127].
-  const auto a = big_a.block(3, 5, 100, 130);
-  const auto b = big_b.block(10, 0, 100, 125);
-  auto c = big_c.block(4, 2, 130, 125);
-  Gemm(Transpose::kYes, a, Transpose::kNo, b, GemmUpdate::kAssign, c, &ws);
-  const Eigen::MatrixXd expected = RoundedToBf16(a).transpose() * RoundedToBf16(b);
-  CHECK((c.cast<double>() - expected).cwiseAbs().maxCoeff() < 2e-6 * 100);
-  CHECK(big_c.topRows(4).isZero());
-  CHECK(big_c.bottomRows(11).isZero());
-  CHECK(big_c.leftCols(2).isZero());
-  CHECK(big_c.rightCols(8).isZero());
+  for (Transpose ta : {Transpose::kNo, Transpose::kYes}) {
+    for (Transpose tb : {Transpose::kNo, Transpose::kYes}) {
+      INFO("ta " << (ta == Transpose::kYes) << " tb " << (tb == Transpose::kYes));
+      const Matrix big_a = RandomMatrix(&rng, 150, 140);
+      const Matrix big_b = RandomMatrix(&rng, 160, 130);
+      Matrix big_c = Matrix::Zero(145, 135);
+      const auto a =
+          ta == Transpose::kYes ? big_a.block(3, 5, 100, 130) : big_a.block(3, 5, 130, 100);
+      const auto b =
+          tb == Transpose::kYes ? big_b.block(10, 0, 125, 100) : big_b.block(10, 0, 100, 125);
+      auto c = big_c.block(4, 2, 130, 125);
+      const Eigen::MatrixXd expected = Op(ta, RoundedToBf16(a)) * Op(tb, RoundedToBf16(b));
+      Gemm(ta, a, tb, b, GemmUpdate::kAssign, c, &ws);
+      CHECK((c.cast<double>() - expected).cwiseAbs().maxCoeff() < 2e-6 * 100);
+      Gemm(ta, a, tb, b, GemmUpdate::kAdd, c, &ws);
+      CHECK((c.cast<double>() - 2 * expected).cwiseAbs().maxCoeff() < 4e-6 * 100);
+      // Nothing outside the block is touched.
+      CHECK(big_c.topRows(4).isZero());
+      CHECK(big_c.bottomRows(11).isZero());
+      CHECK(big_c.leftCols(2).isZero());
+      CHECK(big_c.rightCols(8).isZero());
+    }
+  }
 }
 
 TEST_CASE("products below kBf16MinMacs stay fp32 on a bf16 workspace", "[nn][gemm][bf16]") {
