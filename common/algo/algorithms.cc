@@ -29,14 +29,15 @@ bool AnyInDanger(std::span<const float> triggers, double m) {
   return false;
 }
 
-// Q(s, a_1..a_I) of one critic at a single state and joint action: the critic's input is the
-// state rows followed by every robot's action rows (JointInput's layout).
+// Q(s, a_1..a_I) of one critic at a single state and joint action, through `input` (a
+// one-column JointInput of the critic's dimensions).
 float SingleValue(nn::Mlp& critic, std::span<const float> state, std::span<const float> actions,
-                  std::vector<float>* input) {
-  input->assign(state.begin(), state.end());
-  input->insert(input->end(), actions.begin(), actions.end());
-  UBSRL_CHECK(static_cast<int>(input->size()) == critic.input_size(), "critic input size");
-  return critic.Forward(nn::ConstMatrixMap(input->data(), critic.input_size(), 1))(0, 0);
+                  JointInput* input) {
+  UBSRL_CHECK(static_cast<int>(state.size() + actions.size()) == input->rows(),
+              "critic input size");
+  input->SetState(nn::ConstMatrixMap(state.data(), static_cast<nn::Index>(state.size()), 1));
+  input->SetActions(nn::ConstMatrixMap(actions.data(), static_cast<nn::Index>(actions.size()), 1));
+  return critic.Forward(input->view())(0, 0);
 }
 
 // UBSRL, Simplified-UBSRL, TD3 and TD3-Lagrangian.
@@ -47,7 +48,8 @@ class Td3Family final : public Algorithm {
       : config_(config),
         dims_(dims),
         init_rng_(seed),
-        evolution_(dims, config, twin, lagrangian, init_rng_) {
+        evolution_(dims, config, twin, lagrangian, init_rng_),
+        value_input_(dims.state, dims.robots, dims.action, 1) {
     if (recovery) {
       recovery_.emplace(dims, config, &evolution_, init_rng_);
       std::vector<nn::Mlp*> rho_targets;
@@ -149,8 +151,8 @@ class Td3Family final : public Algorithm {
   EvolutionTier evolution_;
   std::optional<RecoveryTier> recovery_;
   std::vector<float> scratch_;
-  std::vector<float> value_input_;  // CriticValue's single-column input
-  int64_t unsafe_updates_ = 0;      // the policy-delay clock of evolution_actor_on_unsafe
+  JointInput value_input_;      // CriticValue's single-column input
+  int64_t unsafe_updates_ = 0;  // the policy-delay clock of evolution_actor_on_unsafe
 };
 
 // SAC and SAC-Lagrangian.
@@ -158,7 +160,11 @@ class SacFamily final : public Algorithm {
  public:
   SacFamily(const proto::AlgorithmConfig& config, const EnvDims& dims, bool lagrangian,
             uint64_t seed)
-      : config_(config), dims_(dims), init_rng_(seed), sac_(dims, config, lagrangian, init_rng_) {}
+      : config_(config),
+        dims_(dims),
+        init_rng_(seed),
+        sac_(dims, config, lagrangian, init_rng_),
+        value_input_(dims.state, dims.robots, dims.action, 1) {}
 
   const EnvDims& dims() const override { return dims_; }
   const proto::AlgorithmConfig& config() const override { return config_; }
@@ -206,7 +212,7 @@ class SacFamily final : public Algorithm {
   EnvDims dims_;
   Rng init_rng_;
   SacTier sac_;
-  std::vector<float> value_input_;  // CriticValue's single-column input
+  JointInput value_input_;  // CriticValue's single-column input
 };
 
 }  // namespace

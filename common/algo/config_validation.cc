@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "common/algo/networks.h"
 #include "common/nn/bf16_gemm.h"
 #include "common/status.h"
 #include "google/protobuf/io/tokenizer.h"
@@ -99,11 +101,12 @@ absl::Status ValidateAlgorithmFields(const proto::AlgorithmConfig& c) {
   UBSRL_RETURN_IF_ERROR(ValidateNetwork("algorithm.critic", c.critic()));
   UBSRL_RETURN_IF_ERROR(ValidateNetwork("algorithm.lyapunov", c.lyapunov()));
   UBSRL_RETURN_IF_ERROR(AtLeast("algorithm.lyapunov_features", 1, c.lyapunov_features()));
-  if (c.precision() != "fp32" && c.precision() != "bf16") {
+  const std::optional<nn::Precision> precision = PrecisionNamed(c.precision());
+  if (!precision) {
     return absl::InvalidArgumentError(
         absl::StrFormat("algorithm.precision '%s' is unknown; known: fp32, bf16", c.precision()));
   }
-  if (c.precision() == "bf16" && !nn::Bf16Supported()) {
+  if (*precision == nn::Precision::kBf16 && !nn::Bf16Supported()) {
     return absl::InvalidArgumentError(
         "algorithm.precision 'bf16' needs a CPU with AVX512-BF16 (oneDNN would emulate it, "
         "slower than fp32); use 'fp32'");

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "absl/strings/str_format.h"
+#include "common/check.h"
 #include "common/nn/grad_clip.h"
 #include "common/nn/init.h"
 #include "common/nn/serialization.h"
@@ -24,10 +25,16 @@ nn::Mlp MakeNet(int in, const proto::NetworkConfig& config, int out, nn::Activat
   return net;
 }
 
+std::optional<nn::Precision> PrecisionNamed(std::string_view name) {
+  if (name == "fp32") return nn::Precision::kFp32;
+  if (name == "bf16") return nn::Precision::kBf16;
+  return std::nullopt;
+}
+
 void SetPrecision(const proto::AlgorithmConfig& config, const CheckpointParts& parts) {
-  const nn::Precision p =
-      config.precision() == "bf16" ? nn::Precision::kBf16 : nn::Precision::kFp32;
-  for (const auto& [name, net] : parts.networks) net->set_precision(p);
+  const std::optional<nn::Precision> p = PrecisionNamed(config.precision());
+  UBSRL_CHECK(p.has_value(), "algorithm.precision is not validated");
+  for (const auto& [name, net] : parts.networks) net->set_precision(*p);
 }
 
 float ClippedStep(nn::Adam& optimizer, float max_norm) {

@@ -4,7 +4,9 @@
 #ifndef UBSRL_COMMON_ALGO_NETWORKS_H_
 #define UBSRL_COMMON_ALGO_NETWORKS_H_
 
+#include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -61,8 +63,9 @@ void SaveParts(const CheckpointParts& parts, proto::AlgorithmState* state);
 // Loads every part; the first missing or mismatched one is the error.
 absl::Status LoadParts(const proto::AlgorithmState& state, const CheckpointParts& parts);
 
-// Sets every network of `parts` to the products' precision that config.precision() names
-// ("bf16", else fp32; config_validation checks the name).
+// The precision algorithm.precision names ("fp32" or "bf16"); nullopt for any other name.
+std::optional<nn::Precision> PrecisionNamed(std::string_view name);
+// Sets every network of `parts` to config.precision() (validated, so known; CHECKed).
 void SetPrecision(const proto::AlgorithmConfig& config, const CheckpointParts& parts);
 
 // Named entries of a checkpoint.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "absl/strings/str_cat.h"
 #include "common/nn/loss.h"
@@ -102,7 +103,8 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
   in_.SetActions(batch.actions());
   auto done = batch.done();
 
-  double lyap_loss = 0, clipped = 0, bootstraps = 0;
+  double lyap_loss = 0;
+  int64_t clipped = 0, bootstraps = 0;
   for (int i = 0; i < dims_.robots; ++i) {
     RobotNets& r = *robots_[i];
     // l_i = c_i + gamma_c (1 - d) L_i'(s', a')  (Eq. 22).
@@ -117,13 +119,15 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
       // lyapunov_target_clip L_i' is clipped to that bound, or an over-estimate feeds
       // itself through the target (measured on formation_circle seed 2: loss 0.2 -> 2,850
       // -> 94,000 from 518k steps).
-      const float in_danger = next_trigger(b) >= m ? 1.0f : 0.0f;
-      const float next_l = clip ? std::min(lt(0, b), absorbing) : lt(0, b);
-      if (in_danger > 0 && done(b) <= 0.5f) {  // the rows whose target uses L_i'
-        bootstraps += 1;
-        if (lt(0, b) > absorbing) clipped += 1;
+      if (done(b) > 0.5f) {
+        target[b] = cost(b) * absorbing;
+      } else if (next_trigger(b) >= m) {
+        ++bootstraps;
+        if (lt(0, b) > absorbing) ++clipped;
+        target[b] = cost(b) + gamma_c * (clip ? std::min(lt(0, b), absorbing) : lt(0, b));
+      } else {
+        target[b] = cost(b);
       }
-      target[b] = done(b) > 0.5f ? cost(b) * absorbing : cost(b) + gamma_c * in_danger * next_l;
     }
     auto h = r.lyap.Forward(in_.view());
     auto l = head_.Forward(h);
@@ -231,7 +235,7 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     nn::SoftUpdate(r->lyap, tau, &r->lyap_target);
   }
   lyap_loss_ = lyap_loss / dims_.robots;
-  lyap_clipped_ = bootstraps > 0 ? clipped / bootstraps : 0.0;
+  lyap_clipped_ = bootstraps > 0 ? static_cast<double>(clipped) / bootstraps : 0.0;
   actor_loss_ = actor_loss / dims_.robots;
   cost_constraint_ = c1_sum / dims_.robots;
   decrease_constraint_ = c2_sum / dims_.robots;

@@ -2,6 +2,7 @@
 // errors, the event trigger's tier switch and store routing (paper Def. 1/2), learning
 // moves the networks, checkpoints restore the policy exactly, and no allocation per update.
 #include <catch2/catch.hpp>
+#include <cstdint>
 #include <vector>
 
 #include "common/algo/algorithm.h"
@@ -24,18 +25,20 @@ proto::AlgorithmConfig Config(const std::string& algo) {
   return c;
 }
 
+// `size` uniform [-1, 1] transitions, none terminal, unit importance weights.
 struct Data {
-  Data() : layout(kDims), rows(layout.width, kBatch), weights(kBatch) {
-    Rng rng(3);
-    for (int b = 0; b < kBatch; ++b) {
+  explicit Data(int size = kBatch, uint64_t seed = 3)
+      : layout(kDims), rows(layout.width, size), weights(size) {
+    Rng rng(seed);
+    for (int b = 0; b < size; ++b) {
       for (int r = 0; r < layout.width; ++r) rows(r, b) = static_cast<float>(rng.Uniform(-1, 1));
       rows(layout.done, b) = 0.0f;
     }
     weights.setOnes();
   }
   Batch batch() const {
-    return {&layout, nn::ConstMatrixMap(rows.data(), layout.width, kBatch),
-            nn::ConstVectorMap(weights.data(), kBatch)};
+    return {&layout, nn::ConstMatrixMap(rows.data(), layout.width, rows.cols()),
+            nn::ConstVectorMap(weights.data(), weights.size())};
   }
   TransitionLayout layout;
   nn::Matrix rows;
@@ -226,16 +229,8 @@ TEST_CASE("bf16 updates track the fp32 ones from the same initial weights", "[al
   // 64-wide layers at batch 512: the hidden products (64 x 64 x 512) run in bf16, so the
   // two runs differ, but only by bf16 rounding (relative 2^-8 per operand).
   constexpr int kBig = 512;
-  const TransitionLayout layout(kDims);
-  nn::Matrix rows(layout.width, kBig);
-  Rng data_rng(5);
-  for (Eigen::Index i = 0; i < rows.size(); ++i) {
-    rows.data()[i] = static_cast<float>(data_rng.Uniform(-1, 1));
-  }
-  rows.row(layout.done).setZero();
-  const nn::Vector weights = nn::Vector::Ones(kBig);
-  const Batch batch{&layout, nn::ConstMatrixMap(rows.data(), layout.width, kBig),
-                    nn::ConstVectorMap(weights.data(), kBig)};
+  const Data data(kBig, 5);
+  const Batch batch = data.batch();
   for (const char* name : kAll) {
     INFO(name);
     auto run = [&](const std::string& precision) {

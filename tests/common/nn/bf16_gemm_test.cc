@@ -7,24 +7,20 @@
 #include <catch2/catch.hpp>
 
 #include "common/nn/gemm.h"
+#include "tests/common/nn/gemm_operands.h"
 #include "tests/common/nn/gradient_check.h"
 
 namespace ubsrl::nn {
 namespace {
 
+using testing::GemmShape;
+using testing::Op;
 using testing::RandomMatrix;
+using testing::RandomOperands;
 
 Eigen::MatrixXd RoundedToBf16(const Matrix& x) {
   return x.unaryExpr([](float v) { return static_cast<double>(Eigen::bfloat16(v)); });
 }
-
-Eigen::MatrixXd Op(Transpose t, const Eigen::MatrixXd& x) {
-  return t == Transpose::kYes ? Eigen::MatrixXd(x.transpose()) : x;
-}
-
-struct Shape {
-  int m, n, k;
-};
 
 TEST_CASE("bf16 products are exact sums of the bf16-rounded operands in every layout",
           "[nn][gemm][bf16]") {
@@ -32,17 +28,15 @@ TEST_CASE("bf16 products are exact sums of the bf16-rounded operands in every la
   GemmWorkspace ws;
   ws.set_precision(Precision::kBf16);
   // All at or above kBf16MinMacs (2^18), so all run in bf16.
-  for (const Shape& s : {Shape{256, 512, 256}, Shape{66, 512, 256}, Shape{256, 66, 512},
-                         Shape{64, 512, 60}, Shape{96, 100, 33}}) {
+  for (const GemmShape& s :
+       {GemmShape{256, 512, 256}, GemmShape{66, 512, 256}, GemmShape{256, 66, 512},
+        GemmShape{64, 512, 60}, GemmShape{96, 100, 33}}) {
     REQUIRE(Index{s.m} * s.n * s.k >= kBf16MinMacs);
     for (Transpose ta : {Transpose::kNo, Transpose::kYes}) {
       for (Transpose tb : {Transpose::kNo, Transpose::kYes}) {
         INFO("m " << s.m << " n " << s.n << " k " << s.k << " ta " << (ta == Transpose::kYes)
                   << " tb " << (tb == Transpose::kYes));
-        const Matrix a =
-            ta == Transpose::kYes ? RandomMatrix(&rng, s.k, s.m) : RandomMatrix(&rng, s.m, s.k);
-        const Matrix b =
-            tb == Transpose::kYes ? RandomMatrix(&rng, s.n, s.k) : RandomMatrix(&rng, s.k, s.n);
+        const auto [a, b] = RandomOperands(&rng, s, ta, tb);
         const Eigen::MatrixXd rounded = Op(ta, RoundedToBf16(a)) * Op(tb, RoundedToBf16(b));
         const Eigen::MatrixXd exact = Op(ta, a.cast<double>()) * Op(tb, b.cast<double>());
         // fp32 accumulation of k terms of magnitude <= 1.
@@ -99,7 +93,7 @@ TEST_CASE("products below kBf16MinMacs stay fp32 on a bf16 workspace", "[nn][gem
   GemmWorkspace bf16, fp32;
   bf16.set_precision(Precision::kBf16);
   // Acting on one observation: 256 x 256 x 1, and a critic's output layer 1 x 512 x 256.
-  for (const Shape& s : {Shape{256, 1, 256}, Shape{1, 512, 256}}) {
+  for (const GemmShape& s : {GemmShape{256, 1, 256}, GemmShape{1, 512, 256}}) {
     REQUIRE(Index{s.m} * s.n * s.k < kBf16MinMacs);
     const Matrix a = RandomMatrix(&rng, s.m, s.k), b = RandomMatrix(&rng, s.k, s.n);
     Matrix c1(s.m, s.n), c2(s.m, s.n);

@@ -2,20 +2,20 @@
 
 #include <catch2/catch.hpp>
 
+#include "tests/common/nn/gemm_operands.h"
 #include "tests/common/nn/gradient_check.h"
 
 namespace ubsrl::nn {
 namespace {
 
+using testing::GemmShape;
+using testing::Op;
 using testing::RandomMatrix;
+using testing::RandomOperands;
 
 // Reference op(A) * op(B) in double.
 Eigen::MatrixXd Expected(Transpose ta, const Matrix& a, Transpose tb, const Matrix& b) {
-  const Eigen::MatrixXd ad = a.cast<double>();
-  const Eigen::MatrixXd bd = b.cast<double>();
-  const Eigen::MatrixXd opa = ta == Transpose::kYes ? Eigen::MatrixXd(ad.transpose()) : ad;
-  const Eigen::MatrixXd opb = tb == Transpose::kYes ? Eigen::MatrixXd(bd.transpose()) : bd;
-  return opa * opb;
+  return Op(ta, a.cast<double>()) * Op(tb, b.cast<double>());
 }
 
 double MaxError(const Matrix& c, const Eigen::MatrixXd& expected) {
@@ -25,19 +25,14 @@ double MaxError(const Matrix& c, const Eigen::MatrixXd& expected) {
 TEST_CASE("Gemm matches a double product for every transpose with assign and add", "[nn][gemm]") {
   Rng rng(1);
   GemmWorkspace ws;
-  struct Shape {
-    int m, n, k;
-  };
-  for (const Shape& s : {Shape{7, 5, 3}, Shape{1, 33, 17}, Shape{40, 1, 9}, Shape{256, 512, 66},
-                         Shape{256, 300, 256}, Shape{66, 512, 256}, Shape{256, 66, 512}}) {
+  for (const GemmShape& s :
+       {GemmShape{7, 5, 3}, GemmShape{1, 33, 17}, GemmShape{40, 1, 9}, GemmShape{256, 512, 66},
+        GemmShape{256, 300, 256}, GemmShape{66, 512, 256}, GemmShape{256, 66, 512}}) {
     for (Transpose ta : {Transpose::kNo, Transpose::kYes}) {
       for (Transpose tb : {Transpose::kNo, Transpose::kYes}) {
         INFO("m " << s.m << " n " << s.n << " k " << s.k << " ta " << (ta == Transpose::kYes)
                   << " tb " << (tb == Transpose::kYes));
-        const Matrix a =
-            ta == Transpose::kYes ? RandomMatrix(&rng, s.k, s.m) : RandomMatrix(&rng, s.m, s.k);
-        const Matrix b =
-            tb == Transpose::kYes ? RandomMatrix(&rng, s.n, s.k) : RandomMatrix(&rng, s.k, s.n);
+        const auto [a, b] = RandomOperands(&rng, s, ta, tb);
         const Eigen::MatrixXd product = Expected(ta, a, tb, b);
         const double tol = 1e-5 * s.k;
 
