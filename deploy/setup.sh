@@ -12,7 +12,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libode-dev libboost-dev libprotobuf-dev protobuf-compiler
-  libgrpc++-dev protobuf-compiler-grpc libabsl-dev catch2 libdnnl-dev
+  libgrpc++-dev protobuf-compiler-grpc libabsl-dev catch2 libdnnl-dev ocl-icd-opencl-dev
 )
 
 missing=()

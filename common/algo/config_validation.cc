@@ -9,7 +9,6 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "common/algo/networks.h"
-#include "common/nn/bf16_gemm.h"
 #include "common/status.h"
 #include "google/protobuf/io/tokenizer.h"
 #include "google/protobuf/text_format.h"
@@ -105,11 +104,6 @@ absl::Status ValidateAlgorithmFields(const proto::AlgorithmConfig& c) {
   if (!precision) {
     return absl::InvalidArgumentError(
         absl::StrFormat("algorithm.precision '%s' is unknown; known: fp32, bf16", c.precision()));
-  }
-  if (*precision == nn::Precision::kBf16 && !nn::Bf16Supported()) {
-    return absl::InvalidArgumentError(
-        "algorithm.precision 'bf16' needs a CPU with AVX512-BF16 (oneDNN would emulate it, "
-        "slower than fp32); use 'fp32'");
   }
 
   UBSRL_RETURN_IF_ERROR(AtLeast("algorithm.policy_delay", 1, c.policy_delay()));

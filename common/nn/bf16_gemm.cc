@@ -51,6 +51,17 @@ void Pack(const ConstMatrixRef& x, Bf16* out) {
   for (Index j = 0; j < cols; ++j) Convert(x.data() + j * stride, rows, out + j * rows);
 }
 
+// Copies x to `out` (packed, column-major) with every element rounded to bf16 and widened
+// back to fp32.
+void PackRounded(const ConstMatrixRef& x, Bf16* scratch, float* out) {
+  Pack(x, scratch);
+  const Index n = x.size();
+  for (Index i = 0; i < n; ++i) {
+    const uint32_t u = static_cast<uint32_t>(scratch[i]) << 16;
+    std::memcpy(out + i, &u, sizeof(u));
+  }
+}
+
 struct Key {
   Index m, n, k, c_stride;
   bool ta, tb, accumulate;
@@ -79,6 +90,7 @@ struct Bf16Gemm::State {
   std::vector<Entry> entries;
   std::vector<Bf16> a16, b16;
   std::vector<uint8_t> scratch;
+  Vector a_rounded, b_rounded;  // Round()'s results
 
   Entry& Find(const Key& key) {
     for (Entry& e : entries) {
@@ -120,9 +132,12 @@ struct Bf16Gemm::State {
 };
 
 bool Bf16Supported() {
-  const auto isa = static_cast<unsigned>(dnnl::get_effective_cpu_isa());
-  const auto bf16 = static_cast<unsigned>(dnnl::cpu_isa::avx512_core_bf16);
-  return (isa & bf16) == bf16;
+  static const bool supported = [] {
+    const auto isa = static_cast<unsigned>(dnnl::get_effective_cpu_isa());
+    const auto bf16 = static_cast<unsigned>(dnnl::cpu_isa::avx512_core_bf16);
+    return (isa & bf16) == bf16;
+  }();
+  return supported;
 }
 
 Bf16Gemm::Bf16Gemm() = default;
@@ -134,6 +149,23 @@ Bf16Gemm& Bf16Gemm::operator=(const Bf16Gemm& other) {
 }
 Bf16Gemm::Bf16Gemm(Bf16Gemm&&) noexcept = default;
 Bf16Gemm& Bf16Gemm::operator=(Bf16Gemm&&) noexcept = default;
+
+std::pair<ConstMatrixMap, ConstMatrixMap> Bf16Gemm::Round(const ConstMatrixRef& a,
+                                                          const ConstMatrixRef& b) {
+  if (state_ == nullptr) state_ = std::make_unique<State>();
+  State& s = *state_;
+  const auto grow = [](Index size, auto* v) {
+    if (static_cast<Index>(v->size()) < size) v->resize(size);
+  };
+  grow(a.size(), &s.a16);
+  grow(b.size(), &s.b16);
+  grow(a.size(), &s.a_rounded);
+  grow(b.size(), &s.b_rounded);
+  PackRounded(a, s.a16.data(), s.a_rounded.data());
+  PackRounded(b, s.b16.data(), s.b_rounded.data());
+  return {ConstMatrixMap(s.a_rounded.data(), a.rows(), a.cols()),
+          ConstMatrixMap(s.b_rounded.data(), b.rows(), b.cols())};
+}
 
 void Bf16Gemm::Run(bool transpose_a, const ConstMatrixRef& a, bool transpose_b,
                    const ConstMatrixRef& b, bool accumulate, MatrixRef c) {

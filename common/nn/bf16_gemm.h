@@ -18,13 +18,16 @@
 #define UBSRL_COMMON_NN_BF16_GEMM_H_
 
 #include <memory>
+#include <utility>
 
 #include "common/nn/eigen_types.h"
 
 namespace ubsrl::nn {
 
-// Whether this CPU runs oneDNN's bf16 matmul in hardware (AVX512-BF16 or AMX). Without it
-// oneDNN emulates bf16 and is slower than Eigen's fp32; callers report that as an error.
+// Whether this CPU runs oneDNN's bf16 matmul in hardware (AVX512-BF16 or AMX; probed once).
+// Without it Gemm() emulates bf16 products: Round() the operands, then its fp32 kernel.
+// Same operands and fp32 sums (only the summation order differs), so a bf16 run's
+// arithmetic is reproducible on any x86-64 CPU, but slower than plain fp32 there.
 bool Bf16Supported();
 
 class Bf16Gemm {
@@ -41,6 +44,11 @@ class Bf16Gemm {
   // not alias A or B.
   void Run(bool transpose_a, const ConstMatrixRef& a, bool transpose_b, const ConstMatrixRef& b,
            bool accumulate, MatrixRef c);
+
+  // The emulated path's operands: packed column-major copies of a and b with every element
+  // rounded to bf16 (as Run() rounds it) and widened back to fp32. Valid until the next
+  // Round(); allocates only when an operand is larger than any before.
+  std::pair<ConstMatrixMap, ConstMatrixMap> Round(const ConstMatrixRef& a, const ConstMatrixRef& b);
 
  private:
   struct State;

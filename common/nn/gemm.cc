@@ -66,9 +66,21 @@ void Gemm(Transpose transpose_a, const ConstMatrixRef& a, Transpose transpose_b,
     return;
   }
   gemm_flops += static_cast<uint64_t>(2 * m * n * k);
+  // A column-major X^T is the same memory read row-major, with the same stride.
+  const float* pa = a.data();
+  const float* pb = b.data();
+  Index sa = a.outerStride();
+  Index sb = b.outerStride();
   if (workspace->precision_ == Precision::kBf16 && m * n * k >= kBf16MinMacs) {
-    workspace->bf16_.Run(ta, a, tb, b, update == GemmUpdate::kAdd, c);
-    return;
+    if (Bf16Supported()) {
+      workspace->bf16_.Run(ta, a, tb, b, update == GemmUpdate::kAdd, c);
+      return;
+    }
+    const auto [ra, rb] = workspace->bf16_.Round(a, b);  // emulated (bf16_gemm.h)
+    pa = ra.data();
+    pb = rb.data();
+    sa = ra.outerStride();
+    sb = rb.outerStride();
   }
 
   if (update == GemmUpdate::kAssign) c.setZero();
@@ -77,11 +89,6 @@ void Gemm(Transpose transpose_a, const ConstMatrixRef& a, Transpose transpose_b,
   Grow(&workspace->rhs_, blocking.rhs_size());
   blocking.SetBuffers(workspace->lhs_.data(), workspace->rhs_.data());
 
-  // A column-major X^T is the same memory read row-major, with the same stride.
-  const float* pa = a.data();
-  const float* pb = b.data();
-  const Index sa = a.outerStride();
-  const Index sb = b.outerStride();
   float* pc = c.data();
   const Index sc = c.outerStride();
   constexpr int kCol = Eigen::ColMajor;

@@ -24,7 +24,8 @@ enum class GemmUpdate { kAssign, kAdd };
 // The arithmetic of a workspace's products. kBf16 (bf16_gemm.h: bf16 operands, fp32 sums)
 // applies to products of at least kBf16MinMacs multiply-adds; smaller ones (acting on one
 // observation, 256 x 256 x 1) stay fp32, where oneDNN's per-call cost would dominate.
-// kBf16 products allocate a few small blocks per call inside oneDNN (bf16_gemm.h).
+// Native kBf16 products allocate a few small blocks per call inside oneDNN; emulated ones
+// (a CPU without AVX512-BF16) allocate nothing once warm (bf16_gemm.h).
 enum class Precision { kFp32, kBf16 };
 inline constexpr Index kBf16MinMacs = Index{1} << 18;
 

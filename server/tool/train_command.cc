@@ -7,6 +7,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/str_format.h"
 #include "common/algo/config_validation.h"
+#include "common/nn/bf16_gemm.h"
 #include "server/tool/commands.h"
 #include "server/tool/flags.h"
 #include "server/trainer/local_trainer.h"
@@ -78,6 +79,11 @@ int TrainCommand(const std::vector<std::string>& args) {
               resume ? "resuming" : "training", c.algorithm().algo().c_str(), c.scenario().c_str(),
               c.robots(), static_cast<long long>(c.steps()),
               static_cast<unsigned long long>(c.seed()), out.c_str());
+  if (c.algorithm().precision() == "bf16" && !nn::Bf16Supported()) {
+    std::printf(
+        "note: this CPU has no AVX512-BF16, so the bf16 products are emulated (the same "
+        "rounding, slower than fp32)\n");
+  }
   std::fflush(stdout);
   auto result = t.Run();
   if (!result.ok()) {

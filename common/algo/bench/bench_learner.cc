@@ -141,8 +141,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (precisions.back() == "bf16" && !ubsrl::nn::Bf16Supported()) {
-    std::fprintf(stderr, "ubsrl-bench-learner: bf16 needs a CPU with AVX512-BF16\n");
-    return 2;
+    std::fprintf(stderr,
+                 "ubsrl-bench-learner: this CPU has no AVX512-BF16; the bf16 figures are the "
+                 "emulated path's\n");
   }
   const bool json = absl::GetFlag(FLAGS_json);
   std::vector<int> counts, widths;

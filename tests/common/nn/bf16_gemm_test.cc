@@ -1,7 +1,8 @@
 // bf16 products (bf16_gemm.h): every layout Gemm() takes gives the exact-fp32-sum product
 // of the bf16-rounded operands, through Gemm() on a kBf16 workspace for large products and
 // fp32 below kBf16MinMacs. The rounded reference uses Eigen::bfloat16 (round to nearest
-// even), an implementation independent of ours.
+// even), an implementation independent of ours. On a CPU with AVX512-BF16 these test
+// oneDNN's products, on one without the emulated ones (Bf16Supported()).
 #include "common/nn/bf16_gemm.h"
 
 #include <catch2/catch.hpp>
@@ -86,6 +87,33 @@ TEST_CASE("bf16 products read and write strided blocks", "[nn][gemm][bf16]") {
       CHECK(big_c.rightCols(8).isZero());
     }
   }
+}
+
+TEST_CASE("Round gives the emulated path's packed bf16-rounded operands", "[nn][gemm][bf16]") {
+  // What Gemm() multiplies on a CPU without AVX512-BF16 (bf16_gemm.h); on one with it the
+  // products above ran natively and this checks the emulation's operands on their own.
+  Rng rng(15);
+  Bf16Gemm gemm;
+  const Matrix big = RandomMatrix(&rng, 40, 30);
+  const auto a = big.block(2, 3, 17, 20);  // strided
+  Matrix b = RandomMatrix(&rng, 9, 11);
+  b(0, 0) = 1e-40f;  // a denormal: flushed to zero, as natively
+  // bf16 steps by 2^-7 at 1. Halfway between 1 + 2^-7 (odd) and 1 + 2^-6 (even): up to the
+  // even one; halfway between 1 (even) and 1 + 2^-7: down.
+  b(1, 0) = 1.0f + 0x1.8p-7f;
+  b(2, 0) = 1.0f + 0x1.0p-8f;
+  const auto [ra, rb] = gemm.Round(a, b);
+  REQUIRE(ra.rows() == 17);
+  REQUIRE(ra.cols() == 20);
+  REQUIRE(rb.rows() == 9);
+  REQUIRE(rb.cols() == 11);
+  CHECK(ra.cast<double>() == RoundedToBf16(a));
+  CHECK(rb.block(3, 0, 6, 1).cast<double>() == RoundedToBf16(b).block(3, 0, 6, 1));
+  CHECK(rb.rightCols(10).cast<double>() == RoundedToBf16(b).rightCols(10));
+  CHECK(rb(0, 0) == 0.0f);
+  CHECK(rb(1, 0) == 1.0f + 0x1.0p-6f);
+  CHECK(rb(2, 0) == 1.0f);
+  CHECK(ra != a);  // it did round
 }
 
 TEST_CASE("products below kBf16MinMacs stay fp32 on a bf16 workspace", "[nn][gemm][bf16]") {

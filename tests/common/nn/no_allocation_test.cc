@@ -136,7 +136,7 @@ TEST_CASE("Training steps allocate nothing after construction at the max batch",
 
 TEST_CASE("bf16 training steps allocate no buffers once each product shape has run",
           "[nn][allocation][bf16]") {
-  // bf16_gemm.h: the first product of each shape builds its oneDNN primitive and grows the
+  // bf16_gemm.h, native: the first product of each shape builds its oneDNN primitive and grows the
   // operand buffers. After that only oneDNN's execute allocates: the small maps it builds
   // of each call's arguments (measured: 6 per product, 48 with accumulation). The count
   // per step is therefore the same every step (nothing grows) and bounded.
@@ -152,6 +152,8 @@ TEST_CASE("bf16 training steps allocate no buffers once each product shape has r
   }
   for (long n : per_step) CHECK(n == per_step[0]);
   CHECK(per_step[0] < 2000);
+  // Without AVX512-BF16 the products are emulated in the fp32 kernel: nothing at all.
+  if (!Bf16Supported() && ubsrl::testing::CountsMalloc()) CHECK(per_step[0] == 0);
   CHECK(learner.critic.parameters().allFinite());
   CHECK(learner.actor.parameters().allFinite());
 }
