@@ -7,11 +7,14 @@ hidden layers of the given width, twin centralised critics, target smoothing, ac
 "cpu", bfloat16: the products in bf16 through oneDNN, as ubsrl's precision "bf16", but
 autocast also rounds the small output layers that ubsrl keeps in fp32). Gradient norms are
 clipped at 10 as in ubsrl's default. Needs Debian's python3-torch (1.13); not part of the
-build or the tests. OpenBLAS (PyTorch's fp32 BLAS here) detects this CPU as Haswell; its
-SkylakeX kernels were faster, so the README's figures use
+build or the tests. PyTorch's fp32 products go through the system BLAS: install
+libopenblas0-pthread too (without it, apt's --no-install-recommends leaves netlib's
+reference BLAS, measured at 2.5 GFLOP/s). On the AVX-512 CPU of session 4 OpenBLAS detected
+Haswell and its SkylakeX kernels were faster, so those figures used
+OPENBLAS_CORETYPE=SKYLAKEX; on an AVX2-only CPU leave it unset (SkylakeX kernels fault):
 
-    OPENBLAS_CORETYPE=SKYLAKEX OPENBLAS_NUM_THREADS=1 taskset -c 0 \
-      /usr/bin/python3 common/algo/bench/pytorch_td3.py [--seconds S]
+    OPENBLAS_NUM_THREADS=1 taskset -c 0 \
+      /usr/bin/python3 common/algo/bench/pytorch_td3.py [--seconds S] [--precision fp32|bf16|both]
 """
 import argparse
 import time
@@ -111,10 +114,11 @@ def measure(robots, width, bf16, seconds):
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seconds", type=float, default=5.0)
+    p.add_argument("--precision", choices=("fp32", "bf16", "both"), default="both")
     args = p.parse_args()
     torch.set_num_threads(1)
     print(f"torch {torch.__version__}, {torch.get_num_threads()} thread")
-    for bf16 in (False, True):
+    for bf16 in {"fp32": (False,), "bf16": (True,), "both": (False, True)}[args.precision]:
         for robots in (1, 3):
             for width in (64, 256):
                 ups = measure(robots, width, bf16, args.seconds)
