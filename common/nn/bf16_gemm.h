@@ -26,8 +26,8 @@ namespace ubsrl::nn {
 
 // Whether this CPU runs oneDNN's bf16 matmul in hardware (AVX512-BF16 or AMX; probed once).
 // Without it Gemm() emulates bf16 products: Round() the operands, then its fp32 kernel.
-// Same operands and fp32 sums (only the summation order differs), so a bf16 run's
-// arithmetic is reproducible on any x86-64 CPU, but slower than plain fp32 there.
+// Same operands and fp32 sums (only the summation order differs), so a bf16 config runs,
+// with bf16's rounding, on any x86-64 CPU, but slower than plain fp32 there.
 bool Bf16Supported();
 
 class Bf16Gemm {

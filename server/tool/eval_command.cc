@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "absl/flags/flag.h"
+#include "absl/status/status.h"
 #include "absl/strings/str_format.h"
 #include "common/algo/algorithm.h"
 #include "common/rng.h"
@@ -145,9 +146,14 @@ int EvalCommand(const std::vector<std::string>& args) {
     PrintError("--render: cannot write '" + render + "'");
     return kExitUsage;
   }
-  auto checkpoint = trainer::ReadCheckpoint(trainer::RunDir(run).checkpoint());
+  const trainer::RunDir dir(run);
+  const bool best = absl::GetFlag(FLAGS_best);
+  auto checkpoint = trainer::ReadCheckpoint(best ? dir.best() : dir.checkpoint());
   if (!checkpoint.ok()) {
-    PrintError(std::string(checkpoint.status().message()));
+    PrintError(std::string(checkpoint.status().message()) +
+               (best && absl::IsNotFound(checkpoint.status())
+                    ? " (no evaluation of this run was within the cost budget yet)"
+                    : ""));
     return kExitUsage;
   }
   const proto::TrainConfig& config = checkpoint->config();
@@ -180,8 +186,9 @@ int EvalCommand(const std::vector<std::string>& args) {
   summary.set_robots(spec.num_robots);
   summary.set_seed(seed);
   if (!json) {
-    std::printf("%s on %s, %d robot(s), checkpoint at env step %lld, seeds %llu..%llu\n",
+    std::printf("%s on %s, %d robot(s), %s at env step %lld, seeds %llu..%llu\n",
                 config.algorithm().algo().c_str(), spec.name.c_str(), spec.num_robots,
+                best ? "best safe policy" : "checkpoint",
                 static_cast<long long>(checkpoint->env_steps()),
                 static_cast<unsigned long long>(seed),
                 static_cast<unsigned long long>(seed + episodes - 1));

@@ -21,6 +21,9 @@ ABSL_FLAG(std::string, out, "", "train: output directory (config, CSV logs, chec
 ABSL_FLAG(std::string, config, "", "train: experiment config in protobuf text format");
 ABSL_FLAG(bool, resume, false, "train: continue the run checkpointed in --out");
 ABSL_FLAG(std::string, run, "", "eval: a training run directory (its checkpoint.pb and config)");
+ABSL_FLAG(bool, best, false,
+          "eval: run the policy of the run's best safe evaluation (best.pb) instead of its "
+          "last checkpoint");
 ABSL_FLAG(bool, critic, false,
           "eval: also compare the reward critic Q_i^1(s, a) with the discounted return that "
           "followed, per robot (value bias)");

@@ -23,6 +23,7 @@ ABSL_DECLARE_FLAG(std::string, out);
 ABSL_DECLARE_FLAG(std::string, config);
 ABSL_DECLARE_FLAG(bool, resume);
 ABSL_DECLARE_FLAG(std::string, run);
+ABSL_DECLARE_FLAG(bool, best);
 ABSL_DECLARE_FLAG(bool, critic);
 
 namespace ubsrl::tool {

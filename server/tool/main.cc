@@ -23,8 +23,9 @@ constexpr const char* kUsage =
     "      td3_lag|sac_lag] [--steps N] [--seed S] [--robots I] [--config FILE.pbtxt]\n"
     "      [--resume]                          train in one process (flags override the\n"
     "                                          config file; --resume continues DIR)\n"
-    "  eval --run DIR [--episodes N] [--seed S] [--render FILE.svg] [--json]\n"
-    "                                          deterministic episodes of a trained policy\n"
+    "  eval --run DIR [--episodes N] [--seed S] [--render FILE.svg] [--json] [--best]\n"
+    "      [--critic]                          deterministic episodes of a trained policy\n"
+    "                                          (--best: the run's best safe one, best.pb)\n"
     "Run `ubsrl --help` for every flag.";
 
 }  // namespace

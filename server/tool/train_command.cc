@@ -104,6 +104,15 @@ int TrainCommand(const std::vector<std::string>& args) {
                 Percent(e.success_rate).c_str(), Percent(e.risk_rate).c_str(),
                 Percent(e.timeout_rate).c_str(), e.mean_return, e.mean_cost);
   }
+  if (result->best) {
+    std::printf(
+        "best safe evaluation: env step %lld, return %.3f, cost %.2f; its policy is %s "
+        "(ubsrl eval --run %s --best)\n",
+        static_cast<long long>(result->best->env_steps), result->best->mean_return,
+        result->best->mean_cost, trainer::RunDir(out).best().c_str(), out.c_str());
+  } else if (result->last_eval) {
+    std::printf("no evaluation was within the cost budget, so there is no best.pb\n");
+  }
   if (result->stopped) std::printf("continue with the same command and --resume\n");
   return kExitOk;
 }

@@ -14,8 +14,12 @@
 // from beta0 to 1 between update_after and steps.
 // Every eval_every steps and at the end of a completed run: an Evaluator run (eval.csv, unless
 // eval_episodes is 0). Every checkpoint_every steps and at the end (also when stopped by
-// SIGINT/SIGTERM): checkpoint.pb.
-// Resume: networks, optimizers, multipliers and counters come from the checkpoint; the replay
+// SIGINT/SIGTERM): checkpoint.pb. After an evaluation whose mean cost is within the budget
+// (algorithm.cost_limit per robot, so cost_limit x robots for the summed cost) and whose
+// mean return beats every earlier such evaluation of the run (ImprovesBest, best_eval.h):
+// best.pb, that policy (`ubsrl eval --best` runs it).
+// Resume: networks, optimizers, multipliers and counters come from the checkpoint, the best
+// return so far from best.pb (kept even if it came after the checkpoint); the replay
 // stores are not checkpointed and refill from the resumed policy (updates wait until a store
 // holds a batch again); the episode in progress at the checkpoint is dropped, and rows the
 // crashed run logged after its checkpoint are removed from the CSV files.
@@ -36,6 +40,7 @@
 #include "common/algo/algorithm.h"
 #include "common/algo/transition.h"
 #include "common/rng.h"
+#include "server/trainer/best_eval.h"
 #include "server/trainer/csv_log.h"
 #include "server/trainer/evaluator.h"
 #include "server/trainer/progress.h"
@@ -65,6 +70,7 @@ struct TrainResult {
   bool stopped = false;            // ended early by a stop request
   double seconds = 0.0;            // wall time of Run()
   std::optional<EvalResult> last_eval;
+  std::optional<BestEval> best;  // best.pb's evaluation, including one from before a resume
 };
 
 class LocalTrainer {
@@ -94,6 +100,7 @@ class LocalTrainer {
   absl::Status UpdateRound();
   absl::Status Evaluate();
   absl::Status SaveCheckpoint();
+  absl::Status SaveBestIfBetter(const EvalResult& r);
   void CopyCurrentState();
   void PrintProgress();
 
@@ -116,6 +123,7 @@ class LocalTrainer {
   int64_t env_steps_ = 0, episodes_ = 0, unsafe_transitions_ = 0;
   int64_t last_eval_step_ = -1, last_checkpoint_step_ = -1;
   std::optional<EvalResult> last_eval_;
+  std::optional<BestEval> best_;
 
   // The current state, copied before each Step() (the env's spans change on Step()).
   std::vector<float> obs_, state_, triggers_, actions_, row_;

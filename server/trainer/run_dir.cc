@@ -26,6 +26,10 @@ absl::Status PrepareRunDir(const RunDir& dir, bool resume) {
                      "' already holds a checkpoint; resume it or choose another output "
                      "directory"));
   }
+  if (!resume && std::filesystem::exists(dir.best(), error)) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "'", dir.path, "' already holds a run's best.pb; choose another output directory"));
+  }
   if (resume && !has_checkpoint) {
     return absl::NotFoundError(absl::StrCat("no checkpoint to resume in '", dir.path, "'"));
   }

@@ -3,6 +3,7 @@
 //   episodes.csv    one row per training episode
 //   eval.csv        one row per evaluation
 //   checkpoint.pb   proto::Checkpoint, replaced atomically
+//   best.pb         proto::Checkpoint of the best safe evaluation so far (LocalTrainer)
 // A directory holding a checkpoint belongs to a run: it is only reused to resume that run.
 #ifndef UBSRL_SERVER_TRAINER_RUN_DIR_H_
 #define UBSRL_SERVER_TRAINER_RUN_DIR_H_
@@ -23,13 +24,14 @@ struct RunDir {
   std::string episodes() const { return File("episodes.csv"); }
   std::string eval() const { return File("eval.csv"); }
   std::string checkpoint() const { return File("checkpoint.pb"); }
+  std::string best() const { return File("best.pb"); }
 
   std::string path;
 };
 
 // Creates the directory (and its parents) if needed. A new run (`resume` false) refuses a
-// directory that already holds a checkpoint (FailedPrecondition); a resumed run needs one
-// (NotFound).
+// directory that already holds a checkpoint or a best.pb (FailedPrecondition); a resumed run
+// needs a checkpoint (NotFound).
 absl::Status PrepareRunDir(const RunDir& dir, bool resume);
 
 // Reads checkpoint.pb-style files: NotFound when missing, DataLoss when unparsable.

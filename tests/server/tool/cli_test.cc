@@ -186,4 +186,46 @@ TEST_CASE("eval runs a trained checkpoint deterministically", "[cli]") {
   CHECK(steps == 602);
 }
 
+TEST_CASE("train reports its best safe evaluation and eval --best runs it", "[cli]") {
+  Cli cli;
+  const std::string tiny = R"pb(
+    scenario: "circle"
+    steps: 1000
+    start_steps: 500
+    update_after: 500
+    eval_every: 1000
+    algorithm {
+      algo: "td3"
+      batch_size: 32
+      cost_limit: 1e9
+      actor { hidden: [ 16 ] }
+      critic { hidden: [ 16 ] }
+      safe_replay { capacity: 2000 }
+    }
+  )pb";
+  std::ofstream(cli.path("tiny.pbtxt")) << tiny << "eval_episodes: 1\n";
+  const Run train =
+      cli("train --local --config " + cli.path("tiny.pbtxt") + " --out " + cli.path("run"));
+  INFO(train.out);
+  REQUIRE(train.code == 0);
+  CHECK(train.out.find("best safe evaluation: env step 1000") != std::string::npos);
+  const Run best = cli("eval --run " + cli.path("run") + " --episodes 1 --best");
+  INFO(best.out);
+  CHECK(best.code == 0);
+  CHECK(best.out.find("best safe policy at env step 1000") != std::string::npos);
+
+  // Without evaluations there is no best.pb, and --best says why.
+  std::ofstream(cli.path("none.pbtxt")) << tiny << "eval_episodes: 0\n";
+  const Run none =
+      cli("train --local --config " + cli.path("none.pbtxt") + " --out " + cli.path("none"));
+  INFO(none.out);
+  REQUIRE(none.code == 0);
+  CHECK(none.out.find("best safe evaluation") == std::string::npos);
+  const Run missing = cli("eval --run " + cli.path("none") + " --best");
+  INFO(missing.out);
+  CHECK(missing.code == 2);
+  CHECK(missing.out.find("best.pb") != std::string::npos);
+  CHECK(missing.out.find("within the cost budget") != std::string::npos);
+}
+
 }  // namespace ubsrl::tool

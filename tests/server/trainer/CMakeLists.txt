@@ -1,5 +1,6 @@
 # Tests mirror server/trainer; the `ubsrl train` command tests live here too (they drive
 # the trainer through the built binary).
+ubsrl_test(trainer_best_eval_test SOURCES best_eval_test.cc DEPS ubsrl_trainer)
 ubsrl_test(trainer_recovery_stats_test SOURCES recovery_stats_test.cc DEPS ubsrl_trainer)
 ubsrl_test(trainer_run_config_test SOURCES run_config_test.cc DEPS ubsrl_trainer)
 ubsrl_test(trainer_csv_log_test SOURCES csv_log_test.cc DEPS ubsrl_trainer)

@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -13,10 +14,13 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_split.h"
+#include "common/algo/algorithm.h"
 #include "common/algo/config_validation.h"
+#include "server/trainer/evaluator.h"
 #include "server/trainer/run_config.h"
 #include "server/trainer/run_dir.h"
 #include "server/trainer/stop_signal.h"
+#include "sim/registry.h"
 
 namespace ubsrl::trainer {
 namespace {
@@ -204,6 +208,104 @@ TEST_CASE("Resume continues from the checkpoint", "[trainer][local]") {
     CHECK(checkpoint->env_steps() == 4500);
     CHECK(checkpoint->episodes() == 9);
   }
+}
+
+// Rows of eval.csv as (step, mean_return, mean_cost).
+struct EvalRow {
+  int64_t step;
+  double mean_return, mean_cost;
+};
+std::vector<EvalRow> EvalRows(const RunDir& run) {
+  std::string header;
+  std::vector<EvalRow> rows;
+  for (const auto& row : ReadCsv(run.eval(), &header)) {
+    rows.push_back({static_cast<int64_t>(Number(row[0])), Number(row[4]), Number(row[5])});
+  }
+  return rows;
+}
+
+// The row best.pb must hold: the highest return among rows with cost <= budget, the earliest
+// on a tie.
+std::optional<EvalRow> BestRow(const std::vector<EvalRow>& rows, double budget) {
+  std::optional<EvalRow> best;
+  for (const EvalRow& r : rows) {
+    if (r.mean_cost <= budget && (!best || r.mean_return > best->mean_return)) best = r;
+  }
+  return best;
+}
+
+// Evaluates a checkpoint's policy as the trainer's evaluator does.
+EvalResult EvaluateCheckpoint(const proto::Checkpoint& checkpoint) {
+  const proto::TrainConfig& c = checkpoint.config();
+  auto env = sim::MakeScenario(c.scenario(), {.num_robots = c.robots()});
+  REQUIRE(env.ok());
+  const sim::ScenarioSpec& spec = (*env)->spec();
+  auto algorithm = algo::MakeAlgorithm(c.algorithm(),
+                                       {.robots = spec.num_robots,
+                                        .obs = spec.obs_dim,
+                                        .state = spec.state_dim,
+                                        .action = spec.action_dim},
+                                       c.seed());
+  REQUIRE(algorithm.ok());
+  REQUIRE((*algorithm)->Load(checkpoint.algorithm()).ok());
+  Evaluator evaluator(*std::move(env), c.eval_episodes(), c.seed(),
+                      c.algorithm().trigger_threshold());
+  return evaluator.Run(**algorithm);
+}
+
+TEST_CASE("best.pb holds the policy of the best evaluation within the cost budget",
+          "[trainer][local]") {
+  // Which evaluation qualifies is ImprovesBest's (best_eval_test.cc); here, that the trainer
+  // applies it to every evaluation and that best.pb is that evaluation's policy.
+  proto::TrainConfig c = SmallConfig();
+  c.set_eval_every(500);  // 6 evaluations
+  c.mutable_algorithm()->set_cost_limit(1e9);
+  TempDir all("best_all");
+  const auto result = Train(c, Options(all.path));
+  REQUIRE(result.ok());
+  const std::vector<EvalRow> rows = EvalRows(RunDir(all.path));
+  REQUIRE(rows.size() == 6);
+  const std::optional<EvalRow> expected = BestRow(rows, 1e9);
+  REQUIRE(expected.has_value());
+  REQUIRE(result->best.has_value());
+  CHECK(result->best->env_steps == expected->step);
+  const auto best = ReadCheckpoint(RunDir(all.path).best());
+  REQUIRE(best.ok());
+  CHECK(best->env_steps() == expected->step);
+  CHECK(best->eval_return() == Approx(expected->mean_return).epsilon(1e-5));
+  CHECK(best->eval_cost() == Approx(expected->mean_cost).epsilon(1e-5).margin(1e-9));
+  // It is that evaluation's policy: evaluating it again gives the same episodes.
+  const EvalResult again = EvaluateCheckpoint(*best);
+  CHECK(again.mean_return == best->eval_return());
+  CHECK(again.mean_cost == best->eval_cost());
+}
+
+TEST_CASE("A resumed run keeps the best evaluation from before the resume", "[trainer][local]") {
+  proto::TrainConfig c = SmallConfig();
+  c.set_eval_every(500);
+  c.mutable_algorithm()->set_cost_limit(1e9);
+  c.set_steps(1500);
+  TempDir dir("best_resume");
+  const auto first = Train(c, Options(dir.path));
+  REQUIRE(first.ok());
+  REQUIRE(first->best.has_value());
+  c.set_steps(3000);
+  const auto second = Train(c, Options(dir.path, true));
+  REQUIRE(second.ok());
+  const std::vector<EvalRow> rows = EvalRows(RunDir(dir.path));
+  REQUIRE(rows.size() == 6);
+  const std::optional<EvalRow> expected = BestRow(rows, 1e9);
+  REQUIRE(second->best.has_value());
+  CHECK(second->best->env_steps == expected->step);
+  const auto best = ReadCheckpoint(RunDir(dir.path).best());
+  REQUIRE(best.ok());
+  CHECK(best->env_steps() == expected->step);
+
+  // A new run may not start in a directory that holds a run's best.pb.
+  std::filesystem::remove(RunDir(dir.path).checkpoint());
+  const auto fresh = LocalTrainer::Create(c, Options(dir.path));
+  REQUIRE(absl::IsFailedPrecondition(fresh.status()));
+  CHECK(std::string(fresh.status().message()).find("best.pb") != std::string::npos);
 }
 
 TEST_CASE("Resume needs a checkpoint", "[trainer][local]") {
