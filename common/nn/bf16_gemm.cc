@@ -83,7 +83,7 @@ struct Bf16Gemm::State {
     memory src, weights, dst, scratchpad;
   };
 
-  // Constructed on a Bf16Gemm's first Run() (which catches nothing: making a CPU engine
+  // Constructed on a Bf16Gemm's first Run() or Round() (which catch nothing: making a CPU engine
   // and stream only fails when oneDNN itself cannot run, and then terminating is right).
   dnnl::engine engine{dnnl::engine::kind::cpu, 0};
   dnnl::stream stream{engine};
@@ -100,7 +100,7 @@ struct Bf16Gemm::State {
       return Create(key);
     } catch (const dnnl::error& e) {
       // A library exception, caught at its edge: a shape or CPU oneDNN cannot serve is a
-      // programming or deployment error (config validation checks the CPU first).
+      // programming or deployment error (Gemm() emulates on CPUs without bf16 support).
       std::fprintf(stderr, "oneDNN: %s (status %d)\n", e.what(), static_cast<int>(e.status));
       UBSRL_CHECK(false, "oneDNN could not create a bf16 matmul");
       throw;

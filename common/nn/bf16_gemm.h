@@ -13,7 +13,7 @@
 // calling thread's OpenMP thread count to 1 (that thread's one core is the product's).
 //
 // Thread-safety: one thread at a time per Bf16Gemm. The cache (and oneDNN's engine) is
-// made on the first Run(); copying gives an empty one.
+// made on the first Run() or Round(); copying gives an empty one.
 #ifndef UBSRL_COMMON_NN_BF16_GEMM_H_
 #define UBSRL_COMMON_NN_BF16_GEMM_H_
 

@@ -150,10 +150,14 @@ int EvalCommand(const std::vector<std::string>& args) {
   const bool best = absl::GetFlag(FLAGS_best);
   auto checkpoint = trainer::ReadCheckpoint(best ? dir.best() : dir.checkpoint());
   if (!checkpoint.ok()) {
-    PrintError(std::string(checkpoint.status().message()) +
-               (best && absl::IsNotFound(checkpoint.status())
-                    ? " (no evaluation of this run was within the cost budget yet)"
-                    : ""));
+    std::string hint;
+    if (best && absl::IsNotFound(checkpoint.status()) &&
+        trainer::ReadCheckpoint(dir.checkpoint()).ok()) {
+      hint =
+          " (the run has a checkpoint, but none of its evaluations had a mean cost within "
+          "algorithm.cost_limit per robot)";
+    }
+    PrintError(std::string(checkpoint.status().message()) + hint);
     return kExitUsage;
   }
   const proto::TrainConfig& config = checkpoint->config();

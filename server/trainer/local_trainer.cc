@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <iterator>
 
 #include "absl/strings/str_cat.h"
@@ -102,11 +101,13 @@ absl::Status LocalTrainer::Init(const proto::Checkpoint* checkpoint) {
     episodes_ = checkpoint->episodes();
     last_checkpoint_step_ = env_steps_;
     ReseedStreams(checkpoint->rng_state_seed());
-    if (std::filesystem::exists(dir_.best())) {
-      UBSRL_ASSIGN_OR_RETURN(const proto::Checkpoint best, ReadCheckpoint(dir_.best()));
-      best_ = BestEval{.env_steps = best.env_steps(),
-                       .mean_return = best.eval_return(),
-                       .mean_cost = best.eval_cost()};
+    absl::StatusOr<proto::Checkpoint> best = ReadCheckpoint(dir_.best());
+    if (best.ok()) {
+      best_ = BestEval{.env_steps = best->env_steps(),
+                       .mean_return = best->eval_return(),
+                       .mean_cost = best->eval_cost()};
+    } else if (!absl::IsNotFound(best.status())) {
+      return best.status();
     }
   } else {
     ReseedStreams(config_.seed());
@@ -306,25 +307,23 @@ absl::Status LocalTrainer::Evaluate() {
     eval_log_->Num(m != metrics_.end() ? m->value : std::nan(""));
   }
   UBSRL_RETURN_IF_ERROR(eval_log_->End());
-  const int64_t best_before = best_ ? best_->env_steps : -1;
-  UBSRL_RETURN_IF_ERROR(SaveBestIfBetter(r));
+  UBSRL_ASSIGN_OR_RETURN(const bool new_best, SaveBestIfBetter(r));
   if (progress_ != nullptr) {
     progress_->Note(absl::StrFormat(
         "eval at step %d (%d episodes, %.1f s): success %.0f%% risk %.0f%% timeout %.0f%%, "
         "return %.3g, cost %.3g, recovery N mean %.3g p95 %.3g max %.3g, never recovered %.3g%s",
         env_steps_, r.episodes, seconds, 100 * r.success_rate, 100 * r.risk_rate,
         100 * r.timeout_rate, r.mean_return, r.mean_cost, n.mean, n.p95, n.max,
-        n.never_recovered_share,
-        best_ && best_->env_steps != best_before ? " (best safe so far: best.pb)" : ""));
+        n.never_recovered_share, new_best ? " (best safe so far: best.pb)" : ""));
   }
   return absl::OkStatus();
 }
 
-absl::Status LocalTrainer::SaveBestIfBetter(const EvalResult& r) {
+absl::StatusOr<bool> LocalTrainer::SaveBestIfBetter(const EvalResult& r) {
   const BestEval candidate{
       .env_steps = env_steps_, .mean_return = r.mean_return, .mean_cost = r.mean_cost};
   if (!ImprovesBest(candidate, config_.algorithm().cost_limit() * layout_.dims.robots, best_)) {
-    return absl::OkStatus();
+    return false;
   }
   proto::Checkpoint best;
   *best.mutable_config() = config_;
@@ -335,7 +334,7 @@ absl::Status LocalTrainer::SaveBestIfBetter(const EvalResult& r) {
   best.set_eval_cost(r.mean_cost);
   UBSRL_RETURN_IF_ERROR(WriteCheckpoint(dir_.best(), best));
   best_ = candidate;
-  return absl::OkStatus();
+  return true;
 }
 
 absl::Status LocalTrainer::SaveCheckpoint() {

@@ -100,7 +100,8 @@ class LocalTrainer {
   absl::Status UpdateRound();
   absl::Status Evaluate();
   absl::Status SaveCheckpoint();
-  absl::Status SaveBestIfBetter(const EvalResult& r);
+  // Writes best.pb when `r` improves the run's best (ImprovesBest); returns whether it did.
+  absl::StatusOr<bool> SaveBestIfBetter(const EvalResult& r);
   void CopyCurrentState();
   void PrintProgress();
 

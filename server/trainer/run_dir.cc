@@ -27,8 +27,10 @@ absl::Status PrepareRunDir(const RunDir& dir, bool resume) {
                      "directory"));
   }
   if (!resume && std::filesystem::exists(dir.best(), error)) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        "'", dir.path, "' already holds a run's best.pb; choose another output directory"));
+    return absl::FailedPreconditionError(
+        absl::StrCat("'", dir.path,
+                     "' holds a run's best.pb but no checkpoint (a run that ended before its first "
+                     "checkpoint?); move best.pb away or choose another output directory"));
   }
   if (resume && !has_checkpoint) {
     return absl::NotFoundError(absl::StrCat("no checkpoint to resume in '", dir.path, "'"));

@@ -225,7 +225,7 @@ TEST_CASE("train reports its best safe evaluation and eval --best runs it", "[cl
   INFO(missing.out);
   CHECK(missing.code == 2);
   CHECK(missing.out.find("best.pb") != std::string::npos);
-  CHECK(missing.out.find("within the cost budget") != std::string::npos);
+  CHECK(missing.out.find("algorithm.cost_limit per robot") != std::string::npos);
 }
 
 }  // namespace ubsrl::tool

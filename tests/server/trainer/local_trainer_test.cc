@@ -278,6 +278,26 @@ TEST_CASE("best.pb holds the policy of the best evaluation within the cost budge
   const EvalResult again = EvaluateCheckpoint(*best);
   CHECK(again.mean_return == best->eval_return());
   CHECK(again.mean_cost == best->eval_cost());
+
+  // Budgets at and just below each cost the evaluations had. td3 ignores cost_limit while
+  // learning, so these runs have the same evaluations and only best.pb's choice moves.
+  for (const EvalRow& row : rows) {
+    for (const double budget : {row.mean_cost, row.mean_cost - 0.5}) {
+      if (budget < 0) continue;
+      INFO("budget " << budget);
+      c.mutable_algorithm()->set_cost_limit(budget);
+      TempDir other("best_budget");
+      const auto r = Train(c, Options(other.path));
+      REQUIRE(r.ok());
+      const std::vector<EvalRow> same = EvalRows(RunDir(other.path));
+      REQUIRE(same.size() == rows.size());
+      for (size_t k = 0; k < rows.size(); ++k) CHECK(same[k].mean_cost == rows[k].mean_cost);
+      const std::optional<EvalRow> want = BestRow(rows, budget);
+      REQUIRE(r->best.has_value() == want.has_value());
+      if (want) CHECK(r->best->env_steps == want->step);
+      CHECK(std::filesystem::exists(RunDir(other.path).best()) == want.has_value());
+    }
+  }
 }
 
 TEST_CASE("A resumed run keeps the best evaluation from before the resume", "[trainer][local]") {
@@ -286,20 +306,38 @@ TEST_CASE("A resumed run keeps the best evaluation from before the resume", "[tr
   c.mutable_algorithm()->set_cost_limit(1e9);
   c.set_steps(1500);
   TempDir dir("best_resume");
+  const RunDir run(dir.path);
   const auto first = Train(c, Options(dir.path));
   REQUIRE(first.ok());
   REQUIRE(first->best.has_value());
-  c.set_steps(3000);
-  const auto second = Train(c, Options(dir.path, true));
-  REQUIRE(second.ok());
-  const std::vector<EvalRow> rows = EvalRows(RunDir(dir.path));
-  REQUIRE(rows.size() == 6);
-  const std::optional<EvalRow> expected = BestRow(rows, 1e9);
-  REQUIRE(second->best.has_value());
-  CHECK(second->best->env_steps == expected->step);
-  const auto best = ReadCheckpoint(RunDir(dir.path).best());
-  REQUIRE(best.ok());
-  CHECK(best->env_steps() == expected->step);
+  SECTION("the resumed run compares against best.pb's return") {
+    c.set_steps(3000);
+    const auto second = Train(c, Options(dir.path, true));
+    REQUIRE(second.ok());
+    const std::vector<EvalRow> rows = EvalRows(run);
+    REQUIRE(rows.size() == 6);
+    const std::optional<EvalRow> expected = BestRow(rows, 1e9);
+    REQUIRE(second->best.has_value());
+    CHECK(second->best->env_steps == expected->step);
+    const auto best = ReadCheckpoint(run.best());
+    REQUIRE(best.ok());
+    CHECK(best->env_steps() == expected->step);
+  }
+  SECTION("a best.pb no later evaluation can beat survives the resume") {
+    auto best = ReadCheckpoint(run.best());
+    REQUIRE(best.ok());
+    best->set_eval_return(1e9);
+    REQUIRE(WriteCheckpoint(run.best(), *best).ok());
+    c.set_steps(3000);
+    const auto second = Train(c, Options(dir.path, true));
+    REQUIRE(second.ok());
+    REQUIRE(second->best.has_value());
+    CHECK(second->best->env_steps == first->best->env_steps);
+    CHECK(second->best->mean_return == 1e9);
+    const auto after = ReadCheckpoint(run.best());
+    REQUIRE(after.ok());
+    CHECK(after->SerializeAsString() == best->SerializeAsString());
+  }
 
   // A new run may not start in a directory that holds a run's best.pb.
   std::filesystem::remove(RunDir(dir.path).checkpoint());
