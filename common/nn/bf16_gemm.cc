@@ -51,14 +51,16 @@ void Pack(const ConstMatrixRef& x, Bf16* out) {
   for (Index j = 0; j < cols; ++j) Convert(x.data() + j * stride, rows, out + j * rows);
 }
 
-// Copies x to `out` (packed, column-major) with every element rounded to bf16 and widened
+// Copies x to `out` (packed, column-major) with every element rounded by ToBf16 and widened
 // back to fp32.
-void PackRounded(const ConstMatrixRef& x, Bf16* scratch, float* out) {
-  Pack(x, scratch);
-  const Index n = x.size();
-  for (Index i = 0; i < n; ++i) {
-    const uint32_t u = static_cast<uint32_t>(scratch[i]) << 16;
-    std::memcpy(out + i, &u, sizeof(u));
+void PackRounded(const ConstMatrixRef& x, float* out) {
+  const Index rows = x.rows(), cols = x.cols();
+  for (Index j = 0; j < cols; ++j) {
+    const float* in = x.data() + j * x.outerStride();
+    for (Index i = 0; i < rows; ++i) {
+      const uint32_t u = static_cast<uint32_t>(ToBf16(in[i])) << 16;
+      std::memcpy(out + j * rows + i, &u, sizeof(u));
+    }
   }
 }
 
@@ -83,14 +85,13 @@ struct Bf16Gemm::State {
     memory src, weights, dst, scratchpad;
   };
 
-  // Constructed on a Bf16Gemm's first Run() or Round() (which catch nothing: making a CPU engine
+  // Constructed on a Bf16Gemm's first Run() (which catches nothing: making a CPU engine
   // and stream only fails when oneDNN itself cannot run, and then terminating is right).
   dnnl::engine engine{dnnl::engine::kind::cpu, 0};
   dnnl::stream stream{engine};
   std::vector<Entry> entries;
   std::vector<Bf16> a16, b16;
   std::vector<uint8_t> scratch;
-  Vector a_rounded, b_rounded;  // Round()'s results
 
   Entry& Find(const Key& key) {
     for (Entry& e : entries) {
@@ -152,19 +153,12 @@ Bf16Gemm& Bf16Gemm::operator=(Bf16Gemm&&) noexcept = default;
 
 std::pair<ConstMatrixMap, ConstMatrixMap> Bf16Gemm::Round(const ConstMatrixRef& a,
                                                           const ConstMatrixRef& b) {
-  if (state_ == nullptr) state_ = std::make_unique<State>();
-  State& s = *state_;
-  const auto grow = [](Index size, auto* v) {
-    if (static_cast<Index>(v->size()) < size) v->resize(size);
-  };
-  grow(a.size(), &s.a16);
-  grow(b.size(), &s.b16);
-  grow(a.size(), &s.a_rounded);
-  grow(b.size(), &s.b_rounded);
-  PackRounded(a, s.a16.data(), s.a_rounded.data());
-  PackRounded(b, s.b16.data(), s.b_rounded.data());
-  return {ConstMatrixMap(s.a_rounded.data(), a.rows(), a.cols()),
-          ConstMatrixMap(s.b_rounded.data(), b.rows(), b.cols())};
+  if (a_rounded_.size() < a.size()) a_rounded_.resize(a.size());
+  if (b_rounded_.size() < b.size()) b_rounded_.resize(b.size());
+  PackRounded(a, a_rounded_.data());
+  PackRounded(b, b_rounded_.data());
+  return {ConstMatrixMap(a_rounded_.data(), a.rows(), a.cols()),
+          ConstMatrixMap(b_rounded_.data(), b.rows(), b.cols())};
 }
 
 void Bf16Gemm::Run(bool transpose_a, const ConstMatrixRef& a, bool transpose_b,

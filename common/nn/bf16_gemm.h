@@ -13,7 +13,7 @@
 // calling thread's OpenMP thread count to 1 (that thread's one core is the product's).
 //
 // Thread-safety: one thread at a time per Bf16Gemm. The cache (and oneDNN's engine) is
-// made on the first Run() or Round(); copying gives an empty one.
+// made on the first Run(); copying gives an empty one.
 #ifndef UBSRL_COMMON_NN_BF16_GEMM_H_
 #define UBSRL_COMMON_NN_BF16_GEMM_H_
 
@@ -52,7 +52,8 @@ class Bf16Gemm {
 
  private:
   struct State;
-  std::unique_ptr<State> state_;
+  std::unique_ptr<State> state_;  // the native path's (oneDNN)
+  Vector a_rounded_, b_rounded_;  // Round()'s results
 };
 
 }  // namespace ubsrl::nn

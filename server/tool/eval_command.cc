@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "absl/flags/flag.h"
@@ -16,8 +18,8 @@
 #include "server/tool/commands.h"
 #include "server/tool/episode_report.h"
 #include "server/tool/flags.h"
+#include "server/trainer/checkpoint_policy.h"
 #include "server/trainer/run_dir.h"
-#include "sim/registry.h"
 #include "sim/rollout.h"
 
 namespace ubsrl::tool {
@@ -151,8 +153,9 @@ int EvalCommand(const std::vector<std::string>& args) {
   auto checkpoint = trainer::ReadCheckpoint(best ? dir.best() : dir.checkpoint());
   if (!checkpoint.ok()) {
     std::string hint;
+    std::error_code error;
     if (best && absl::IsNotFound(checkpoint.status()) &&
-        trainer::ReadCheckpoint(dir.checkpoint()).ok()) {
+        std::filesystem::exists(dir.checkpoint(), error)) {
       hint =
           " (the run has a checkpoint, but none of its evaluations had a mean cost within "
           "algorithm.cost_limit per robot)";
@@ -161,29 +164,16 @@ int EvalCommand(const std::vector<std::string>& args) {
     return kExitUsage;
   }
   const proto::TrainConfig& config = checkpoint->config();
-  auto made = sim::MakeScenario(config.scenario(), {.num_robots = config.robots()});
-  if (!made.ok()) {
-    PrintError("checkpoint config: " + std::string(made.status().message()));
+  auto loaded = trainer::LoadCheckpointPolicy(*checkpoint);
+  if (!loaded.ok()) {
+    PrintError(std::string(loaded.status().message()));
     return kExitUsage;
   }
-  sim::Scenario& scenario = **made;
+  sim::Scenario& scenario = *loaded->scenario;
   const sim::ScenarioSpec& spec = scenario.spec();
-  const algo::EnvDims dims{.robots = spec.num_robots,
-                           .obs = spec.obs_dim,
-                           .state = spec.state_dim,
-                           .action = spec.action_dim};
-  auto algorithm = algo::MakeAlgorithm(config.algorithm(), dims, config.seed());
-  if (!algorithm.ok()) {
-    PrintError(std::string(algorithm.status().message()));
-    return kExitUsage;
-  }
-  if (absl::Status s = (*algorithm)->Load(checkpoint->algorithm()); !s.ok()) {
-    PrintError("checkpoint: " + std::string(s.message()));
-    return kExitUsage;
-  }
   std::optional<CriticCalibration> calibration;
-  if (absl::GetFlag(FLAGS_critic)) calibration.emplace(**algorithm, spec.max_steps);
-  LearnedPolicy policy(algorithm->get(), calibration ? &*calibration : nullptr);
+  if (absl::GetFlag(FLAGS_critic)) calibration.emplace(*loaded->algorithm, spec.max_steps);
+  LearnedPolicy policy(loaded->algorithm.get(), calibration ? &*calibration : nullptr);
   proto::SimSummary summary;
   summary.set_scenario(spec.name);
   summary.set_policy(config.algorithm().algo());

@@ -1,6 +1,7 @@
 ubsrl_library(ubsrl_trainer
   SOURCES
     atomic_file.cc
+    checkpoint_policy.cc
     csv_log.cc
     evaluator.cc
     local_trainer.cc

@@ -8,6 +8,7 @@
 #ifndef UBSRL_SERVER_TRAINER_BEST_EVAL_H_
 #define UBSRL_SERVER_TRAINER_BEST_EVAL_H_
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 
@@ -22,7 +23,7 @@ struct BestEval {
 // Whether `candidate` becomes the best, given the best so far (none: nullopt).
 inline bool ImprovesBest(const BestEval& candidate, double budget,
                          const std::optional<BestEval>& best) {
-  if (!(candidate.mean_cost <= budget) || candidate.mean_return != candidate.mean_return) {
+  if (!(candidate.mean_cost <= budget) || std::isnan(candidate.mean_return)) {
     return false;
   }
   return !best || candidate.mean_return > best->mean_return;

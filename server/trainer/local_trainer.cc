@@ -12,6 +12,7 @@
 #include "common/algo/config_validation.h"
 #include "common/status.h"
 #include "server/trainer/atomic_file.h"
+#include "server/trainer/checkpoint_policy.h"
 #include "server/trainer/run_config.h"
 #include "server/trainer/seeds.h"
 #include "server/trainer/stop_signal.h"
@@ -51,10 +52,7 @@ absl::StatusOr<std::unique_ptr<LocalTrainer>> LocalTrainer::Create(
                          sim::MakeScenario(config.scenario(), {.num_robots = config.robots()}));
   const sim::ScenarioSpec& spec = env->spec();
   const proto::TrainConfig resolved = ResolveConfig(config, spec.num_robots);
-  const algo::EnvDims dims{.robots = spec.num_robots,
-                           .obs = spec.obs_dim,
-                           .state = spec.state_dim,
-                           .action = spec.action_dim};
+  const algo::EnvDims dims = EnvDimsOf(spec);
   UBSRL_RETURN_IF_ERROR(algo::ValidateAlgorithmConfig(resolved.algorithm(), dims));
 
   const RunDir dir(options.out_dir);
@@ -325,11 +323,7 @@ absl::StatusOr<bool> LocalTrainer::SaveBestIfBetter(const EvalResult& r) {
   if (!ImprovesBest(candidate, config_.algorithm().cost_limit() * layout_.dims.robots, best_)) {
     return false;
   }
-  proto::Checkpoint best;
-  *best.mutable_config() = config_;
-  UBSRL_RETURN_IF_ERROR(algorithm_->Save(best.mutable_algorithm()));
-  best.set_env_steps(env_steps_);
-  best.set_episodes(episodes_);
+  UBSRL_ASSIGN_OR_RETURN(proto::Checkpoint best, Snapshot());
   best.set_eval_return(r.mean_return);
   best.set_eval_cost(r.mean_cost);
   UBSRL_RETURN_IF_ERROR(WriteCheckpoint(dir_.best(), best));
@@ -337,12 +331,17 @@ absl::StatusOr<bool> LocalTrainer::SaveBestIfBetter(const EvalResult& r) {
   return true;
 }
 
-absl::Status LocalTrainer::SaveCheckpoint() {
+absl::StatusOr<proto::Checkpoint> LocalTrainer::Snapshot() const {
   proto::Checkpoint checkpoint;
   *checkpoint.mutable_config() = config_;
   UBSRL_RETURN_IF_ERROR(algorithm_->Save(checkpoint.mutable_algorithm()));
   checkpoint.set_env_steps(env_steps_);
   checkpoint.set_episodes(episodes_);
+  return checkpoint;
+}
+
+absl::Status LocalTrainer::SaveCheckpoint() {
+  UBSRL_ASSIGN_OR_RETURN(proto::Checkpoint checkpoint, Snapshot());
   // A resumed run re-seeds its generators from this value, as the running one does now.
   const uint64_t seed = learn_rng_.NextU64();
   checkpoint.set_rng_state_seed(seed);

@@ -99,6 +99,8 @@ class LocalTrainer {
   absl::Status EnvStep();
   absl::Status UpdateRound();
   absl::Status Evaluate();
+  // The run as it stands: config, algorithm state and counters (checkpoint.pb and best.pb).
+  absl::StatusOr<proto::Checkpoint> Snapshot() const;
   absl::Status SaveCheckpoint();
   // Writes best.pb when `r` improves the run's best (ImprovesBest); returns whether it did.
   absl::StatusOr<bool> SaveBestIfBetter(const EvalResult& r);

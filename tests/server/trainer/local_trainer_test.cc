@@ -14,13 +14,12 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_split.h"
-#include "common/algo/algorithm.h"
 #include "common/algo/config_validation.h"
+#include "server/trainer/checkpoint_policy.h"
 #include "server/trainer/evaluator.h"
 #include "server/trainer/run_config.h"
 #include "server/trainer/run_dir.h"
 #include "server/trainer/stop_signal.h"
-#include "sim/registry.h"
 
 namespace ubsrl::trainer {
 namespace {
@@ -237,20 +236,11 @@ std::optional<EvalRow> BestRow(const std::vector<EvalRow>& rows, double budget) 
 // Evaluates a checkpoint's policy as the trainer's evaluator does.
 EvalResult EvaluateCheckpoint(const proto::Checkpoint& checkpoint) {
   const proto::TrainConfig& c = checkpoint.config();
-  auto env = sim::MakeScenario(c.scenario(), {.num_robots = c.robots()});
-  REQUIRE(env.ok());
-  const sim::ScenarioSpec& spec = (*env)->spec();
-  auto algorithm = algo::MakeAlgorithm(c.algorithm(),
-                                       {.robots = spec.num_robots,
-                                        .obs = spec.obs_dim,
-                                        .state = spec.state_dim,
-                                        .action = spec.action_dim},
-                                       c.seed());
-  REQUIRE(algorithm.ok());
-  REQUIRE((*algorithm)->Load(checkpoint.algorithm()).ok());
-  Evaluator evaluator(*std::move(env), c.eval_episodes(), c.seed(),
+  auto loaded = LoadCheckpointPolicy(checkpoint);
+  REQUIRE(loaded.ok());
+  Evaluator evaluator(std::move(loaded->scenario), c.eval_episodes(), c.seed(),
                       c.algorithm().trigger_threshold());
-  return evaluator.Run(**algorithm);
+  return evaluator.Run(*loaded->algorithm);
 }
 
 TEST_CASE("best.pb holds the policy of the best evaluation within the cost budget",
