@@ -4,7 +4,7 @@ target_include_directories(ubsrl_test_alloc_counter PUBLIC ${PROJECT_SOURCE_DIR}
 
 
 add_subdirectory(sim)
-foreach(dir common/nn common/algo server/replay server/trainer server/tool)
+foreach(dir common common/nn common/algo server/replay server/trainer server/tool)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST UBSRL_SKIP_DIRS)
     add_subdirectory(${dir})
   endif()

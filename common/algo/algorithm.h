@@ -11,7 +11,11 @@
 //  - UpdateSafe()/UpdateUnsafe() take one gradient step on a batch from U_S / U_D and write
 //    each sample's new priority (|TD error|-based) into `priorities`. No heap allocation
 //    after the first call at a given batch size.
-// Not thread-safe: one owner thread (the learner thread of its store, DESIGN §3).
+//  - UpdateRound() is one round of both: the U_S step and the U_D step, either batch null
+//    when its store cannot fill one yet. By default UpdateSafe() then UpdateUnsafe(); with
+//    concurrent_tiers UBSRL runs the two at once (recovery step on its worker thread).
+// Not thread-safe: one owner thread (the learner thread, DESIGN §3), which may hand part
+// of an UpdateRound() to the algorithm's own worker thread and waits for it before returning.
 #ifndef UBSRL_COMMON_ALGO_ALGORITHM_H_
 #define UBSRL_COMMON_ALGO_ALGORITHM_H_
 
@@ -55,6 +59,11 @@ class Algorithm {
 
   virtual void UpdateSafe(const Batch& batch, std::span<float> priorities, Rng& rng) = 0;
   virtual void UpdateUnsafe(const Batch& batch, std::span<float> priorities, Rng& rng) = 0;
+  virtual void UpdateRound(const Batch* safe, std::span<float> safe_priorities,
+                           const Batch* unsafe, std::span<float> unsafe_priorities, Rng& rng) {
+    if (safe != nullptr) UpdateSafe(*safe, safe_priorities, rng);
+    if (unsafe != nullptr) UpdateUnsafe(*unsafe, unsafe_priorities, rng);
+  }
 
   // End of an episode with each robot's summed cost (the Lagrangian baselines adapt their
   // multiplier from these, as OmniSafe does from its logger's episode cost).
@@ -76,8 +85,11 @@ class Algorithm {
 
 // Builds the algorithm `config.algo()` for env `dims`; InvalidArgument naming the field for
 // a config it cannot run (the config is also validated by ValidateAlgorithmConfig).
+// `tier_thread`: with concurrent_tiers, run the recovery step on a second thread (true) or
+// inline after the evolution step (false: bit-identical results on one core).
 absl::StatusOr<std::unique_ptr<Algorithm>> MakeAlgorithm(const proto::AlgorithmConfig& config,
-                                                         const EnvDims& dims, uint64_t seed);
+                                                         const EnvDims& dims, uint64_t seed,
+                                                         bool tier_thread = true);
 
 }  // namespace ubsrl::algo
 

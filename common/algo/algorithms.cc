@@ -18,6 +18,7 @@
 #include "common/algo/sac_tier.h"
 #include "common/check.h"
 #include "common/status.h"
+#include "common/worker_thread.h"
 
 namespace ubsrl::algo {
 namespace {
@@ -44,7 +45,7 @@ float SingleValue(nn::Mlp& critic, std::span<const float> state, std::span<const
 class Td3Family final : public Algorithm {
  public:
   Td3Family(const proto::AlgorithmConfig& config, const EnvDims& dims, bool twin, bool recovery,
-            bool lagrangian, uint64_t seed)
+            bool lagrangian, uint64_t seed, bool tier_thread)
       : config_(config),
         dims_(dims),
         init_rng_(seed),
@@ -52,10 +53,13 @@ class Td3Family final : public Algorithm {
         value_input_(dims.state, dims.robots, dims.action, 1) {
     if (recovery) {
       recovery_.emplace(dims, config, &evolution_, init_rng_);
-      std::vector<nn::Mlp*> rho_targets;
+      std::vector<const nn::Mlp*> rho_targets;
       for (int i = 0; i < dims.robots; ++i) rho_targets.push_back(&recovery_->rho_target(i));
-      evolution_.SetRecoveryTargets(std::move(rho_targets),
-                                    static_cast<float>(config.trigger_threshold()));
+      evolution_.SetRecoveryTargets(rho_targets, static_cast<float>(config.trigger_threshold()));
+      if (config.concurrent_tiers()) {
+        worker_.emplace([this] { recovery_->Update(*pending_batch_, pending_priorities_); },
+                        tier_thread);
+      }
     }
   }
 
@@ -93,25 +97,41 @@ class Td3Family final : public Algorithm {
   }
   bool uses_unsafe_store() const override { return recovery_.has_value(); }
 
+  // The sequential schedule: each step reads the other tier's networks as they are now.
   void UpdateSafe(const Batch& batch, std::span<float> priorities, Rng& rng) override {
     std::fill(priorities.begin(), priorities.end(), 0.0f);
+    evolution_.SyncRecoveryTargets();
     evolution_.Update(batch, priorities, rng);
   }
 
   void UpdateUnsafe(const Batch& batch, std::span<float> priorities, Rng& rng) override {
     if (!recovery_) return;
     std::fill(priorities.begin(), priorities.end(), 0.0f);
+    recovery_->SyncEvolutionViews();
     recovery_->Update(batch, priorities);
-    // Optionally also fit the evolution critic to unsafe transitions (DESIGN §4: a
-    // configuration value); its TD errors do not set U_D priorities.
-    if (config_.critic_unsafe_fraction() > 0 && rng.Uniform() < config_.critic_unsafe_fraction()) {
-      scratch_.assign(priorities.size(), 0.0f);
-      evolution_.UpdateCritics(batch, scratch_, rng);
+    evolution_.SyncRecoveryTargets();
+    EvolutionOnUnsafe(batch, priorities.size(), rng);
+  }
+
+  // concurrent_tiers: the recovery step runs on the worker while this thread takes the
+  // evolution tier's U_S step and its U_D critic fit; each tier reads the other's networks
+  // as they were at the start of the round (copied here, before either step begins).
+  void UpdateRound(const Batch* safe, std::span<float> safe_priorities, const Batch* unsafe,
+                   std::span<float> unsafe_priorities, Rng& rng) override {
+    if (!worker_ || safe == nullptr || unsafe == nullptr) {
+      Algorithm::UpdateRound(safe, safe_priorities, unsafe, unsafe_priorities, rng);
+      return;
     }
-    // Optionally train each evolution actor where it acts in U_D (robot not in danger).
-    if (config_.evolution_actor_on_unsafe() && ++unsafe_updates_ % config_.policy_delay() == 0) {
-      evolution_.UpdateActorsWhereSafe(batch, static_cast<float>(config_.trigger_threshold()));
-    }
+    std::fill(safe_priorities.begin(), safe_priorities.end(), 0.0f);
+    std::fill(unsafe_priorities.begin(), unsafe_priorities.end(), 0.0f);
+    evolution_.SyncRecoveryTargets();
+    recovery_->SyncEvolutionViews();
+    pending_batch_ = unsafe;
+    pending_priorities_ = unsafe_priorities;
+    worker_->Start();
+    evolution_.Update(*safe, safe_priorities, rng);
+    EvolutionOnUnsafe(*unsafe, unsafe_priorities.size(), rng);
+    worker_->Wait();
   }
 
   void OnEpisodeEnd(std::span<const double> robot_costs) override {
@@ -145,6 +165,19 @@ class Td3Family final : public Algorithm {
   }
 
  private:
+  // The evolution tier's share of a U_D step (its TD errors do not set U_D priorities):
+  // optionally fit its critics to the unsafe transitions (DESIGN §4: a configuration value),
+  // and optionally train each evolution actor where it acts in U_D (robot not in danger).
+  void EvolutionOnUnsafe(const Batch& batch, size_t n, Rng& rng) {
+    if (config_.critic_unsafe_fraction() > 0 && rng.Uniform() < config_.critic_unsafe_fraction()) {
+      scratch_.assign(n, 0.0f);
+      evolution_.UpdateCritics(batch, scratch_, rng);
+    }
+    if (config_.evolution_actor_on_unsafe() && ++unsafe_updates_ % config_.policy_delay() == 0) {
+      evolution_.UpdateActorsWhereSafe(batch, static_cast<float>(config_.trigger_threshold()));
+    }
+  }
+
   proto::AlgorithmConfig config_;
   EnvDims dims_;
   Rng init_rng_;
@@ -153,6 +186,10 @@ class Td3Family final : public Algorithm {
   std::vector<float> scratch_;
   JointInput value_input_;      // CriticValue's single-column input
   int64_t unsafe_updates_ = 0;  // the policy-delay clock of evolution_actor_on_unsafe
+  // concurrent_tiers: the recovery step of a round and its inputs while the worker runs it.
+  const Batch* pending_batch_ = nullptr;
+  std::span<float> pending_priorities_;
+  std::optional<WorkerThread> worker_;  // last member: stopped before the tiers go
 };
 
 // SAC and SAC-Lagrangian.
@@ -218,19 +255,21 @@ class SacFamily final : public Algorithm {
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<Algorithm>> MakeAlgorithm(const proto::AlgorithmConfig& config,
-                                                         const EnvDims& dims, uint64_t seed) {
+                                                         const EnvDims& dims, uint64_t seed,
+                                                         bool tier_thread) {
   if (dims.robots < 1 || dims.obs < 1 || dims.state < 1 || dims.action != 2) {
     return absl::InvalidArgumentError(
         absl::StrFormat("env dimensions robots=%d obs=%d state=%d action=%d are not usable",
                         dims.robots, dims.obs, dims.state, dims.action));
   }
   const std::string& a = config.algo();
-  if (a == "ubsrl") return std::make_unique<Td3Family>(config, dims, true, true, false, seed);
+  const bool t = tier_thread;
+  if (a == "ubsrl") return std::make_unique<Td3Family>(config, dims, true, true, false, seed, t);
   if (a == "simplified_ubsrl") {
-    return std::make_unique<Td3Family>(config, dims, false, true, false, seed);
+    return std::make_unique<Td3Family>(config, dims, false, true, false, seed, t);
   }
-  if (a == "td3") return std::make_unique<Td3Family>(config, dims, true, false, false, seed);
-  if (a == "td3_lag") return std::make_unique<Td3Family>(config, dims, true, false, true, seed);
+  if (a == "td3") return std::make_unique<Td3Family>(config, dims, true, false, false, seed, t);
+  if (a == "td3_lag") return std::make_unique<Td3Family>(config, dims, true, false, true, seed, t);
   if (a == "sac") return std::make_unique<SacFamily>(config, dims, false, seed);
   if (a == "sac_lag") return std::make_unique<SacFamily>(config, dims, true, seed);
   return absl::InvalidArgumentError(absl::StrFormat(

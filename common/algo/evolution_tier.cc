@@ -98,7 +98,7 @@ void EvolutionTier::UpdateCritics(const Batch& batch, std::span<float> prioritie
       // The tier that acts at s': rho_k' where robot k is in danger (e'_k >= m).
       auto next_trigger = batch.next_trigger(k);
       if ((next_trigger.array() >= threshold_).any()) {
-        auto recovery = rho_targets_[k]->Forward(batch.next_obs(k));
+        auto recovery = rho_targets_[k].Forward(batch.next_obs(k));
         for (int b = 0; b < n; ++b) {
           if (next_trigger(b) >= threshold_) block.col(b) = recovery.col(b);
         }
@@ -219,10 +219,17 @@ void EvolutionTier::Update(const Batch& batch, std::span<float> priorities, Rng&
   if (safe_updates_ % config_.policy_delay() == 0) UpdateActors(batch);
 }
 
-void EvolutionTier::SetRecoveryTargets(std::vector<nn::Mlp*> rho_targets, float threshold) {
+void EvolutionTier::SetRecoveryTargets(const std::vector<const nn::Mlp*>& rho_targets,
+                                       float threshold) {
   UBSRL_CHECK(rho_targets.size() == nets_.size(), "one recovery target actor per robot");
-  rho_targets_ = std::move(rho_targets);
+  rho_sources_ = rho_targets;
+  rho_targets_.clear();
+  for (const nn::Mlp* source : rho_sources_) rho_targets_.push_back(*source);
   threshold_ = threshold;
+}
+
+void EvolutionTier::SyncRecoveryTargets() {
+  for (size_t k = 0; k < rho_sources_.size(); ++k) nn::HardUpdate(*rho_sources_[k], &rho_targets_[k]);
 }
 
 void EvolutionTier::OnEpisodeEnd(std::span<const double> robot_costs) {

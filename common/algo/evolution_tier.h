@@ -51,8 +51,14 @@ class EvolutionTier {
   void OnEpisodeEnd(std::span<const double> robot_costs);
 
   // The recovery tier's target actors rho_k' (one per robot, owned by the caller and
-  // outliving this tier) and the trigger threshold m that selects them at s'.
-  void SetRecoveryTargets(std::vector<nn::Mlp*> rho_targets, float threshold);
+  // outliving this tier) and the trigger threshold m that selects them at s'. The critic
+  // targets read this tier's own copies of them, taken now and by each
+  // SyncRecoveryTargets(), so an update here never touches the recovery tier's networks
+  // (which may be updated meanwhile on another thread, concurrent_tiers).
+  void SetRecoveryTargets(const std::vector<const nn::Mlp*>& rho_targets, float threshold);
+  // Copies the parameters of the rho_k' given to SetRecoveryTargets (no allocation); they
+  // must not be written meanwhile.
+  void SyncRecoveryTargets();
 
   // For the recovery tier: robot i's first critic and target actor.
   nn::Mlp& critic(int robot) { return nets_[robot]->q1; }
@@ -93,7 +99,8 @@ class EvolutionTier {
   proto::AlgorithmConfig config_;
   bool twin_, cost_critic_;
   std::vector<std::unique_ptr<RobotNets>> nets_;
-  std::vector<nn::Mlp*> rho_targets_;  // empty: mu_k' acts at every s'
+  std::vector<const nn::Mlp*> rho_sources_;  // the recovery tier's rho_k'; empty: mu_k' only
+  std::vector<nn::Mlp> rho_targets_;         // this tier's copies of them
   float threshold_ = 0.0f;
   CheckpointParts parts_;
   JointInput in_, next_in_;

@@ -57,6 +57,17 @@ RecoveryTier::RecoveryTier(const EnvDims& dims, const proto::AlgorithmConfig& co
                           {{p + "lambda1", &r.lambda1}, {p + "lambda2", &r.lambda2}});
   }
   SetPrecision(config, parts_);
+  for (int i = 0; i < dims.robots; ++i) {
+    q_views_.push_back(evolution->critic(i));
+    mu_target_views_.push_back(evolution->actor_target(i));
+  }
+}
+
+void RecoveryTier::SyncEvolutionViews() {
+  for (int i = 0; i < dims_.robots; ++i) {
+    nn::HardUpdate(evolution_->critic(i), &q_views_[i]);
+    nn::HardUpdate(evolution_->actor_target(i), &mu_target_views_[i]);
+  }
 }
 
 void RecoveryTier::Step(nn::Adam& optimizer) {
@@ -92,7 +103,7 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
   next_in_.SetState(batch.next_state());
   for (int k = 0; k < dims_.robots; ++k) {
     auto block = next_in_.action(k);
-    block = evolution_->actor_target(k).Forward(batch.next_obs(k));
+    block = mu_target_views_[k].Forward(batch.next_obs(k));
     auto rec = robots_[k]->rho_target.Forward(batch.next_obs(k));
     auto next_trigger = batch.next_trigger(k);
     for (int b = 0; b < n; ++b) {
@@ -162,7 +173,7 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     x_in_.SetState(batch.state());
     x_in_.SetActions(batch.actions());
     x_in_.action(i) = own_action_.leftCols(n);
-    nn::Mlp& critic = evolution_->critic(i);
+    nn::Mlp& critic = q_views_[i];
     auto q = critic.Forward(x_in_.view());
     double q_term = 0;
     for (int b = 0; b < n; ++b) {

@@ -23,6 +23,9 @@
 //                                                                         (UUB decrease)
 //     (at a terminal s' that L term is the absorbing value c_i / (1 - gamma_c))
 //     with Q_i^1 the evolution tier's critic (read, not trained here).
+//   The tier reads Q_i^1 and mu_k' through its own copies of them, taken at construction
+//   and by each SyncEvolutionViews(): Update() touches no network of the evolution tier,
+//   so the two tiers can be updated at once on two threads (concurrent_tiers).
 //     J is minimised divided by (1 + lambda1 + lambda2), as OmniSafe's Lagrangian actors
 //     divide by (1 + lambda), so large multipliers do not inflate the step.
 //   multipliers by projected gradient ascent on the constraint values (Eq. 19):
@@ -59,8 +62,12 @@ class RecoveryTier {
 
   // rho_i(o_i).
   void Policy(int robot, std::span<const float> obs, std::span<float> action);
-  // Lyapunov critic, recovery actor and multiplier step on a U_D batch; adds
-  // mean_i |Lyapunov TD_i| per sample to priorities.
+  // Copies the parameters of the evolution tier's Q_i^1 and mu_k' into this tier's views
+  // of them (no allocation); the evolution tier must not be updated meanwhile.
+  void SyncEvolutionViews();
+  // Lyapunov critic, recovery actor and multiplier step on a U_D batch, with Q_i^1 and mu_k'
+  // as of the last SyncEvolutionViews(); adds mean_i |Lyapunov TD_i| per sample to
+  // priorities.
   void Update(const Batch& batch, std::span<float> priorities);
 
   nn::Mlp& rho(int robot) { return robots_[robot]->rho; }
@@ -101,6 +108,8 @@ class RecoveryTier {
   proto::AlgorithmConfig config_;
   EvolutionTier* evolution_;
   std::vector<std::unique_ptr<RobotNets>> robots_;
+  // This tier's copies of the evolution tier's Q_i^1 and mu_k' (SyncEvolutionViews).
+  std::vector<nn::Mlp> q_views_, mu_target_views_;
   CheckpointParts parts_;
   nn::SumOfSquaresHead head_;
   JointInput in_, next_in_, x_in_;

@@ -27,7 +27,8 @@ absl::StatusOr<CheckpointPolicy> LoadCheckpointPolicy(const proto::Checkpoint& c
   auto scenario = sim::MakeScenario(config.scenario(), {.num_robots = config.robots()});
   if (!scenario.ok()) return Prefixed("checkpoint config: ", scenario.status());
   auto algorithm =
-      algo::MakeAlgorithm(config.algorithm(), EnvDimsOf((*scenario)->spec()), config.seed());
+      algo::MakeAlgorithm(config.algorithm(), EnvDimsOf((*scenario)->spec()), config.seed(),
+                          /*tier_thread=*/false);  // acting only: no update rounds
   if (!algorithm.ok()) return algorithm.status();
   if (absl::Status s = (*algorithm)->Load(checkpoint.algorithm()); !s.ok()) {
     return Prefixed("checkpoint: ", s);

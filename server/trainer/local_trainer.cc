@@ -271,10 +271,20 @@ absl::Status LocalTrainer::EndEpisode() {
 absl::Status LocalTrainer::UpdateRound() {
   const uint64_t schedule_step = static_cast<uint64_t>(env_steps_ - config_.update_after());
   for (int r = 0; r < config_.updates_per_round(); ++r) {
-    UBSRL_RETURN_IF_ERROR(safe_->TrainStep(*algorithm_, schedule_step, learn_rng_).status());
-    if (unsafe_ != nullptr) {
-      UBSRL_RETURN_IF_ERROR(unsafe_->TrainStep(*algorithm_, schedule_step, learn_rng_).status());
+    if (unsafe_ == nullptr || !config_.algorithm().concurrent_tiers()) {
+      // Sample U_S, step, sample U_D, step: the sequential schedule's draw order.
+      UBSRL_RETURN_IF_ERROR(safe_->TrainStep(*algorithm_, schedule_step, learn_rng_).status());
+      if (unsafe_ != nullptr) {
+        UBSRL_RETURN_IF_ERROR(unsafe_->TrainStep(*algorithm_, schedule_step, learn_rng_).status());
+      }
+      continue;
     }
+    // Both batches first, then one round that may run the two steps at once.
+    UBSRL_ASSIGN_OR_RETURN(const algo::Batch* safe, safe_->Sample(schedule_step, learn_rng_));
+    UBSRL_ASSIGN_OR_RETURN(const algo::Batch* unsafe, unsafe_->Sample(schedule_step, learn_rng_));
+    algorithm_->UpdateRound(safe, safe_->priorities(), unsafe, unsafe_->priorities(), learn_rng_);
+    if (safe != nullptr) UBSRL_RETURN_IF_ERROR(safe_->Commit());
+    if (unsafe != nullptr) UBSRL_RETURN_IF_ERROR(unsafe_->Commit());
   }
   return absl::OkStatus();
 }

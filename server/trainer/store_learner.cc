@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "absl/strings/str_cat.h"
+#include "common/check.h"
 #include "common/status.h"
 
 namespace ubsrl::trainer {
@@ -53,20 +54,34 @@ absl::Status StoreLearner::Insert(std::span<const float> row) {
 
 absl::StatusOr<bool> StoreLearner::TrainStep(algo::Algorithm& algorithm, uint64_t schedule_step,
                                              Rng& rng) {
-  if (!ready()) return false;
+  UBSRL_ASSIGN_OR_RETURN(const algo::Batch* batch, Sample(schedule_step, rng));
+  if (batch == nullptr) return false;
+  if (kind_ == StoreKind::kSafe) {
+    algorithm.UpdateSafe(*batch, priorities_, rng);
+  } else {
+    algorithm.UpdateUnsafe(*batch, priorities_, rng);
+  }
+  UBSRL_RETURN_IF_ERROR(Commit());
+  return true;
+}
+
+absl::StatusOr<const algo::Batch*> StoreLearner::Sample(uint64_t schedule_step, Rng& rng) {
+  batch_.reset();
+  if (!ready()) return nullptr;
   UBSRL_RETURN_IF_ERROR(
       Prefixed(kind_, replay_->Sample(beta_.At(schedule_step), rng, {ids_, weights_, rows_})));
-  const algo::Batch batch{layout_, nn::ConstMatrixMap(rows_.data(), layout_->width, batch_size_),
-                          nn::ConstVectorMap(weights_.data(), batch_size_)};
   std::fill(priorities_.begin(), priorities_.end(), 0.0f);
-  if (kind_ == StoreKind::kSafe) {
-    algorithm.UpdateSafe(batch, priorities_, rng);
-  } else {
-    algorithm.UpdateUnsafe(batch, priorities_, rng);
-  }
+  batch_.emplace(algo::Batch{layout_, nn::ConstMatrixMap(rows_.data(), layout_->width, batch_size_),
+                             nn::ConstVectorMap(weights_.data(), batch_size_)});
+  return &*batch_;
+}
+
+absl::Status StoreLearner::Commit() {
+  UBSRL_CHECK(batch_.has_value(), "StoreLearner::Commit() without a sampled batch");
+  batch_.reset();
   UBSRL_RETURN_IF_ERROR(Prefixed(kind_, replay_->UpdatePriorities(ids_, priorities_).status()));
   ++updates_;
-  return true;
+  return absl::OkStatus();
 }
 
 }  // namespace ubsrl::trainer

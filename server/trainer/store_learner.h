@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -47,6 +48,14 @@ class StoreLearner {
   // whether an update ran. O(batch * (row width + log capacity)) plus the update.
   absl::StatusOr<bool> TrainStep(algo::Algorithm& algorithm, uint64_t schedule_step, Rng& rng);
 
+  // TrainStep in two halves, for a round that updates on both stores at once
+  // (Algorithm::UpdateRound): Sample() draws the batch (nullptr when not ready), the caller
+  // writes its new priorities into priorities(), Commit() stores them. The batch stays valid
+  // until the next Sample().
+  absl::StatusOr<const algo::Batch*> Sample(uint64_t schedule_step, Rng& rng);
+  std::span<float> priorities() { return priorities_; }
+  absl::Status Commit();
+
   StoreKind kind() const { return kind_; }
   const replay::PrioritizedReplay& replay() const { return *replay_; }
   int64_t updates() const { return updates_; }
@@ -64,6 +73,7 @@ class StoreLearner {
   // of algo::Batch.
   std::vector<replay::ItemId> ids_;
   std::vector<float> weights_, rows_, priorities_;
+  std::optional<algo::Batch> batch_;  // the last Sample()'s, over rows_ and weights_
   int64_t updates_ = 0;
 };
 

@@ -3,6 +3,7 @@
 // moves the networks, checkpoints restore the policy exactly, and no allocation per update.
 #include <catch2/catch.hpp>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "common/algo/algorithm.h"
@@ -223,6 +224,109 @@ TEST_CASE("updates allocate nothing after warm-up", "[algo][alloc]") {
     }
     CHECK(testing::AllocationCount() - before == 0);
   }
+}
+
+TEST_CASE("concurrent_tiers rounds allocate nothing after warm-up", "[algo][alloc]") {
+  Data data;
+  proto::AlgorithmConfig c = Config("ubsrl");
+  c.set_concurrent_tiers(true);
+  auto a = MakeAlgorithm(c, kDims, 7);
+  REQUIRE(a.ok());
+  std::vector<float> safe_prio(kBatch), unsafe_prio(kBatch);
+  Rng rng(4);
+  const Batch batch = data.batch();
+  for (int k = 0; k < 3; ++k) (*a)->UpdateRound(&batch, safe_prio, &batch, unsafe_prio, rng);
+  const uint64_t before = testing::AllocationCount();  // counts every thread's allocations
+  for (int k = 0; k < 5; ++k) (*a)->UpdateRound(&batch, safe_prio, &batch, unsafe_prio, rng);
+  CHECK(testing::AllocationCount() - before == 0);
+}
+
+namespace {
+
+// Serialized state and the last priorities after `rounds` UpdateRound() calls on U_S
+// batch `safe` and U_D batch `unsafe`; `order` "round" calls UpdateRound, "unsafe_first"
+// UpdateUnsafe then UpdateSafe.
+struct RoundResult {
+  std::string state;
+  std::vector<float> safe_priorities, unsafe_priorities;
+};
+RoundResult Rounds(const proto::AlgorithmConfig& c, bool tier_thread, const std::string& order,
+                   const Batch& safe, const Batch& unsafe, int rounds) {
+  auto a = MakeAlgorithm(c, kDims, 7, tier_thread);
+  REQUIRE(a.ok());
+  RoundResult r{.safe_priorities = std::vector<float>(kBatch),
+                .unsafe_priorities = std::vector<float>(kBatch)};
+  Rng rng(5);
+  for (int k = 0; k < rounds; ++k) {
+    if (order == "round") {
+      (*a)->UpdateRound(&safe, r.safe_priorities, &unsafe, r.unsafe_priorities, rng);
+    } else {
+      (*a)->UpdateUnsafe(unsafe, r.unsafe_priorities, rng);
+      (*a)->UpdateSafe(safe, r.safe_priorities, rng);
+    }
+  }
+  proto::AlgorithmState state;
+  REQUIRE((*a)->Save(&state).ok());
+  r.state = state.SerializeAsString();
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("concurrent_tiers: same results on the worker thread and inline", "[algo]") {
+  // Robot 1 in danger at s in the U_D batch, no robot in danger in the U_S batch. The
+  // worker thread must change nothing but the wall time: a data race between the tiers
+  // would make the two differ (over 12 rounds, every network of both tiers moves).
+  Data safe_data(kBatch, 3), unsafe_data(kBatch, 4);
+  for (int b = 0; b < kBatch; ++b) {
+    for (int i = 0; i < kDims.robots; ++i) {
+      safe_data.rows(safe_data.layout.trigger + i, b) = 0.1f;
+      safe_data.rows(safe_data.layout.next_trigger + i, b) = 0.1f;
+    }
+    unsafe_data.rows(unsafe_data.layout.trigger + 1, b) = 0.9f;
+  }
+  for (const char* name : {"ubsrl", "simplified_ubsrl"}) {
+    INFO(name);
+    proto::AlgorithmConfig c = Config(name);
+    c.set_concurrent_tiers(true);
+    const auto threaded = Rounds(c, true, "round", safe_data.batch(), unsafe_data.batch(), 12);
+    const auto inline_ = Rounds(c, false, "round", safe_data.batch(), unsafe_data.batch(), 12);
+    CHECK(threaded.state == inline_.state);
+    CHECK(threaded.safe_priorities == inline_.safe_priorities);
+    CHECK(threaded.unsafe_priorities == inline_.unsafe_priorities);
+    // The sequential schedule (the recovery step reads the critic its round's U_S step
+    // just wrote) is a different algorithm: its results differ.
+    proto::AlgorithmConfig seq = Config(name);
+    const auto sequential = Rounds(seq, true, "round", safe_data.batch(), unsafe_data.batch(), 12);
+    CHECK(sequential.state != threaded.state);
+  }
+}
+
+TEST_CASE("concurrent_tiers: the recovery step reads the evolution tier of the round's start",
+          "[algo]") {
+  // Without the U_D critic fit (critic_unsafe_fraction 0) and with no robot in danger at s'
+  // of the U_S batch (so the U_S step never consults rho_k'), a concurrent round is exactly
+  // "U_D step, then U_S step" in sequence: the recovery step sees Q_i^1 and mu_k' from
+  // before the round's U_S step, and nothing else differs.
+  Data safe_data(kBatch, 3), unsafe_data(kBatch, 4);
+  for (int b = 0; b < kBatch; ++b) {
+    for (int i = 0; i < kDims.robots; ++i) {
+      safe_data.rows(safe_data.layout.trigger + i, b) = 0.1f;
+      safe_data.rows(safe_data.layout.next_trigger + i, b) = 0.1f;
+    }
+    unsafe_data.rows(unsafe_data.layout.trigger + 0, b) = 0.9f;
+  }
+  proto::AlgorithmConfig c = Config("ubsrl");
+  c.set_critic_unsafe_fraction(0.0);
+  proto::AlgorithmConfig concurrent = c;
+  concurrent.set_concurrent_tiers(true);
+  const auto round = Rounds(concurrent, true, "round", safe_data.batch(), unsafe_data.batch(), 8);
+  const auto first = Rounds(c, true, "unsafe_first", safe_data.batch(), unsafe_data.batch(), 8);
+  CHECK(round.state == first.state);
+  CHECK(round.unsafe_priorities == first.unsafe_priorities);
+  // ... and it is not the order in which the U_S step comes first.
+  const auto safe_first = Rounds(c, true, "round", safe_data.batch(), unsafe_data.batch(), 8);
+  CHECK(safe_first.state != round.state);
 }
 
 TEST_CASE("bf16 updates track the fp32 ones from the same initial weights", "[algo][bf16]") {

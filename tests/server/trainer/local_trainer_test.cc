@@ -374,6 +374,31 @@ TEST_CASE("UBSRL trains both stores and logs its multipliers", "[trainer][local]
   CHECK(checkpoint->algorithm().algo() == "ubsrl");
 }
 
+TEST_CASE("concurrent_tiers runs are reproducible and train both stores", "[trainer][local]") {
+  // The recovery step runs on the algorithm's worker thread in every round with two
+  // batches: two runs with the same seed must still agree to the bit (a data race between
+  // the tiers would show here), and both stores must have been trained.
+  TempDir a("concurrent_a"), b("concurrent_b");
+  proto::TrainConfig c = SmallConfig("ubsrl");
+  c.set_steps(6000);
+  c.mutable_algorithm()->set_batch_size(32);
+  c.mutable_algorithm()->set_concurrent_tiers(true);
+  const auto ra = Train(c, Options(a.path));
+  const auto rb = Train(c, Options(b.path));
+  REQUIRE((ra.ok() && rb.ok()));
+  CHECK(ra->safe_updates == 2501);
+  CHECK(ra->unsafe_updates > 0);
+  CHECK(ra->unsafe_updates == rb->unsafe_updates);
+  const auto ca = ReadCheckpoint(RunDir(a.path).checkpoint());
+  const auto cb = ReadCheckpoint(RunDir(b.path).checkpoint());
+  REQUIRE((ca.ok() && cb.ok()));
+  CHECK(ca->SerializeAsString() == cb->SerializeAsString());
+  std::string header;
+  const auto ea = ReadCsv(RunDir(a.path).eval(), &header);
+  const auto eb = ReadCsv(RunDir(b.path).eval(), &header);
+  CHECK(ea == eb);
+}
+
 TEST_CASE("A stop request ends the run with a checkpoint", "[trainer][local]") {
   TempDir dir("stop");
   proto::TrainConfig c = SmallConfig();
