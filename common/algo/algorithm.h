@@ -59,8 +59,8 @@ class Algorithm {
 
   virtual void UpdateSafe(const Batch& batch, std::span<float> priorities, Rng& rng) = 0;
   virtual void UpdateUnsafe(const Batch& batch, std::span<float> priorities, Rng& rng) = 0;
-  virtual void UpdateRound(const Batch* safe, std::span<float> safe_priorities,
-                           const Batch* unsafe, std::span<float> unsafe_priorities, Rng& rng) {
+  virtual void UpdateRound(const Batch* safe, std::span<float> safe_priorities, const Batch* unsafe,
+                           std::span<float> unsafe_priorities, Rng& rng) {
     if (safe != nullptr) UpdateSafe(*safe, safe_priorities, rng);
     if (unsafe != nullptr) UpdateUnsafe(*unsafe, unsafe_priorities, rng);
   }

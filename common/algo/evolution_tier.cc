@@ -229,7 +229,8 @@ void EvolutionTier::SetRecoveryTargets(const std::vector<const nn::Mlp*>& rho_ta
 }
 
 void EvolutionTier::SyncRecoveryTargets() {
-  for (size_t k = 0; k < rho_sources_.size(); ++k) nn::HardUpdate(*rho_sources_[k], &rho_targets_[k]);
+  for (size_t k = 0; k < rho_sources_.size(); ++k)
+    nn::HardUpdate(*rho_sources_[k], &rho_targets_[k]);
 }
 
 void EvolutionTier::OnEpisodeEnd(std::span<const double> robot_costs) {

@@ -12,9 +12,14 @@
 //
 //   - with --precision bf16 (or both), the same updates with algorithm.precision "bf16"
 //     (bf16 operands, fp32 sums: common/nn/bf16_gemm.h), next to the bf16 GEMM rate.
+//   - with --schedule concurrent (or both), the two-tier algorithms' rounds with
+//     concurrent_tiers (the recovery step on a second thread, so two cores): rounds/s, and
+//     GFLOP/s as the same products per round (counted on the sequential schedule, which
+//     runs them all on this thread) times rounds/s. Its "% of GEMM" is against one core's.
 //
 //   ubsrl-bench-learner [--seconds S] [--algo ubsrl,td3] [--robots 1,3] [--widths 64,256]
-//                       [--precision fp32|bf16|both] [--json]
+//                       [--precision fp32|bf16|both] [--schedule sequential|concurrent|both]
+//                       [--json]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -41,6 +46,9 @@ ABSL_FLAG(std::vector<std::string>, widths, std::vector<std::string>({"64", "256
           "hidden-layer widths to measure (comma-separated)");
 ABSL_FLAG(std::string, precision, "fp32",
           "products' arithmetic: fp32, bf16 (algorithm.precision) or both");
+ABSL_FLAG(std::string, schedule, "sequential",
+          "update rounds of the two-tier algorithms: sequential (one core), concurrent "
+          "(algorithm.concurrent_tiers, two threads) or both");
 
 namespace ubsrl::algo {
 namespace {
@@ -48,7 +56,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 struct Row {
-  std::string algo, precision;
+  std::string algo, precision, schedule;
   int robots, width;
   double updates_per_second, gflops;
 };
@@ -74,13 +82,16 @@ double GemmRate(double seconds, nn::Precision precision) {
   return best;
 }
 
-Row Measure(const std::string& algo, const std::string& precision, int robots, int width,
-            double seconds) {
+// `flops_per_update` > 0: the products of one update, for a schedule whose products do not
+// all run on this thread (GemmFlops() counts the calling thread's).
+Row Measure(const std::string& algo, const std::string& precision, bool concurrent, int robots,
+            int width, double seconds, double flops_per_update = 0) {
   const EnvDims dims{.robots = robots, .obs = 60, .state = 60 * robots, .action = 2};
   proto::AlgorithmConfig config;
   config.set_algo(algo);
   config.set_precision(precision);
   config.set_batch_size(512);
+  config.set_concurrent_tiers(concurrent);
   for (auto* n : {config.mutable_actor(), config.mutable_critic(), config.mutable_lyapunov()}) {
     n->add_hidden(width);
     n->add_hidden(width);
@@ -97,13 +108,10 @@ Row Measure(const std::string& algo, const std::string& precision, int robots, i
   nn::Vector weights = nn::Vector::Ones(512);
   const Batch batch{&layout, nn::ConstMatrixMap(rows.data(), layout.width, 512),
                     nn::ConstVectorMap(weights.data(), 512)};
-  std::vector<float> priorities(512);
+  std::vector<float> priorities(512), unsafe_priorities(512);
   Rng rng(2);
-  const bool two_tiers = a.uses_unsafe_store();
-  auto update = [&] {
-    a.UpdateSafe(batch, priorities, rng);
-    if (two_tiers) a.UpdateUnsafe(batch, priorities, rng);
-  };
+  const Batch* unsafe = a.uses_unsafe_store() ? &batch : nullptr;
+  auto update = [&] { a.UpdateRound(&batch, priorities, unsafe, unsafe_priorities, rng); };
   for (int i = 0; i < 10; ++i) update();
   const uint64_t flops0 = nn::GemmFlops();
   int64_t n = 0;
@@ -114,8 +122,15 @@ Row Measure(const std::string& algo, const std::string& precision, int robots, i
     ++n;
     elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
   }
-  const double flops = static_cast<double>(nn::GemmFlops() - flops0);
-  return {algo, precision, robots, width, n / elapsed, flops / elapsed / 1e9};
+  const double flops = flops_per_update > 0 ? flops_per_update * static_cast<double>(n)
+                                            : static_cast<double>(nn::GemmFlops() - flops0);
+  return {algo,
+          precision,
+          concurrent ? "concurrent" : "sequential",
+          robots,
+          width,
+          n / elapsed,
+          flops / elapsed / 1e9};
 }
 
 }  // namespace
@@ -125,7 +140,7 @@ int main(int argc, char** argv) {
   ubsrl::TuneMallocForThroughput();
   absl::SetProgramUsageMessage(
       "ubsrl-bench-learner [--seconds S] [--algo ubsrl,td3] [--robots 1,3] [--widths 64,256] "
-      "[--precision fp32|bf16|both] [--json]");
+      "[--precision fp32|bf16|both] [--schedule sequential|concurrent|both] [--json]");
   absl::ParseCommandLine(argc, argv);
   const double seconds = absl::GetFlag(FLAGS_seconds);
   if (!(seconds > 0)) {
@@ -144,6 +159,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "ubsrl-bench-learner: this CPU has no AVX512-BF16; the bf16 figures are the "
                  "emulated path's\n");
+  }
+  const std::string schedule = absl::GetFlag(FLAGS_schedule);
+  if (schedule != "sequential" && schedule != "concurrent" && schedule != "both") {
+    std::fprintf(stderr,
+                 "ubsrl-bench-learner: --schedule must be sequential, concurrent or both\n");
+    return 2;
   }
   const bool json = absl::GetFlag(FLAGS_json);
   std::vector<int> counts, widths;
@@ -170,16 +191,25 @@ int main(int argc, char** argv) {
     for (const std::string& algo : absl::GetFlag(FLAGS_algo)) {
       for (int robots : counts) {
         for (int width : widths) {
-          rows.push_back(ubsrl::algo::Measure(algo, p, robots, width, seconds));
-          const auto& r = rows.back();
-          if (!json) {
-            std::printf(
-                "%-6s %s robots %d width %3d: %8.1f updates/s  %6.1f GFLOP/s  (%3.0f%% of fp32 "
-                "GEMM)\n",
-                r.algo.c_str(), r.precision.c_str(), r.robots, r.width, r.updates_per_second,
-                r.gflops, 100 * r.gflops / gemm);
-            std::fflush(stdout);
+          const bool two_tiers = algo == "ubsrl" || algo == "simplified_ubsrl";
+          // The sequential row also gives the concurrent one its products per round.
+          const auto seq = ubsrl::algo::Measure(algo, p, false, robots, width, seconds);
+          if (schedule != "concurrent" || !two_tiers) rows.push_back(seq);
+          if (schedule != "sequential" && two_tiers) {
+            rows.push_back(ubsrl::algo::Measure(algo, p, true, robots, width, seconds,
+                                                seq.gflops * 1e9 / seq.updates_per_second));
           }
+          if (json) continue;
+          for (size_t i = rows.size() - (schedule == "both" && two_tiers ? 2 : 1); i < rows.size();
+               ++i) {
+            const auto& r = rows[i];
+            std::printf(
+                "%-6s %s %-10s robots %d width %3d: %8.1f updates/s  %6.1f GFLOP/s  (%3.0f%% of "
+                "fp32 GEMM)\n",
+                r.algo.c_str(), r.precision.c_str(), r.schedule.c_str(), r.robots, r.width,
+                r.updates_per_second, r.gflops, 100 * r.gflops / gemm);
+          }
+          std::fflush(stdout);
         }
       }
     }
@@ -192,10 +222,11 @@ int main(int argc, char** argv) {
     for (size_t i = 0; i < rows.size(); ++i) {
       const auto& r = rows[i];
       std::printf(
-          "  {\"algo\": \"%s\", \"precision\": \"%s\", \"robots\": %d, \"width\": %d, "
-          "\"updates_per_second\": %.1f, \"gflops\": %.1f, \"fraction_of_gemm\": %.3f}%s\n",
-          r.algo.c_str(), r.precision.c_str(), r.robots, r.width, r.updates_per_second, r.gflops,
-          r.gflops / gemm, i + 1 < rows.size() ? "," : "");
+          "  {\"algo\": \"%s\", \"precision\": \"%s\", \"schedule\": \"%s\", \"robots\": %d, "
+          "\"width\": %d, \"updates_per_second\": %.1f, \"gflops\": %.1f, "
+          "\"fraction_of_gemm\": %.3f}%s\n",
+          r.algo.c_str(), r.precision.c_str(), r.schedule.c_str(), r.robots, r.width,
+          r.updates_per_second, r.gflops, r.gflops / gemm, i + 1 < rows.size() ? "," : "");
     }
     std::printf("]}\n");
   } else {

@@ -271,33 +271,42 @@ RoundResult Rounds(const proto::AlgorithmConfig& c, bool tier_thread, const std:
   return r;
 }
 
+// A U_S batch with no robot in danger at s or s', and a U_D batch with robot `in_danger`
+// in danger at s (the other triggers uniform in [-1, 1]).
+struct RoundData {
+  explicit RoundData(int in_danger) : safe(kBatch, 3), unsafe(kBatch, 4) {
+    for (int b = 0; b < kBatch; ++b) {
+      for (int i = 0; i < kDims.robots; ++i) {
+        safe.rows(safe.layout.trigger + i, b) = 0.1f;
+        safe.rows(safe.layout.next_trigger + i, b) = 0.1f;
+      }
+      unsafe.rows(unsafe.layout.trigger + in_danger, b) = 0.9f;
+    }
+  }
+  Data safe, unsafe;
+};
+
 }  // namespace
 
 TEST_CASE("concurrent_tiers: same results on the worker thread and inline", "[algo]") {
   // Robot 1 in danger at s in the U_D batch, no robot in danger in the U_S batch. The
   // worker thread must change nothing but the wall time: a data race between the tiers
   // would make the two differ (over 12 rounds, every network of both tiers moves).
-  Data safe_data(kBatch, 3), unsafe_data(kBatch, 4);
-  for (int b = 0; b < kBatch; ++b) {
-    for (int i = 0; i < kDims.robots; ++i) {
-      safe_data.rows(safe_data.layout.trigger + i, b) = 0.1f;
-      safe_data.rows(safe_data.layout.next_trigger + i, b) = 0.1f;
-    }
-    unsafe_data.rows(unsafe_data.layout.trigger + 1, b) = 0.9f;
-  }
+  const RoundData data(/*in_danger=*/1);
+  const Batch safe_batch = data.safe.batch(), unsafe_batch = data.unsafe.batch();
   for (const char* name : {"ubsrl", "simplified_ubsrl"}) {
     INFO(name);
     proto::AlgorithmConfig c = Config(name);
     c.set_concurrent_tiers(true);
-    const auto threaded = Rounds(c, true, "round", safe_data.batch(), unsafe_data.batch(), 12);
-    const auto inline_ = Rounds(c, false, "round", safe_data.batch(), unsafe_data.batch(), 12);
+    const auto threaded = Rounds(c, true, "round", safe_batch, unsafe_batch, 12);
+    const auto inline_ = Rounds(c, false, "round", safe_batch, unsafe_batch, 12);
     CHECK(threaded.state == inline_.state);
     CHECK(threaded.safe_priorities == inline_.safe_priorities);
     CHECK(threaded.unsafe_priorities == inline_.unsafe_priorities);
     // The sequential schedule (the recovery step reads the critic its round's U_S step
     // just wrote) is a different algorithm: its results differ.
     proto::AlgorithmConfig seq = Config(name);
-    const auto sequential = Rounds(seq, true, "round", safe_data.batch(), unsafe_data.batch(), 12);
+    const auto sequential = Rounds(seq, true, "round", safe_batch, unsafe_batch, 12);
     CHECK(sequential.state != threaded.state);
   }
 }
@@ -308,24 +317,18 @@ TEST_CASE("concurrent_tiers: the recovery step reads the evolution tier of the r
   // of the U_S batch (so the U_S step never consults rho_k'), a concurrent round is exactly
   // "U_D step, then U_S step" in sequence: the recovery step sees Q_i^1 and mu_k' from
   // before the round's U_S step, and nothing else differs.
-  Data safe_data(kBatch, 3), unsafe_data(kBatch, 4);
-  for (int b = 0; b < kBatch; ++b) {
-    for (int i = 0; i < kDims.robots; ++i) {
-      safe_data.rows(safe_data.layout.trigger + i, b) = 0.1f;
-      safe_data.rows(safe_data.layout.next_trigger + i, b) = 0.1f;
-    }
-    unsafe_data.rows(unsafe_data.layout.trigger + 0, b) = 0.9f;
-  }
+  const RoundData data(/*in_danger=*/0);
+  const Batch safe_batch = data.safe.batch(), unsafe_batch = data.unsafe.batch();
   proto::AlgorithmConfig c = Config("ubsrl");
   c.set_critic_unsafe_fraction(0.0);
   proto::AlgorithmConfig concurrent = c;
   concurrent.set_concurrent_tiers(true);
-  const auto round = Rounds(concurrent, true, "round", safe_data.batch(), unsafe_data.batch(), 8);
-  const auto first = Rounds(c, true, "unsafe_first", safe_data.batch(), unsafe_data.batch(), 8);
+  const auto round = Rounds(concurrent, true, "round", safe_batch, unsafe_batch, 8);
+  const auto first = Rounds(c, true, "unsafe_first", safe_batch, unsafe_batch, 8);
   CHECK(round.state == first.state);
   CHECK(round.unsafe_priorities == first.unsafe_priorities);
   // ... and it is not the order in which the U_S step comes first.
-  const auto safe_first = Rounds(c, true, "round", safe_data.batch(), unsafe_data.batch(), 8);
+  const auto safe_first = Rounds(c, true, "round", safe_batch, unsafe_batch, 8);
   CHECK(safe_first.state != round.state);
 }
 
