@@ -7,7 +7,8 @@ ubsrl_library(ubsrl_algo
     recovery_tier.cc
     sac_tier.cc
     transition.cc
-  DEPS ubsrl_nn ubsrl_proto absl::status absl::statusor absl::str_format absl::strings)
+  DEPS ubsrl_nn ubsrl_proto absl::cleanup absl::status absl::statusor absl::str_format
+       absl::strings)
 target_sources(ubsrl_algo PRIVATE config_validation.cc)
 
 if(UBSRL_BUILD_BENCHMARKS)

@@ -86,7 +86,7 @@ class Algorithm {
 // Builds the algorithm `config.algo()` for env `dims`; InvalidArgument naming the field for
 // a config it cannot run (the config is also validated by ValidateAlgorithmConfig).
 // `tier_thread`: with concurrent_tiers, run the recovery step on a second thread (true) or
-// inline after the evolution step (false: bit-identical results on one core).
+// inline, before the evolution step (false: bit-identical results on one core).
 absl::StatusOr<std::unique_ptr<Algorithm>> MakeAlgorithm(const proto::AlgorithmConfig& config,
                                                          const EnvDims& dims, uint64_t seed,
                                                          bool tier_thread = true);

@@ -11,6 +11,7 @@
 #include <optional>
 #include <vector>
 
+#include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_format.h"
 #include "common/algo/algorithm.h"
 #include "common/algo/evolution_tier.h"
@@ -122,6 +123,10 @@ class Td3Family final : public Algorithm {
       Algorithm::UpdateRound(safe, safe_priorities, unsafe, unsafe_priorities, rng);
       return;
     }
+    // The worker writes unsafe_priorities while this thread writes safe_priorities.
+    UBSRL_CHECK(safe_priorities.data() + safe_priorities.size() <= unsafe_priorities.data() ||
+                    unsafe_priorities.data() + unsafe_priorities.size() <= safe_priorities.data(),
+                "UpdateRound: the two priority spans overlap");
     std::fill(safe_priorities.begin(), safe_priorities.end(), 0.0f);
     std::fill(unsafe_priorities.begin(), unsafe_priorities.end(), 0.0f);
     evolution_.SyncRecoveryTargets();
@@ -129,9 +134,10 @@ class Td3Family final : public Algorithm {
     pending_batch_ = unsafe;
     pending_priorities_ = unsafe_priorities;
     worker_->Start();
+    // Whatever leaves this scope (a bad_alloc while warming up), the worker is done first.
+    const absl::Cleanup wait = [this] { worker_->Wait(); };
     evolution_.Update(*safe, safe_priorities, rng);
     EvolutionOnUnsafe(*unsafe, unsafe_priorities.size(), rng);
-    worker_->Wait();
   }
 
   void OnEpisodeEnd(std::span<const double> robot_costs) override {

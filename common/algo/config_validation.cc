@@ -139,6 +139,12 @@ absl::Status ValidateAlgorithmFields(const proto::AlgorithmConfig& c) {
 
   UBSRL_RETURN_IF_ERROR(ValidateReplay("algorithm.safe_replay", c.safe_replay()));
   UBSRL_RETURN_IF_ERROR(BatchFits(c, "safe_replay", c.safe_replay()));
+  if (c.concurrent_tiers() && !AlgorithmUsesUnsafeStore(c.algo())) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "algorithm.concurrent_tiers runs the recovery tier beside the evolution tier; '%s' has "
+        "no recovery tier (only ubsrl and simplified_ubsrl do)",
+        c.algo()));
+  }
   if (AlgorithmUsesUnsafeStore(c.algo())) {
     UBSRL_RETURN_IF_ERROR(ValidateReplay("algorithm.unsafe_replay", c.unsafe_replay()));
     UBSRL_RETURN_IF_ERROR(BatchFits(c, "unsafe_replay", c.unsafe_replay()));

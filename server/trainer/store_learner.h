@@ -51,7 +51,7 @@ class StoreLearner {
   // TrainStep in two halves, for a round that updates on both stores at once
   // (Algorithm::UpdateRound): Sample() draws the batch (nullptr when not ready), the caller
   // writes its new priorities into priorities(), Commit() stores them. The batch stays valid
-  // until the next Sample().
+  // until the next Sample() or Commit().
   absl::StatusOr<const algo::Batch*> Sample(uint64_t schedule_step, Rng& rng);
   std::span<float> priorities() { return priorities_; }
   absl::Status Commit();

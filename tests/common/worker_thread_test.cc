@@ -1,7 +1,9 @@
 // WorkerThread: the task runs on another thread when threaded and on the caller's when
-// not, Wait() sees everything the task wrote, and many rounds hand over without loss.
+// not, at the same time as the caller's work, Wait() sees everything the task wrote, and
+// many rounds hand over without loss.
 #include "common/worker_thread.h"
 
+#include <atomic>
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <thread>
@@ -24,7 +26,7 @@ TEST_CASE("the task runs on the worker thread, inline when not threaded", "[work
 
 TEST_CASE("Wait() returns after the task and sees its writes, round after round", "[worker]") {
   // Plain (non-atomic) data written by the task and read after Wait(): correct only if
-  // Wait() orders the two; 20,000 rounds also exercise every interleaving of the handoff.
+  // Wait() orders the two (x86 hides a wrong memory order; the tsan build does not).
   std::vector<int> data(64, 0);
   int rounds_seen = 0;
   WorkerThread worker(
@@ -33,7 +35,7 @@ TEST_CASE("Wait() returns after the task and sees its writes, round after round"
         for (int& x : data) x += 1;
       },
       true);
-  constexpr int kRounds = 20000;
+  constexpr int kRounds = 2000;
   long mismatches = 0;
   for (int r = 1; r <= kRounds; ++r) {
     worker.Start();
@@ -44,17 +46,24 @@ TEST_CASE("Wait() returns after the task and sees its writes, round after round"
   CHECK(rounds_seen == kRounds);
 }
 
-TEST_CASE("the caller's work overlaps the task's", "[worker]") {
-  // Both sides sleep 50 ms: a round takes ~50 ms when they overlap, ~100 ms when not.
-  WorkerThread worker([] { std::this_thread::sleep_for(std::chrono::milliseconds(50)); }, true);
-  const auto start = std::chrono::steady_clock::now();
+TEST_CASE("the task runs while the caller goes on", "[worker]") {
+  // The task waits for a flag the caller sets only after Start() has returned: it can see
+  // it only if the two run at once (bounded at 10 s, so a broken worker fails, not hangs).
+  std::atomic<bool> caller_went_on{false};
+  bool task_saw_it = false;
+  WorkerThread worker(
+      [&] {
+        const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+        while (!caller_went_on.load() && std::chrono::steady_clock::now() < give_up) {
+          std::this_thread::yield();
+        }
+        task_saw_it = caller_went_on.load();
+      },
+      true);
   worker.Start();
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  caller_went_on.store(true);
   worker.Wait();
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  CHECK(seconds < 0.090);
-  CHECK(seconds >= 0.050);
+  CHECK(task_saw_it);
 }
 
 TEST_CASE("destroying a worker waits for a running task", "[worker]") {

@@ -1,12 +1,15 @@
 // Behaviour of the six algorithms behind the Algorithm interface: construction and config
 // errors, the event trigger's tier switch and store routing (paper Def. 1/2), learning
 // moves the networks, checkpoints restore the policy exactly, and no allocation per update.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "common/algo/algorithm.h"
+#include "common/algo/evolution_tier.h"
+#include "common/algo/recovery_tier.h"
 #include "common/algo/transition.h"
 #include "common/rng.h"
 #include "tests/support/alloc_counter.h"
@@ -244,26 +247,20 @@ TEST_CASE("concurrent_tiers rounds allocate nothing after warm-up", "[algo][allo
 namespace {
 
 // Serialized state and the last priorities after `rounds` UpdateRound() calls on U_S
-// batch `safe` and U_D batch `unsafe`; `order` "round" calls UpdateRound, "unsafe_first"
-// UpdateUnsafe then UpdateSafe.
+// batch `safe` and U_D batch `unsafe` (MakeAlgorithm seed 7, update draws from Rng(5)).
 struct RoundResult {
   std::string state;
   std::vector<float> safe_priorities, unsafe_priorities;
 };
-RoundResult Rounds(const proto::AlgorithmConfig& c, bool tier_thread, const std::string& order,
-                   const Batch& safe, const Batch& unsafe, int rounds) {
+RoundResult Rounds(const proto::AlgorithmConfig& c, bool tier_thread, const Batch& safe,
+                   const Batch& unsafe, int rounds) {
   auto a = MakeAlgorithm(c, kDims, 7, tier_thread);
   REQUIRE(a.ok());
   RoundResult r{.safe_priorities = std::vector<float>(kBatch),
                 .unsafe_priorities = std::vector<float>(kBatch)};
   Rng rng(5);
   for (int k = 0; k < rounds; ++k) {
-    if (order == "round") {
-      (*a)->UpdateRound(&safe, r.safe_priorities, &unsafe, r.unsafe_priorities, rng);
-    } else {
-      (*a)->UpdateUnsafe(unsafe, r.unsafe_priorities, rng);
-      (*a)->UpdateSafe(safe, r.safe_priorities, rng);
-    }
+    (*a)->UpdateRound(&safe, r.safe_priorities, &unsafe, r.unsafe_priorities, rng);
   }
   proto::AlgorithmState state;
   REQUIRE((*a)->Save(&state).ok());
@@ -298,38 +295,58 @@ TEST_CASE("concurrent_tiers: same results on the worker thread and inline", "[al
     INFO(name);
     proto::AlgorithmConfig c = Config(name);
     c.set_concurrent_tiers(true);
-    const auto threaded = Rounds(c, true, "round", safe_batch, unsafe_batch, 12);
-    const auto inline_ = Rounds(c, false, "round", safe_batch, unsafe_batch, 12);
+    const auto threaded = Rounds(c, true, safe_batch, unsafe_batch, 12);
+    const auto inline_ = Rounds(c, false, safe_batch, unsafe_batch, 12);
     CHECK(threaded.state == inline_.state);
     CHECK(threaded.safe_priorities == inline_.safe_priorities);
     CHECK(threaded.unsafe_priorities == inline_.unsafe_priorities);
-    // The sequential schedule (the recovery step reads the critic its round's U_S step
-    // just wrote) is a different algorithm: its results differ.
-    proto::AlgorithmConfig seq = Config(name);
-    const auto sequential = Rounds(seq, true, "round", safe_batch, unsafe_batch, 12);
-    CHECK(sequential.state != threaded.state);
   }
 }
 
-TEST_CASE("concurrent_tiers: the recovery step reads the evolution tier of the round's start",
-          "[algo]") {
-  // Without the U_D critic fit (critic_unsafe_fraction 0) and with no robot in danger at s'
-  // of the U_S batch (so the U_S step never consults rho_k'), a concurrent round is exactly
-  // "U_D step, then U_S step" in sequence: the recovery step sees Q_i^1 and mu_k' from
-  // before the round's U_S step, and nothing else differs.
-  const RoundData data(/*in_danger=*/0);
+TEST_CASE("concurrent_tiers: a round is both tiers' steps from the round's start", "[algo]") {
+  // The round spelled out on the tiers themselves: both copy the other's networks first,
+  // then the recovery step, the U_S step and the evolution critic's U_D fit (default
+  // critic_unsafe_fraction 1; the U_D batch has triggers >= m at s', so that fit reads
+  // rho_k'). Built from the same seed as MakeAlgorithm's, the two must agree to the bit; a
+  // round that skipped either copy, or read a network the other thread was writing, would
+  // not.
+  const RoundData data(/*in_danger=*/1);
   const Batch safe_batch = data.safe.batch(), unsafe_batch = data.unsafe.batch();
   proto::AlgorithmConfig c = Config("ubsrl");
-  c.set_critic_unsafe_fraction(0.0);
-  proto::AlgorithmConfig concurrent = c;
-  concurrent.set_concurrent_tiers(true);
-  const auto round = Rounds(concurrent, true, "round", safe_batch, unsafe_batch, 8);
-  const auto first = Rounds(c, true, "unsafe_first", safe_batch, unsafe_batch, 8);
-  CHECK(round.state == first.state);
-  CHECK(round.unsafe_priorities == first.unsafe_priorities);
-  // ... and it is not the order in which the U_S step comes first.
-  const auto safe_first = Rounds(c, true, "round", safe_batch, unsafe_batch, 8);
-  CHECK(safe_first.state != round.state);
+  c.set_concurrent_tiers(true);
+  constexpr int kRounds = 8;
+  const RoundResult round = Rounds(c, true, safe_batch, unsafe_batch, kRounds);
+
+  Rng init(7);
+  EvolutionTier evo(kDims, c, /*twin=*/true, /*cost_critic=*/false, init);
+  RecoveryTier rec(kDims, c, &evo, init);
+  std::vector<const nn::Mlp*> rho_targets;
+  for (int i = 0; i < kDims.robots; ++i) rho_targets.push_back(&rec.rho_target(i));
+  evo.SetRecoveryTargets(rho_targets, static_cast<float>(c.trigger_threshold()));
+  std::vector<float> safe_prio(kBatch), unsafe_prio(kBatch), scratch(kBatch);
+  Rng rng(5);
+  for (int k = 0; k < kRounds; ++k) {
+    std::fill(safe_prio.begin(), safe_prio.end(), 0.0f);
+    std::fill(unsafe_prio.begin(), unsafe_prio.end(), 0.0f);
+    evo.SyncRecoveryTargets();
+    rec.SyncEvolutionViews();
+    rec.Update(unsafe_batch, unsafe_prio);
+    evo.Update(safe_batch, safe_prio, rng);
+    REQUIRE(rng.Uniform() < c.critic_unsafe_fraction());  // the fit's draw (fraction 1)
+    std::fill(scratch.begin(), scratch.end(), 0.0f);
+    evo.UpdateCritics(unsafe_batch, scratch, rng);
+  }
+  proto::AlgorithmState state;
+  state.set_algo("ubsrl");
+  evo.Save(&state);
+  rec.Save(&state);
+  CHECK(round.state == state.SerializeAsString());
+  CHECK(round.safe_priorities == safe_prio);
+  CHECK(round.unsafe_priorities == unsafe_prio);
+  // The sequential schedule is another algorithm (its recovery step reads the critic the
+  // round's U_S step just wrote): its results differ.
+  const RoundResult sequential = Rounds(Config("ubsrl"), true, safe_batch, unsafe_batch, kRounds);
+  CHECK(sequential.state != round.state);
 }
 
 TEST_CASE("bf16 updates track the fp32 ones from the same initial weights", "[algo][bf16]") {

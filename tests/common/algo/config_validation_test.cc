@@ -44,6 +44,12 @@ std::vector<Rule> Rules() {
       {"reward_scale <= 0",
        [](auto* c) { A(c)->set_reward_scale(-2); },
        {"algorithm.reward_scale must be > 0, got -2"}},
+      {"concurrent_tiers without a recovery tier",
+       [](auto* c) {
+         A(c)->set_algo("td3");
+         A(c)->set_concurrent_tiers(true);
+       },
+       {"algorithm.concurrent_tiers", "'td3' has no recovery tier"}},
       {"unknown precision",
        [](auto* c) { A(c)->set_precision("fp16"); },
        {"algorithm.precision 'fp16' is unknown; known: fp32, bf16"}},

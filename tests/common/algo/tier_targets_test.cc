@@ -154,6 +154,44 @@ TEST_CASE("the evolution critic bootstraps from the tier that acts at s'", "[alg
   CHECK(loss(danger, true) != loss(danger, false));
 }
 
+TEST_CASE("each tier reads the other's networks through copies that Sync refreshes",
+          "[algo][targets]") {
+  // What lets the two tiers update at once (concurrent_tiers): changing the other tier's
+  // networks changes nothing here until the Sync call, and then it does. Robot 0 is in
+  // danger at s and at s', so the recovery objective reads Q_0^1 and the evolution
+  // critic's target reads rho_0'.
+  const Rows rows(4, 0.0f, 0.0f, 0.8f, 0.8f);
+  Rng init(11);
+  EvolutionTier evo(kDims, Config(), true, false, init);
+  RecoveryTier rec(kDims, Config(), &evo, init);
+  evo.SetRecoveryTargets({&rec.rho_target(0)}, 0.5f);
+  evo.set_apply_updates(false);
+  rec.set_apply_updates(false);
+  std::vector<float> prio(kBatch);
+  auto critic_loss = [&] {
+    Rng rng(2);
+    evo.UpdateCritics(rows.view(), prio, rng);
+    return evo.critic_loss();
+  };
+  auto recovery_loss = [&] {
+    rec.Update(rows.view(), prio);
+    return rec.recovery_loss();
+  };
+  const double recovery_before = recovery_loss();
+  rec.rho_target(0).parameters() *= 3.0f;
+  evo.critic(0).parameters() *= 3.0f;
+  evo.actor_target(0).parameters() *= 3.0f;
+  CHECK(recovery_loss() == recovery_before);
+  rec.SyncEvolutionViews();
+  CHECK(recovery_loss() != recovery_before);
+  // The evolution critic itself changed, so compare its target through another copy: the
+  // loss with the stale rho_0' copy against the loss after SyncRecoveryTargets.
+  const double stale = critic_loss();
+  CHECK(critic_loss() == stale);
+  evo.SyncRecoveryTargets();
+  CHECK(critic_loss() != stale);
+}
+
 TEST_CASE("the multiplier step uses the importance-weighted constraint mean", "[algo][targets]") {
   // Same networks, same in-danger batch, one update each: the weighted mean does not change
   // when every weight is scaled, and does change when the weights differ between samples.
