@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The main job on built-in defaults: set up (packages + build, idempotent), then a short
-# UBSRL training run on the circle scenario (100,000 env steps: 6 minutes on a Zen 5 core,
-# 15 on a Zen 3 one) with its logs, evaluations and checkpoint in runs/quickstart-<time>/.
-# Measured with seed 1: 28.2 / cost 0 on Zen 5 (40,000 steps: 40.5 / 211, unsafe), but
-# 15.4 / 129.9, unsafe, on Zen 3: the CPU's kernels change the floating-point sums and so
-# the run; 100k steps is short of where every seed is safe (README, learning results).
+# UBSRL training run on the circle scenario (100,000 env steps; the config's concurrent_tiers
+# uses two cores: 9.4 minutes on this 2-core Zen 3 machine) with its logs, evaluations and
+# checkpoint in runs/quickstart-<time>/. Measured with seed 1 on Zen 3: 34.7 / cost 198.8,
+# unsafe (seeds 2 and 3: 10.2 / 3.6 and 17.1 / 0.0, safe); 100k steps is short of where
+# every seed is safe (README, learning results). The best safe evaluation, if any, is kept
+# in best.pb (ubsrl eval --run DIR --best).
 # Extra arguments go to `ubsrl train` (e.g. --steps 300000 for the full run).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <string>
+#include <thread>
 
 #include "absl/flags/flag.h"
 #include "absl/status/statusor.h"
@@ -83,6 +84,13 @@ int TrainCommand(const std::vector<std::string>& args) {
     std::printf(
         "note: this CPU has no AVX512-BF16, so the bf16 products are emulated (the same "
         "rounding, slower than fp32)\n");
+  }
+  if (c.algorithm().concurrent_tiers()) {
+    const unsigned cores = std::thread::hardware_concurrency();
+    std::printf(
+        "note: concurrent_tiers: the recovery tier trains on a second thread beside the "
+        "evolution tier%s\n",
+        cores == 1 ? " (this machine has one core, so it only adds overhead)" : "");
   }
   std::fflush(stdout);
   auto result = t.Run();
