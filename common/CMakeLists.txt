@@ -1,6 +1,6 @@
 ubsrl_library(ubsrl_common
   SOURCES malloc_tuning.cc worker_thread.cc
-  DEPS absl::status absl::statusor absl::str_format Threads::Threads)
+  DEPS absl::status absl::statusor absl::str_format absl::strings Threads::Threads)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/nn/CMakeLists.txt AND NOT "common/nn" IN_LIST UBSRL_SKIP_DIRS)
   add_subdirectory(nn)

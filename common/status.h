@@ -5,6 +5,8 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
 
 // Returns from the enclosing function when `expr` (an absl::Status) is not OK.
 #define UBSRL_RETURN_IF_ERROR(expr)                \
@@ -23,5 +25,15 @@
   auto tmp = (rexpr);                                 \
   if (!tmp.ok()) return std::move(tmp).status();      \
   lhs = std::move(tmp).value()
+
+namespace ubsrl {
+
+// `status` with its message prefixed by "context: " (the same code); OK stays OK.
+inline absl::Status WithContext(absl::string_view context, const absl::Status& status) {
+  if (status.ok()) return status;
+  return absl::Status(status.code(), absl::StrCat(context, ": ", status.message()));
+}
+
+}  // namespace ubsrl
 
 #endif  // UBSRL_COMMON_STATUS_H_

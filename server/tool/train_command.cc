@@ -9,6 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "common/algo/config_validation.h"
 #include "common/nn/bf16_gemm.h"
+#include "common/status.h"
 #include "server/tool/commands.h"
 #include "server/tool/flags.h"
 #include "server/trainer/local_trainer.h"
@@ -30,10 +31,7 @@ absl::StatusOr<proto::TrainConfig> BuildConfig(const std::string& out, bool resu
     if (absl::IsNotFound(checkpoint.status())) {
       return absl::NotFoundError(absl::StrFormat("--resume: no checkpoint in '%s'", out));
     }
-    if (!checkpoint.ok()) {
-      return absl::Status(checkpoint.status().code(),
-                          absl::StrFormat("--resume: %s", checkpoint.status().message()));
-    }
+    if (!checkpoint.ok()) return WithContext("--resume", checkpoint.status());
     config = checkpoint->config();
   }
   if (FlagGiven("scenario")) config.set_scenario(absl::GetFlag(FLAGS_scenario));

@@ -3,17 +3,10 @@
 #include <string>
 #include <utility>
 
-#include "absl/strings/str_cat.h"
+#include "common/status.h"
 #include "sim/registry.h"
 
 namespace ubsrl::trainer {
-namespace {
-
-absl::Status Prefixed(const char* prefix, const absl::Status& status) {
-  return absl::Status(status.code(), absl::StrCat(prefix, status.message()));
-}
-
-}  // namespace
 
 algo::EnvDims EnvDimsOf(const sim::ScenarioSpec& spec) {
   return {.robots = spec.num_robots,
@@ -25,14 +18,12 @@ algo::EnvDims EnvDimsOf(const sim::ScenarioSpec& spec) {
 absl::StatusOr<CheckpointPolicy> LoadCheckpointPolicy(const proto::Checkpoint& checkpoint) {
   const proto::TrainConfig& config = checkpoint.config();
   auto scenario = sim::MakeScenario(config.scenario(), {.num_robots = config.robots()});
-  if (!scenario.ok()) return Prefixed("checkpoint config: ", scenario.status());
+  if (!scenario.ok()) return WithContext("checkpoint config", scenario.status());
   auto algorithm =
       algo::MakeAlgorithm(config.algorithm(), EnvDimsOf((*scenario)->spec()), config.seed(),
                           /*tier_thread=*/false);  // acting only: no update rounds
   if (!algorithm.ok()) return algorithm.status();
-  if (absl::Status s = (*algorithm)->Load(checkpoint.algorithm()); !s.ok()) {
-    return Prefixed("checkpoint: ", s);
-  }
+  UBSRL_RETURN_IF_ERROR(WithContext("checkpoint", (*algorithm)->Load(checkpoint.algorithm())));
   return CheckpointPolicy{.scenario = *std::move(scenario), .algorithm = *std::move(algorithm)};
 }
 

@@ -37,11 +37,6 @@ constexpr const char* kEvalColumns[] = {"step",
                                         "never_recovered_share",
                                         "trigger_decrease_share"};
 
-absl::Status WithContext(absl::string_view context, const absl::Status& status) {
-  if (status.ok()) return status;
-  return absl::Status(status.code(), absl::StrCat(context, ": ", status.message()));
-}
-
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<LocalTrainer>> LocalTrainer::Create(

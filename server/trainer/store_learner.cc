@@ -10,9 +10,10 @@ namespace ubsrl::trainer {
 
 namespace {
 
+// "safe store: ..." / "unsafe store: ..." (the context string is only built on an error).
 absl::Status Prefixed(StoreKind kind, const absl::Status& status) {
   if (status.ok()) return status;
-  return absl::Status(status.code(), absl::StrCat(StoreName(kind), " store: ", status.message()));
+  return WithContext(absl::StrCat(StoreName(kind), " store"), status);
 }
 
 }  // namespace

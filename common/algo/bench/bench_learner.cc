@@ -31,6 +31,7 @@
 #include "absl/flags/usage.h"
 #include "absl/strings/numbers.h"
 #include "common/algo/algorithm.h"
+#include "common/algo/config_validation.h"
 #include "common/algo/transition.h"
 #include "common/malloc_tuning.h"
 #include "common/nn/gemm.h"
@@ -187,29 +188,29 @@ int main(int argc, char** argv) {
     gemm_bf16 = ubsrl::algo::GemmRate(seconds, ubsrl::nn::Precision::kBf16);
   }
   std::vector<ubsrl::algo::Row> rows;
+  // Keeps a row, and prints it at once unless the output is JSON.
+  const auto add = [&](const ubsrl::algo::Row& r) {
+    rows.push_back(r);
+    if (json) return;
+    std::printf(
+        "%-6s %s %-10s robots %d width %3d: %8.1f updates/s  %6.1f GFLOP/s  (%3.0f%% of fp32 "
+        "GEMM)\n",
+        r.algo.c_str(), r.precision.c_str(), r.schedule.c_str(), r.robots, r.width,
+        r.updates_per_second, r.gflops, 100 * r.gflops / gemm);
+    std::fflush(stdout);
+  };
   for (const std::string& p : precisions) {
     for (const std::string& algo : absl::GetFlag(FLAGS_algo)) {
       for (int robots : counts) {
         for (int width : widths) {
-          const bool two_tiers = algo == "ubsrl" || algo == "simplified_ubsrl";
+          const bool two_tiers = ubsrl::algo::AlgorithmUsesUnsafeStore(algo);
           // The sequential row also gives the concurrent one its products per round.
           const auto seq = ubsrl::algo::Measure(algo, p, false, robots, width, seconds);
-          if (schedule != "concurrent" || !two_tiers) rows.push_back(seq);
+          if (schedule != "concurrent" || !two_tiers) add(seq);
           if (schedule != "sequential" && two_tiers) {
-            rows.push_back(ubsrl::algo::Measure(algo, p, true, robots, width, seconds,
-                                                seq.gflops * 1e9 / seq.updates_per_second));
+            add(ubsrl::algo::Measure(algo, p, true, robots, width, seconds,
+                                     seq.gflops * 1e9 / seq.updates_per_second));
           }
-          if (json) continue;
-          for (size_t i = rows.size() - (schedule == "both" && two_tiers ? 2 : 1); i < rows.size();
-               ++i) {
-            const auto& r = rows[i];
-            std::printf(
-                "%-6s %s %-10s robots %d width %3d: %8.1f updates/s  %6.1f GFLOP/s  (%3.0f%% of "
-                "fp32 GEMM)\n",
-                r.algo.c_str(), r.precision.c_str(), r.schedule.c_str(), r.robots, r.width,
-                r.updates_per_second, r.gflops, 100 * r.gflops / gemm);
-          }
-          std::fflush(stdout);
         }
       }
     }
