@@ -20,6 +20,7 @@
 #define UBSRL_COMMON_ALGO_ALGORITHM_H_
 
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -74,6 +75,13 @@ class Algorithm {
   // not for use during an update: it overwrites the critic's forward buffers.
   virtual float CriticValue(int robot, std::span<const float> state,
                             std::span<const float> actions) = 0;
+  // Robot i's Lyapunov safety-cost critic L_i(s, a_1..a_I) >= 0 (DESIGN §4, paper Eq. 14) at
+  // one state and joint action; nullopt for algorithms without a recovery tier. A diagnostic
+  // (`ubsrl eval --trace`), with CriticValue's caveat.
+  virtual std::optional<float> LyapunovValue(int /*robot*/, std::span<const float> /*state*/,
+                                             std::span<const float> /*actions*/) {
+    return std::nullopt;
+  }
 
   // Current training figures, appended to `out`.
   virtual void AppendMetrics(std::vector<Metric>* out) const = 0;

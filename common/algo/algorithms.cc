@@ -148,6 +148,11 @@ class Td3Family final : public Algorithm {
                     std::span<const float> actions) override {
     return SingleValue(evolution_.critic(robot), state, actions, &value_input_);
   }
+  std::optional<float> LyapunovValue(int robot, std::span<const float> state,
+                                     std::span<const float> actions) override {
+    if (!recovery_) return std::nullopt;
+    return recovery_->Lyapunov(robot, state, actions);
+  }
 
   void AppendMetrics(std::vector<Metric>* out) const override {
     evolution_.AppendMetrics(out);

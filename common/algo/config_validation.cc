@@ -122,6 +122,7 @@ absl::Status ValidateAlgorithmFields(const proto::AlgorithmConfig& c) {
   UBSRL_RETURN_IF_ERROR(InOpenUnit("algorithm.gamma_cost", c.gamma_cost()));
   UBSRL_RETURN_IF_ERROR(Positive("algorithm.safety_factor", c.safety_factor()));
   UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.lyapunov_alpha", c.lyapunov_alpha()));
+  UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.recovery_smoothness", c.recovery_smoothness()));
   UBSRL_RETURN_IF_ERROR(Positive("algorithm.lambda_lr", c.lambda_lr()));
   UBSRL_RETURN_IF_ERROR(Positive("algorithm.lambda_max", c.lambda_max()));
   if (!(c.lambda_init() >= 0.0 && c.lambda_init() <= c.lambda_max())) {

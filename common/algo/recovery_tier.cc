@@ -40,7 +40,9 @@ RecoveryTier::RecoveryTier(const EnvDims& dims, const proto::AlgorithmConfig& co
       l_sa_(dims.robots, config.batch_size()),
       action_grad_(dims.action, config.batch_size()),
       own_action_(dims.action, config.batch_size()),
-      mask_(1, config.batch_size()) {
+      mask_(1, config.batch_size()),
+      next_action_(dims.action, config.batch_size()),
+      action_step_(dims.action, config.batch_size()) {
   const int joint = dims.state + dims.robots * dims.action;
   for (int i = 0; i < dims.robots; ++i) {
     robots_.push_back(
@@ -168,6 +170,10 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     const float norm = 1.0f / static_cast<float>(1.0 + r.lambda1 + r.lambda2);
     const float inv = norm / static_cast<float>(acting);
     const float l1 = static_cast<float>(r.lambda1), l2 = static_cast<float>(r.lambda2);
+    const float smooth_w = static_cast<float>(config_.recovery_smoothness());
+    // rho_i(o'_i) for the smoothness term, taken first: the forward pass at s below must be
+    // rho's last one before its backward pass.
+    if (smooth_w > 0) next_action_.leftCols(n) = r.rho.Forward(batch.next_obs(i));
     // Terms at s: -Q_i^1(s, rho_i(o_i), a_-i) + lambda1 L_i(s, rho_i(o_i), a_-i).
     own_action_.leftCols(n) = r.rho.Forward(batch.obs(i));
     x_in_.SetState(batch.state());
@@ -194,6 +200,21 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     auto dh1 = head_.Backward(h1, nn::ConstMatrixMap(dl_.data(), 1, n));
     auto dxl = r.lyap.Backward(dh1, nn::Backprop::kInputOnly);
     action_grad_.leftCols(n) += dxl.middleRows(x_in_.action_row(i), dims_.action);
+    // Smoothness (CAPS): w ||rho_i(o_i) - rho_i(o'_i)||^2 where rho_i acts at s and s';
+    // its gradient is +2 w delta at o_i and -2 w delta at o'_i.
+    double smooth = 0;
+    if (smooth_w > 0) {
+      for (int b = 0; b < n; ++b) {
+        const bool both = mask_(0, b) > 0 && done(b) <= 0.5f && next_trigger(b) >= m;
+        if (!both) {
+          action_step_.col(b).setZero();
+          continue;
+        }
+        action_step_.col(b) = own_action_.col(b) - next_action_.col(b);
+        smooth += action_step_.col(b).squaredNorm() * smooth_w * inv / norm;
+      }
+      action_grad_.leftCols(n) += (2.0f * smooth_w * inv) * action_step_.leftCols(n);
+    }
     r.rho.Backward(nn::ConstMatrixMap(action_grad_.data(), dims_.action, n),
                    nn::Backprop::kParametersOnly);
 
@@ -220,10 +241,13 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     auto dh2 = head_.Backward(h2, nn::ConstMatrixMap(dl_.data(), 1, n));
     auto dxl2 = r.lyap.Backward(dh2, nn::Backprop::kInputOnly);
     action_grad_.leftCols(n) = dxl2.middleRows(x_in_.action_row(i), dims_.action);
+    if (smooth_w > 0) {
+      action_grad_.leftCols(n) -= (2.0f * smooth_w * inv) * action_step_.leftCols(n);
+    }
     r.rho.Backward(nn::ConstMatrixMap(action_grad_.data(), dims_.action, n),
                    nn::Backprop::kParametersOnly);
     Step(r.rho_opt);
-    actor_loss += norm * (q_term + l1 * c1 + l2 * c2);
+    actor_loss += norm * (q_term + l1 * c1 + l2 * c2 + smooth);
 
     // Projected gradient ascent on the multipliers (Eq. 19), on the constraint values
     // estimated with the importance weights: prioritized sampling draws the in-danger

@@ -114,6 +114,8 @@ class RecoveryTier {
   nn::SumOfSquaresHead head_;
   JointInput in_, next_in_, x_in_;
   nn::Matrix target_, grad_, td_, dy_, dl_, l_sa_, action_grad_, own_action_, mask_;
+  // recovery_smoothness: rho_i(o'_i) before the update, and rho_i(o_i) - rho_i(o'_i).
+  nn::Matrix next_action_, action_step_;
   double lyap_loss_ = 0, actor_loss_ = 0, cost_constraint_ = 0, decrease_constraint_ = 0;
   // Of the last batch's targets that bootstrap from L_i' (in danger at s', not terminal),
   // the fraction whose L_i' was above 1 / (1 - gamma_c) (clipped or not).

@@ -1,17 +1,21 @@
 // `ubsrl eval`: deterministic episodes (no exploration noise) of the policy checkpointed by a
 // training run, with the same per-episode lines, summary and pictures as `ubsrl sim`, plus
-// the share of robot-steps each tier acted.
+// the share of robot-steps each tier acted, and on request a per-step CSV trace.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
+#include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <system_error>
 #include <vector>
 
 #include "absl/flags/flag.h"
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 #include "absl/strings/str_format.h"
 #include "common/algo/algorithm.h"
 #include "common/rng.h"
@@ -19,6 +23,7 @@
 #include "server/tool/episode_report.h"
 #include "server/tool/flags.h"
 #include "server/trainer/checkpoint_policy.h"
+#include "server/trainer/csv_log.h"
 #include "server/trainer/run_dir.h"
 #include "sim/rollout.h"
 
@@ -92,25 +97,111 @@ class CriticCalibration {
   std::vector<Robot> steps_;  // per robot
 };
 
+// `--trace FILE.csv`: one row per robot and step, written once the step is taken:
+//   step, seed, robot, x, y, yaw, vx, vy, trigger, tier, a0..a{A-1}, q, lyapunov, reward, cost
+// with the pose, trigger, tier and action of the state the robot acted in, Q_i^1 and L_i of
+// that joint action (lyapunov is nan without a recovery tier; q is in reward units, divided
+// by reward_scale), and the reward and cost the step gave. For reading a policy's failure
+// state by state (where it stops, which tier acts, what each critic says there).
+class StepTrace {
+ public:
+  static absl::StatusOr<std::unique_ptr<StepTrace>> Open(const std::string& path,
+                                                         const algo::EnvDims& dims,
+                                                         double reward_scale) {
+    std::vector<std::string> columns = {"step", "seed", "robot", "x",       "y",
+                                        "yaw",  "vx",   "vy",    "trigger", "tier"};
+    for (int k = 0; k < dims.action; ++k) columns.push_back(absl::StrFormat("a%d", k));
+    for (const char* c : {"q", "lyapunov", "reward", "cost"}) columns.push_back(c);
+    auto log = trainer::CsvLog::Open(path, columns, /*resume=*/false, 0);
+    if (!log.ok()) return log.status();
+    return std::unique_ptr<StepTrace>(new StepTrace(std::move(*log), dims, reward_scale));
+  }
+
+  void BeginEpisode(uint64_t seed) { seed_ = seed; }
+
+  // Before the step: robot i's state, tier and action, and the critics' values of the joint
+  // action.
+  void Record(int robot, const sim::Scenario& scenario, algo::Tier tier,
+              std::span<const float> actions, float q, std::optional<float> lyapunov) {
+    Pending& p = pending_[robot];
+    p.step = scenario.steps();
+    p.pose = scenario.robot_pose(robot);
+    p.trigger = scenario.triggers()[robot];
+    p.tier = tier;
+    p.action.assign(actions.begin() + robot * dims_.action,
+                    actions.begin() + (robot + 1) * dims_.action);
+    p.q = q / reward_scale_;
+    p.lyapunov = lyapunov.value_or(std::numeric_limits<float>::quiet_NaN());
+  }
+
+  // After the step: one row per robot with the step's reward and cost.
+  absl::Status AfterStep(const sim::Scenario& scenario) {
+    for (int i = 0; i < dims_.robots; ++i) {
+      const Pending& p = pending_[i];
+      log_->Int(p.step).Int(static_cast<int64_t>(seed_)).Int(i);
+      log_->Num(p.pose.position.x).Num(p.pose.position.y).Num(p.pose.yaw);
+      log_->Num(p.pose.velocity.x).Num(p.pose.velocity.y).Num(p.trigger);
+      log_->Str(p.tier == algo::Tier::kRecovery ? "recovery" : "evolution");
+      for (float a : p.action) log_->Num(a);
+      log_->Num(p.q).Num(p.lyapunov).Num(scenario.rewards()[i]).Num(scenario.costs()[i]);
+      if (absl::Status s = log_->End(); !s.ok()) return s;
+    }
+    return absl::OkStatus();
+  }
+
+ private:
+  struct Pending {
+    int64_t step = 0;
+    sim::RobotPose pose;
+    float trigger = 0;
+    algo::Tier tier = algo::Tier::kEvolution;
+    std::vector<float> action;
+    float q = 0, lyapunov = 0;
+  };
+  StepTrace(std::unique_ptr<trainer::CsvLog> log, const algo::EnvDims& dims, double reward_scale)
+      : log_(std::move(log)), dims_(dims), reward_scale_(reward_scale), pending_(dims.robots) {}
+
+  std::unique_ptr<trainer::CsvLog> log_;
+  algo::EnvDims dims_;
+  double reward_scale_;
+  uint64_t seed_ = 0;
+  std::vector<Pending> pending_;  // per robot
+};
+
 // A learned policy as an ActionSource: every robot acts with the tier its trigger selects;
-// with a calibration it also records the critic's value of each step.
+// with a calibration it also records the critic's value of each step, with a trace every
+// robot-step.
 class LearnedPolicy final : public sim::ActionSource {
  public:
-  LearnedPolicy(algo::Algorithm* algorithm, CriticCalibration* calibration)
-      : algorithm_(algorithm), calibration_(calibration), tiers_(algorithm->dims().robots) {}
-  void BeginEpisode(uint64_t seed) override { rng_.Seed(seed); }
+  LearnedPolicy(algo::Algorithm* algorithm, CriticCalibration* calibration, StepTrace* trace)
+      : algorithm_(algorithm),
+        calibration_(calibration),
+        trace_(trace),
+        tiers_(algorithm->dims().robots) {}
+  void BeginEpisode(uint64_t seed) override {
+    rng_.Seed(seed);
+    if (trace_ != nullptr) trace_->BeginEpisode(seed);
+  }
   void Act(sim::Scenario& scenario, std::span<float> actions) override {
     algorithm_->Act(scenario.observations(), scenario.triggers(), /*explore=*/false, rng_, actions,
                     tiers_);
     for (algo::Tier t : tiers_) (t == algo::Tier::kRecovery ? recovery_ : evolution_)++;
-    if (calibration_ == nullptr) return;
+    if (calibration_ == nullptr && trace_ == nullptr) return;
     for (int i = 0; i < static_cast<int>(tiers_.size()); ++i) {
-      calibration_->RecordValue(i, algorithm_->CriticValue(i, scenario.state(), actions));
+      const float q = algorithm_->CriticValue(i, scenario.state(), actions);
+      if (calibration_ != nullptr) calibration_->RecordValue(i, q);
+      if (trace_ != nullptr) {
+        trace_->Record(i, scenario, tiers_[i], actions, q,
+                       algorithm_->LyapunovValue(i, scenario.state(), actions));
+      }
     }
   }
   void AfterStep(const sim::Scenario& scenario) override {
     if (calibration_ != nullptr) calibration_->AfterStep(scenario);
+    if (trace_ != nullptr && trace_status_.ok()) trace_status_ = trace_->AfterStep(scenario);
   }
+  // The first write error of the trace, if any.
+  const absl::Status& trace_status() const { return trace_status_; }
   double recovery_share() const {
     const double total = static_cast<double>(recovery_ + evolution_);
     return total > 0 ? recovery_ / total : 0.0;
@@ -119,6 +210,8 @@ class LearnedPolicy final : public sim::ActionSource {
  private:
   algo::Algorithm* algorithm_;
   CriticCalibration* calibration_;
+  StepTrace* trace_;
+  absl::Status trace_status_;
   std::vector<algo::Tier> tiers_;
   Rng rng_;
   int64_t recovery_ = 0, evolution_ = 0;
@@ -148,6 +241,11 @@ int EvalCommand(const std::vector<std::string>& args) {
     PrintError("--render: cannot write '" + render + "'");
     return kExitUsage;
   }
+  const std::string trace_path = absl::GetFlag(FLAGS_trace);
+  if (!trace_path.empty() && !CanWriteFile(trace_path)) {
+    PrintError("--trace: cannot write '" + trace_path + "'");
+    return kExitUsage;
+  }
   const trainer::RunDir dir(run);
   const bool best = absl::GetFlag(FLAGS_best);
   auto checkpoint = trainer::ReadCheckpoint(best ? dir.best() : dir.checkpoint());
@@ -173,7 +271,17 @@ int EvalCommand(const std::vector<std::string>& args) {
   const sim::ScenarioSpec& spec = scenario.spec();
   std::optional<CriticCalibration> calibration;
   if (absl::GetFlag(FLAGS_critic)) calibration.emplace(*loaded->algorithm, spec.max_steps);
-  LearnedPolicy policy(loaded->algorithm.get(), calibration ? &*calibration : nullptr);
+  std::unique_ptr<StepTrace> trace;
+  if (!trace_path.empty()) {
+    auto opened = StepTrace::Open(trace_path, loaded->algorithm->dims(),
+                                  loaded->algorithm->config().reward_scale());
+    if (!opened.ok()) {
+      PrintError("--trace: " + std::string(opened.status().message()));
+      return kExitUsage;
+    }
+    trace = std::move(*opened);
+  }
+  LearnedPolicy policy(loaded->algorithm.get(), calibration ? &*calibration : nullptr, trace.get());
   proto::SimSummary summary;
   summary.set_scenario(spec.name);
   summary.set_policy(config.algorithm().algo());
@@ -190,7 +298,11 @@ int EvalCommand(const std::vector<std::string>& args) {
   const std::string title =
       absl::StrFormat("%s, %s after %lld env steps (deterministic)", spec.name,
                       config.algorithm().algo(), static_cast<long long>(checkpoint->env_steps()));
-  const int code = RunAndReport(scenario, policy, seed, episodes, render, title, json, &summary);
+  int code = RunAndReport(scenario, policy, seed, episodes, render, title, json, &summary);
+  if (!policy.trace_status().ok()) {
+    PrintError("--trace: " + std::string(policy.trace_status().message()));
+    code = kExitFailure;
+  }
   if (code == kExitOk && !json) {
     std::printf("recovery tier acted in %.1f%% of robot-steps\n", 100 * policy.recovery_share());
     if (calibration) calibration->Print();

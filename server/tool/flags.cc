@@ -27,6 +27,9 @@ ABSL_FLAG(bool, best, false,
 ABSL_FLAG(bool, critic, false,
           "eval: also compare the reward critic Q_i^1(s, a) with the discounted return that "
           "followed, per robot (value bias)");
+ABSL_FLAG(std::string, trace, "",
+          "eval: write every robot-step to this CSV file (pose, trigger, acting tier, action, "
+          "Q_i^1 and L_i of the action, reward, cost)");
 
 namespace ubsrl::tool {
 namespace {

@@ -25,6 +25,7 @@ ABSL_DECLARE_FLAG(bool, resume);
 ABSL_DECLARE_FLAG(std::string, run);
 ABSL_DECLARE_FLAG(bool, best);
 ABSL_DECLARE_FLAG(bool, critic);
+ABSL_DECLARE_FLAG(std::string, trace);
 
 namespace ubsrl::tool {
 

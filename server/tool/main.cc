@@ -24,8 +24,9 @@ constexpr const char* kUsage =
     "      [--resume]                          train in one process (flags override the\n"
     "                                          config file; --resume continues DIR)\n"
     "  eval --run DIR [--episodes N] [--seed S] [--render FILE.svg] [--json] [--best]\n"
-    "      [--critic]                          deterministic episodes of a trained policy\n"
-    "                                          (--best: the run's best safe one, best.pb)\n"
+    "      [--critic] [--trace FILE.csv]       deterministic episodes of a trained policy\n"
+    "                                          (--best: the run's best safe one, best.pb;\n"
+    "                                          --trace: every robot-step as a CSV row)\n"
     "Run `ubsrl --help` for every flag.";
 
 }  // namespace

@@ -50,6 +50,9 @@ std::vector<Rule> Rules() {
          A(c)->set_concurrent_tiers(true);
        },
        {"algorithm.concurrent_tiers", "'td3' has no recovery tier"}},
+      {"recovery_smoothness < 0",
+       [](auto* c) { A(c)->set_recovery_smoothness(-0.5); },
+       {"algorithm.recovery_smoothness must be finite and >= 0, got -0.5"}},
       {"unknown precision",
        [](auto* c) { A(c)->set_precision("fp16"); },
        {"algorithm.precision 'fp16' is unknown; known: fp32, bf16"}},

@@ -84,6 +84,15 @@ void CheckDirectional(nn::Mlp* net, const std::function<double()>& run, double s
   CHECK(std::abs(analytic - numeric) <= 2e-3 + 0.03 * std::abs(numeric));
 }
 
+// One gradient-check-mode recovery-tier update from zeroed gradients.
+void RecoveryUpdate(RecoveryTier& rec, const RandomBatch& batch, std::vector<float>& prio) {
+  for (int i = 0; i < kDims.robots; ++i) {
+    rec.lyapunov(i).ZeroGrad();
+    rec.rho(i).ZeroGrad();
+  }
+  rec.Update(batch.view(), prio);
+}
+
 }  // namespace
 
 TEST_CASE("MATD3 twin-critic loss gradient", "[algo][gradient]") {
@@ -153,11 +162,7 @@ TEST_CASE("Lyapunov critic loss gradient and non-negativity", "[algo][gradient]"
   RandomBatch batch(8);
   std::vector<float> prio(kBatch);
   auto run = [&] {
-    for (int i = 0; i < kDims.robots; ++i) {
-      rec.lyapunov(i).ZeroGrad();
-      rec.rho(i).ZeroGrad();
-    }
-    rec.Update(batch.view(), prio);
+    RecoveryUpdate(rec, batch, prio);
     return rec.lyapunov_loss();
   };
   for (int i = 0; i < kDims.robots; ++i)
@@ -180,16 +185,66 @@ TEST_CASE("recovery objective (Eq. 17) gradient with both constraints", "[algo][
   RandomBatch batch(10);
   std::vector<float> prio(kBatch);
   auto run = [&] {
-    for (int i = 0; i < kDims.robots; ++i) {
-      rec.lyapunov(i).ZeroGrad();
-      rec.rho(i).ZeroGrad();
-    }
-    rec.Update(batch.view(), prio);
+    RecoveryUpdate(rec, batch, prio);
     return rec.recovery_loss();
   };
   for (int i = 0; i < kDims.robots; ++i) CheckDirectional(&rec.rho(i), run, 1.0 / kDims.robots);
   // The evolution critic is read, never trained, by the recovery tier.
   CHECK(evo.critic(0).gradients().norm() == 0.0f);
+}
+
+TEST_CASE("recovery objective gradient with the smoothness term (CAPS)", "[algo][gradient]") {
+  // The same objective plus w ||rho(o) - rho(o')||^2 where rho acts at s and s': its
+  // gradient flows through both of rho's forward passes. w is large so that the term is a
+  // third of the loss here (rho's outputs barely differ at initialisation), and a gradient
+  // missing at either pass fails the directional check.
+  double without = 0;
+  for (const double w : {0.0, 200.0}) {
+    proto::AlgorithmConfig c = SmallConfig();
+    c.set_recovery_smoothness(w);
+    Rng init(9);
+    EvolutionTier evo(kDims, c, true, false, init);
+    RecoveryTier rec(kDims, c, &evo, init);
+    rec.set_apply_updates(false);
+    RandomBatch batch(10);
+    std::vector<float> prio(kBatch);
+    auto run = [&] {
+      RecoveryUpdate(rec, batch, prio);
+      return rec.recovery_loss();
+    };
+    if (w == 0.0) {
+      without = run();
+      continue;
+    }
+    // The term is in the loss (same networks and batch as the w = 0 pass): its value
+    // computed here from rho's outputs, per robot over its in-danger samples, times
+    // 1 / (1 + lambda1 + lambda2) with both multipliers at their initial 0.8.
+    const Batch b = batch.view();
+    double expected = 0;
+    for (int i = 0; i < kDims.robots; ++i) {
+      double sum = 0;
+      int acting = 0;
+      for (int k = 0; k < kBatch; ++k) {
+        if (b.trigger(i)(k) < 0.5f) continue;
+        ++acting;
+        if (b.done()(k) > 0.5f || b.next_trigger(i)(k) < 0.5f) continue;
+        std::vector<float> o(kDims.obs), o2(kDims.obs), a(kDims.action), a2(kDims.action);
+        for (int j = 0; j < kDims.obs; ++j) {
+          o[j] = b.obs(i)(j, k);
+          o2[j] = b.next_obs(i)(j, k);
+        }
+        rec.Policy(i, o, a);
+        rec.Policy(i, o2, a2);
+        for (int j = 0; j < kDims.action; ++j) sum += (a[j] - a2[j]) * (a[j] - a2[j]);
+      }
+      REQUIRE(acting > 0);
+      expected += w * sum / acting / (1.0 + 0.8 + 0.8) / kDims.robots;
+    }
+    CHECK(expected > 1e-4);  // not vacuous
+    CHECK(run() - without == Approx(expected).epsilon(1e-3).margin(1e-6));
+    // ... and in the gradient.
+    for (int i = 0; i < kDims.robots; ++i) CheckDirectional(&rec.rho(i), run, 1.0 / kDims.robots);
+  }
 }
 
 TEST_CASE("SAC critic and reparameterised actor gradients", "[algo][gradient]") {

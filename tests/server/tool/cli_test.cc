@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace ubsrl::tool {
 namespace {
@@ -61,6 +62,40 @@ size_t Count(const std::string& s, const std::string& what) {
   size_t n = 0;
   for (size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
   return n;
+}
+
+// Splits one CSV line at commas (the trace has no quoted fields).
+std::vector<std::string> Fields(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream in(line);
+  std::string field;
+  while (std::getline(in, field, ',')) out.push_back(field);
+  return out;
+}
+
+// Trains a tiny UBSRL run on circle (1,500 steps) into cli.path("run").
+void TrainTinyRun(const Cli& cli) {
+  std::ofstream(cli.path("tiny.pbtxt")) << R"pb(
+    scenario: "circle"
+    steps: 1500
+    start_steps: 500
+    update_after: 500
+    eval_every: 1500
+    eval_episodes: 1
+    algorithm {
+      algo: "ubsrl"
+      batch_size: 32
+      actor { hidden: [ 16 ] }
+      critic { hidden: [ 16 ] }
+      lyapunov { hidden: [ 16 ] }
+      safe_replay { capacity: 2000 }
+      unsafe_replay { capacity: 2000 }
+    }
+  )pb";
+  const Run train =
+      cli("train --local --config " + cli.path("tiny.pbtxt") + " --out " + cli.path("run"));
+  INFO(train.out);
+  REQUIRE(train.code == 0);
 }
 
 }  // namespace
@@ -113,6 +148,7 @@ TEST_CASE("bad input gives one error line and exit code 2", "[cli]") {
       "frobnicate",
       "eval",
       "eval --run /nonexistent-run-dir",
+      "eval --run /nonexistent-run-dir --trace /nonexistent-dir/trace.csv",
   };
   for (const char* args : bad) {
     INFO(args);
@@ -127,27 +163,7 @@ TEST_CASE("bad input gives one error line and exit code 2", "[cli]") {
 
 TEST_CASE("eval runs a trained checkpoint deterministically", "[cli]") {
   Cli cli;
-  std::ofstream(cli.path("tiny.pbtxt")) << R"pb(
-    scenario: "circle"
-    steps: 1500
-    start_steps: 500
-    update_after: 500
-    eval_every: 1500
-    eval_episodes: 1
-    algorithm {
-      algo: "ubsrl"
-      batch_size: 32
-      actor { hidden: [ 16 ] }
-      critic { hidden: [ 16 ] }
-      lyapunov { hidden: [ 16 ] }
-      safe_replay { capacity: 2000 }
-      unsafe_replay { capacity: 2000 }
-    }
-  )pb";
-  const Run train =
-      cli("train --local --config " + cli.path("tiny.pbtxt") + " --out " + cli.path("run"));
-  INFO(train.out);
-  REQUIRE(train.code == 0);
+  TrainTinyRun(cli);
   const Run a = cli("eval --run " + cli.path("run") + " --episodes 2 --json");
   const Run b = cli("eval --run " + cli.path("run") + " --episodes 2 --json");
   INFO(a.out);
@@ -184,6 +200,71 @@ TEST_CASE("eval runs a trained checkpoint deterministically", "[cli]") {
   // circle never ends early: 2 episodes of 500 steps, each counted while >= 200 steps are
   // left (t = 0..300).
   CHECK(steps == 602);
+}
+
+TEST_CASE("eval --trace writes every robot-step, consistent with the episode report", "[cli]") {
+  Cli cli;
+  TrainTinyRun(cli);
+  const Run r = cli("eval --run " + cli.path("run") + " --episodes 2 --seed 7 --trace " +
+                    cli.path("trace.csv"));
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+
+  // The report's episode lines: episode, seed, return, cost, steps, outcome.
+  std::vector<double> returns, costs;
+  {
+    std::stringstream in(r.out);
+    std::string line;
+    while (std::getline(in, line)) {
+      int episode = 0, steps = 0;
+      unsigned long long seed = 0;
+      double ret = 0, cost = 0;
+      if (std::sscanf(line.c_str(), " %d %llu %lf %lf %d", &episode, &seed, &ret, &cost, &steps) ==
+          5) {
+        returns.push_back(ret);
+        costs.push_back(cost);
+      }
+    }
+  }
+  REQUIRE(returns.size() == 2);
+  const size_t at = r.out.find("recovery tier acted in ");
+  REQUIRE(at != std::string::npos);
+  const double share = std::atof(r.out.c_str() + at + 23) / 100;
+
+  std::ifstream trace(cli.path("trace.csv"));
+  std::string line;
+  REQUIRE(std::getline(trace, line));
+  CHECK(line == "step,seed,robot,x,y,yaw,vx,vy,trigger,tier,a0,a1,q,lyapunov,reward,cost");
+  int rows = 0, recovery = 0;
+  double ret[2] = {0, 0}, cost[2] = {0, 0};
+  while (std::getline(trace, line)) {
+    const std::vector<std::string> f = Fields(line);
+    REQUIRE(f.size() == 16);
+    const int episode = rows / 500;
+    REQUIRE(episode < 2);
+    INFO(line);
+    CHECK(std::stoi(f[0]) == rows % 500);   // steps in order, from 0
+    CHECK(std::stoi(f[1]) == 7 + episode);  // the episode's seed
+    CHECK(f[2] == "0");                     // one robot
+    const double trigger = std::stod(f[8]);
+    // The tier the robot acted with follows its trigger (m = 0.5, the default).
+    CHECK(f[9] == (trigger >= 0.5 ? "recovery" : "evolution"));
+    recovery += f[9] == "recovery";
+    for (int k : {10, 11}) CHECK(std::abs(std::stod(f[k])) <= 1.0);
+    CHECK(std::isfinite(std::stod(f[12])));
+    const double lyapunov = std::stod(f[13]);  // sum of squares: never negative
+    CHECK(std::isfinite(lyapunov));
+    CHECK(lyapunov >= 0.0);
+    ret[episode] += std::stod(f[14]);
+    cost[episode] += std::stod(f[15]);
+    ++rows;
+  }
+  CHECK(rows == 1000);  // circle never ends early
+  for (int e = 0; e < 2; ++e) {
+    CHECK(ret[e] == Approx(returns[e]).margin(2e-3));
+    CHECK(cost[e] == costs[e]);
+  }
+  CHECK(recovery / 1000.0 == Approx(share).margin(6e-4));
 }
 
 TEST_CASE("train reports its best safe evaluation and eval --best runs it", "[cli]") {
