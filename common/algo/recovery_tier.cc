@@ -115,6 +115,11 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
   in_.SetState(batch.state());
   in_.SetActions(batch.actions());
   auto done = batch.done();
+  // Robot i still in danger at a non-terminal s': the Lyapunov bootstrap continues there,
+  // and rho_i acts there.
+  auto still_in_danger = [&](const auto& next_trigger, int b) {
+    return done(b) <= 0.5f && next_trigger(b) >= m;
+  };
 
   double lyap_loss = 0;
   int64_t clipped = 0, bootstraps = 0;
@@ -134,7 +139,7 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
       // -> 94,000 from 518k steps).
       if (done(b) > 0.5f) {
         target[b] = cost(b) * absorbing;
-      } else if (next_trigger(b) >= m) {
+      } else if (still_in_danger(next_trigger, b)) {
         ++bootstraps;
         if (lt(0, b) > absorbing) ++clipped;
         target[b] = cost(b) + gamma_c * (clip ? std::min(lt(0, b), absorbing) : lt(0, b));
@@ -205,8 +210,7 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     double smooth = 0;
     if (smooth_w > 0) {
       for (int b = 0; b < n; ++b) {
-        const bool both = mask_(0, b) > 0 && done(b) <= 0.5f && next_trigger(b) >= m;
-        if (!both) {
+        if (mask_(0, b) == 0 || !still_in_danger(next_trigger, b)) {
           action_step_.col(b).setZero();
           continue;
         }
@@ -232,7 +236,7 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     for (int b = 0; b < n; ++b) {
       // L at a terminal s' is the absorbing value, which no action changes.
       const bool terminal = done(b) > 0.5f;
-      const float still = !terminal && next_trigger(b) >= m ? 1.0f : 0.0f;
+      const float still = still_in_danger(next_trigger, b) ? 1.0f : 0.0f;
       const float next_l = terminal ? cost(b) * absorbing : still * ly(0, b);
       c2 += mask_(0, b) * (next_l - l_sa_(i, b) + alpha * cost(b)) * inv / norm;
       c2_w += mask_(0, b) * weights[b] * (next_l - l_sa_(i, b) + alpha * cost(b));

@@ -30,8 +30,8 @@
 namespace ubsrl::tool {
 namespace {
 
-// Value bias of the reward critic (`--critic`): per robot, Q_i^1(s_t, a_t) (divided by
-// reward_scale) against the discounted return G_t = sum_k gamma^k r_{i,t+k} that followed,
+// Value bias of the reward critic (`--critic`): per robot, Q_i^1(s_t, a_t) (in reward
+// units) against the discounted return G_t = sum_k gamma^k r_{i,t+k} that followed,
 // over the episodes `eval` plays. An episode cut at the horizon truncates G_t, so there only
 // steps with at least `tail` steps left count (gamma^tail of the value is missing there at
 // most: 0.99^200 = 13%).
@@ -39,13 +39,12 @@ class CriticCalibration {
  public:
   CriticCalibration(const algo::Algorithm& algorithm, int max_steps)
       : gamma_(algorithm.config().gamma()),
-        scale_(algorithm.config().reward_scale()),
         max_steps_(max_steps),
         tail_(std::min(200, max_steps / 2)),
         steps_(algorithm.dims().robots) {}
 
-  // Robot i's critic value at the step about to be taken.
-  void RecordValue(int robot, float q) { steps_[robot].q.push_back(q / scale_); }
+  // Robot i's critic value (in reward units) at the step about to be taken.
+  void RecordValue(int robot, double q) { steps_[robot].q.push_back(q); }
 
   void AfterStep(const sim::Scenario& scenario) {
     for (size_t i = 0; i < steps_.size(); ++i) steps_[i].r.push_back(scenario.rewards()[i]);
@@ -92,7 +91,7 @@ class CriticCalibration {
     }
   }
 
-  double gamma_, scale_;
+  double gamma_;
   int max_steps_, tail_;
   std::vector<Robot> steps_;  // per robot
 };
@@ -100,29 +99,28 @@ class CriticCalibration {
 // `--trace FILE.csv`: one row per robot and step, written once the step is taken:
 //   step, seed, robot, x, y, yaw, vx, vy, trigger, tier, a0..a{A-1}, q, lyapunov, reward, cost
 // with the pose, trigger, tier and action of the state the robot acted in, Q_i^1 and L_i of
-// that joint action (lyapunov is nan without a recovery tier; q is in reward units, divided
-// by reward_scale), and the reward and cost the step gave. For reading a policy's failure
-// state by state (where it stops, which tier acts, what each critic says there).
+// that joint action (lyapunov is nan without a recovery tier; q in reward units), and the reward
+// and cost the step gave. For reading a policy's failure state by state (where it stops, which tier
+// acts, what each critic says there).
 class StepTrace {
  public:
   static absl::StatusOr<std::unique_ptr<StepTrace>> Open(const std::string& path,
-                                                         const algo::EnvDims& dims,
-                                                         double reward_scale) {
+                                                         const algo::EnvDims& dims) {
     std::vector<std::string> columns = {"step", "seed", "robot", "x",       "y",
                                         "yaw",  "vx",   "vy",    "trigger", "tier"};
     for (int k = 0; k < dims.action; ++k) columns.push_back(absl::StrFormat("a%d", k));
     for (const char* c : {"q", "lyapunov", "reward", "cost"}) columns.push_back(c);
     auto log = trainer::CsvLog::Open(path, columns, /*resume=*/false, 0);
     if (!log.ok()) return log.status();
-    return std::unique_ptr<StepTrace>(new StepTrace(std::move(*log), dims, reward_scale));
+    return std::unique_ptr<StepTrace>(new StepTrace(std::move(*log), dims));
   }
 
   void BeginEpisode(uint64_t seed) { seed_ = seed; }
 
   // Before the step: robot i's state, tier and action, and the critics' values of the joint
-  // action.
+  // action (q in reward units).
   void Record(int robot, const sim::Scenario& scenario, algo::Tier tier,
-              std::span<const float> actions, float q, std::optional<float> lyapunov) {
+              std::span<const float> actions, double q, std::optional<float> lyapunov) {
     Pending& p = pending_[robot];
     p.step = scenario.steps();
     p.pose = scenario.robot_pose(robot);
@@ -130,7 +128,7 @@ class StepTrace {
     p.tier = tier;
     p.action.assign(actions.begin() + robot * dims_.action,
                     actions.begin() + (robot + 1) * dims_.action);
-    p.q = q / reward_scale_;
+    p.q = static_cast<float>(q);
     p.lyapunov = lyapunov.value_or(std::numeric_limits<float>::quiet_NaN());
   }
 
@@ -158,23 +156,23 @@ class StepTrace {
     std::vector<float> action;
     float q = 0, lyapunov = 0;
   };
-  StepTrace(std::unique_ptr<trainer::CsvLog> log, const algo::EnvDims& dims, double reward_scale)
-      : log_(std::move(log)), dims_(dims), reward_scale_(reward_scale), pending_(dims.robots) {}
+  StepTrace(std::unique_ptr<trainer::CsvLog> log, const algo::EnvDims& dims)
+      : log_(std::move(log)), dims_(dims), pending_(dims.robots) {}
 
   std::unique_ptr<trainer::CsvLog> log_;
   algo::EnvDims dims_;
-  double reward_scale_;
   uint64_t seed_ = 0;
   std::vector<Pending> pending_;  // per robot
 };
 
 // A learned policy as an ActionSource: every robot acts with the tier its trigger selects;
-// with a calibration it also records the critic's value of each step, with a trace every
-// robot-step.
+// with a calibration it also records the critic's value of each step (divided by
+// reward_scale: in reward units), with a trace every robot-step.
 class LearnedPolicy final : public sim::ActionSource {
  public:
   LearnedPolicy(algo::Algorithm* algorithm, CriticCalibration* calibration, StepTrace* trace)
       : algorithm_(algorithm),
+        reward_scale_(algorithm->config().reward_scale()),
         calibration_(calibration),
         trace_(trace),
         tiers_(algorithm->dims().robots) {}
@@ -188,7 +186,7 @@ class LearnedPolicy final : public sim::ActionSource {
     for (algo::Tier t : tiers_) (t == algo::Tier::kRecovery ? recovery_ : evolution_)++;
     if (calibration_ == nullptr && trace_ == nullptr) return;
     for (int i = 0; i < static_cast<int>(tiers_.size()); ++i) {
-      const float q = algorithm_->CriticValue(i, scenario.state(), actions);
+      const double q = algorithm_->CriticValue(i, scenario.state(), actions) / reward_scale_;
       if (calibration_ != nullptr) calibration_->RecordValue(i, q);
       if (trace_ != nullptr) {
         trace_->Record(i, scenario, tiers_[i], actions, q,
@@ -209,6 +207,7 @@ class LearnedPolicy final : public sim::ActionSource {
 
  private:
   algo::Algorithm* algorithm_;
+  double reward_scale_;
   CriticCalibration* calibration_;
   StepTrace* trace_;
   absl::Status trace_status_;
@@ -273,8 +272,7 @@ int EvalCommand(const std::vector<std::string>& args) {
   if (absl::GetFlag(FLAGS_critic)) calibration.emplace(*loaded->algorithm, spec.max_steps);
   std::unique_ptr<StepTrace> trace;
   if (!trace_path.empty()) {
-    auto opened = StepTrace::Open(trace_path, loaded->algorithm->dims(),
-                                  loaded->algorithm->config().reward_scale());
+    auto opened = StepTrace::Open(trace_path, loaded->algorithm->dims());
     if (!opened.ok()) {
       PrintError("--trace: " + std::string(opened.status().message()));
       return kExitUsage;

@@ -84,14 +84,32 @@ void CheckDirectional(nn::Mlp* net, const std::function<double()>& run, double s
   CHECK(std::abs(analytic - numeric) <= 2e-3 + 0.03 * std::abs(numeric));
 }
 
-// One gradient-check-mode recovery-tier update from zeroed gradients.
-void RecoveryUpdate(RecoveryTier& rec, const RandomBatch& batch, std::vector<float>& prio) {
-  for (int i = 0; i < kDims.robots; ++i) {
-    rec.lyapunov(i).ZeroGrad();
-    rec.rho(i).ZeroGrad();
+// A recovery tier (and the evolution tier it reads) in gradient-check mode, with a random
+// batch: the setup of the recovery-tier checks.
+struct RecoveryCheck {
+  RecoveryCheck(const proto::AlgorithmConfig& config, uint64_t init_seed, uint64_t batch_seed)
+      : init(init_seed),
+        evo(kDims, config, true, false, init),
+        rec(kDims, config, &evo, init),
+        batch(batch_seed),
+        prio(kBatch) {
+    rec.set_apply_updates(false);
   }
-  rec.Update(batch.view(), prio);
-}
+  // One update from zeroed gradients.
+  void Update() {
+    for (int i = 0; i < kDims.robots; ++i) {
+      rec.lyapunov(i).ZeroGrad();
+      rec.rho(i).ZeroGrad();
+    }
+    rec.Update(batch.view(), prio);
+  }
+
+  Rng init;
+  EvolutionTier evo;
+  RecoveryTier rec;
+  RandomBatch batch;
+  std::vector<float> prio;
+};
 
 }  // namespace
 
@@ -155,14 +173,10 @@ TEST_CASE("Simplified (single-critic) and Lagrangian cost-critic gradients", "[a
 }
 
 TEST_CASE("Lyapunov critic loss gradient and non-negativity", "[algo][gradient]") {
-  Rng init(7);
-  EvolutionTier evo(kDims, SmallConfig(), true, false, init);
-  RecoveryTier rec(kDims, SmallConfig(), &evo, init);
-  rec.set_apply_updates(false);
-  RandomBatch batch(8);
-  std::vector<float> prio(kBatch);
+  RecoveryCheck check(SmallConfig(), 7, 8);
+  RecoveryTier& rec = check.rec;
   auto run = [&] {
-    RecoveryUpdate(rec, batch, prio);
+    check.Update();
     return rec.lyapunov_loss();
   };
   for (int i = 0; i < kDims.robots; ++i)
@@ -178,19 +192,15 @@ TEST_CASE("Lyapunov critic loss gradient and non-negativity", "[algo][gradient]"
 }
 
 TEST_CASE("recovery objective (Eq. 17) gradient with both constraints", "[algo][gradient]") {
-  Rng init(9);
-  EvolutionTier evo(kDims, SmallConfig(), true, false, init);
-  RecoveryTier rec(kDims, SmallConfig(), &evo, init);
-  rec.set_apply_updates(false);
-  RandomBatch batch(10);
-  std::vector<float> prio(kBatch);
+  RecoveryCheck check(SmallConfig(), 9, 10);
+  RecoveryTier& rec = check.rec;
   auto run = [&] {
-    RecoveryUpdate(rec, batch, prio);
+    check.Update();
     return rec.recovery_loss();
   };
   for (int i = 0; i < kDims.robots; ++i) CheckDirectional(&rec.rho(i), run, 1.0 / kDims.robots);
   // The evolution critic is read, never trained, by the recovery tier.
-  CHECK(evo.critic(0).gradients().norm() == 0.0f);
+  CHECK(check.evo.critic(0).gradients().norm() == 0.0f);
 }
 
 TEST_CASE("recovery objective gradient with the smoothness term (CAPS)", "[algo][gradient]") {
@@ -202,14 +212,10 @@ TEST_CASE("recovery objective gradient with the smoothness term (CAPS)", "[algo]
   for (const double w : {0.0, 200.0}) {
     proto::AlgorithmConfig c = SmallConfig();
     c.set_recovery_smoothness(w);
-    Rng init(9);
-    EvolutionTier evo(kDims, c, true, false, init);
-    RecoveryTier rec(kDims, c, &evo, init);
-    rec.set_apply_updates(false);
-    RandomBatch batch(10);
-    std::vector<float> prio(kBatch);
+    RecoveryCheck check(c, 9, 10);
+    RecoveryTier& rec = check.rec;
     auto run = [&] {
-      RecoveryUpdate(rec, batch, prio);
+      check.Update();
       return rec.recovery_loss();
     };
     if (w == 0.0) {
@@ -219,7 +225,7 @@ TEST_CASE("recovery objective gradient with the smoothness term (CAPS)", "[algo]
     // The term is in the loss (same networks and batch as the w = 0 pass): its value
     // computed here from rho's outputs, per robot over its in-danger samples, times
     // 1 / (1 + lambda1 + lambda2) with both multipliers at their initial 0.8.
-    const Batch b = batch.view();
+    const Batch b = check.batch.view();
     double expected = 0;
     for (int i = 0; i < kDims.robots; ++i) {
       double sum = 0;
