@@ -3,10 +3,9 @@
 # training on the circle scenario with deploy/configs/circle_ubsrl.pbtxt (its 300,000 env
 # steps; concurrent_tiers uses both cores: 21 to 28 minutes on this 2-core Zen 3 machine), with
 # its logs, evaluations and checkpoints in runs/quickstart-<time>/. Measured with seed 1
-# on Zen 3: final evaluation 32.9 / cost 0.0 with a lap in every episode (seeds 2 and 3 of
-# the same config: 47.0 / 5.5 and 23.8 / 0.0; README, learning results). A 100k-step run
-# (--steps 100000, 7 minutes) ends over the cost limit on seed 1 (18.4 / 142.4). The best
-# safe evaluation is kept in best.pb (ubsrl eval --run DIR --best).
+# on Zen 3: final evaluation 32.9 / cost 0.0 with a lap in every episode (other seeds, and
+# why the run is not shorter: README, learning results). The best safe evaluation is kept in
+# best.pb (ubsrl eval --run DIR --best).
 # Extra arguments go to `ubsrl train` (e.g. --seed 2, or --steps 100000 for a short run).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)

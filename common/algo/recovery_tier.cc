@@ -96,6 +96,7 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
   const float gamma_c = static_cast<float>(config_.gamma_cost());
   const float bound = static_cast<float>(config_.safety_factor() * config_.trigger_threshold());
   const float alpha = static_cast<float>(config_.lyapunov_alpha());
+  const float smooth_w = static_cast<float>(config_.recovery_smoothness());
   const float absorbing = 1.0f / (1.0f - gamma_c);  // sum of gamma_c^t, t >= 0
   const bool clip = config_.lyapunov_target_clip();
   std::span<const float> weights(batch.weights.data(), n);
@@ -175,7 +176,6 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
     const float norm = 1.0f / static_cast<float>(1.0 + r.lambda1 + r.lambda2);
     const float inv = norm / static_cast<float>(acting);
     const float l1 = static_cast<float>(r.lambda1), l2 = static_cast<float>(r.lambda2);
-    const float smooth_w = static_cast<float>(config_.recovery_smoothness());
     // rho_i(o'_i) for the smoothness term, taken first: the forward pass at s below must be
     // rho's last one before its backward pass.
     if (smooth_w > 0) next_action_.leftCols(n) = r.rho.Forward(batch.next_obs(i));
