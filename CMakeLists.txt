@@ -49,6 +49,13 @@ find_package(absl CONFIG REQUIRED)
 # oneDNN: bf16 matrix products (common/nn/bf16_gemm.h); its CPU runtime is OpenMP.
 find_package(dnnl CONFIG REQUIRED)
 find_package(OpenMP REQUIRED)
+# CLI11: the `ubsrl` tool's subcommands and their flags (server/tool/).
+find_package(CLI11 2 CONFIG REQUIRED)
+find_package(ZLIB REQUIRED)
+if(UBSRL_BUILD_BENCHMARKS)
+  # Google Benchmark: the micro-benchmarks (replay sampling, sum-tree, GEMM wrapper).
+  find_package(benchmark CONFIG REQUIRED)
+endif()
 
 # Warnings for our own targets only (generated and third-party code stay quiet).
 add_library(ubsrl_warnings INTERFACE)

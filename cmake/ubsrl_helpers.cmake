@@ -13,6 +13,14 @@ function(ubsrl_binary name)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} ubsrl_warnings)
 endfunction()
 
+# ubsrl_benchmark(name SOURCES ... DEPS ...): a Google Benchmark binary in build/bin, with
+# the shared main (common/bench/benchmark_main.cc: malloc tuning, then the benchmarks).
+function(ubsrl_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  ubsrl_binary(${name} SOURCES ${ARG_SOURCES} ${PROJECT_SOURCE_DIR}/common/bench/benchmark_main.cc
+               DEPS ${ARG_DEPS} ubsrl_common benchmark::benchmark)
+endfunction()
+
 # ubsrl_test(name SOURCES ... DEPS ...): one Catch2 binary, each TEST_CASE a ctest entry.
 # Tests run from the build tree with UBSRL_BIN pointing at build/bin.
 function(ubsrl_test name)

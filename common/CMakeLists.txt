@@ -2,6 +2,10 @@ ubsrl_library(ubsrl_common
   SOURCES malloc_tuning.cc worker_thread.cc
   DEPS absl::status absl::statusor absl::str_format absl::strings Threads::Threads)
 
+add_subdirectory(io)
+
+add_subdirectory(cli)
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/nn/CMakeLists.txt AND NOT "common/nn" IN_LIST UBSRL_SKIP_DIRS)
   add_subdirectory(nn)
 endif()

@@ -13,6 +13,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libode-dev libboost-dev libprotobuf-dev protobuf-compiler
   libgrpc++-dev protobuf-compiler-grpc libabsl-dev catch2 libdnnl-dev ocl-icd-opencl-dev
+  libcli11-dev libbenchmark-dev zlib1g-dev
 )
 
 missing=()

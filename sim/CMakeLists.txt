@@ -27,7 +27,8 @@ ubsrl_library(ubsrl_sim
     sketch.cc
     world.cc
     ${scenario_sources}
-  DEPS ubsrl_common PkgConfig::ODE absl::status absl::statusor absl::str_format absl::strings)
+  DEPS ubsrl_io ubsrl_common PkgConfig::ODE absl::status absl::statusor absl::str_format
+       absl::strings)
 target_include_directories(ubsrl_sim PRIVATE ${generated})
 
 

@@ -1,10 +1,9 @@
 #include "sim/render.h"
 
 #include <algorithm>
-#include <cstdio>
-#include <fstream>
 
 #include "absl/strings/str_format.h"
+#include "common/io/atomic_file.h"
 
 namespace ubsrl::sim {
 namespace {
@@ -273,16 +272,8 @@ absl::Status WriteSvg(const std::string& path, const std::string& title,
   swatch("#c49c94", "moving thing (trail dashed)", false);
   out += "</svg>\n";
 
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream file(tmp, std::ios::binary | std::ios::trunc);
-    if (!file) return absl::UnavailableError(absl::StrFormat("cannot write '%s'", path));
-    file << out;
-    if (!file.flush()) return absl::UnavailableError(absl::StrFormat("cannot write '%s'", path));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    return absl::UnavailableError(absl::StrFormat("cannot write '%s'", path));
+  if (absl::Status s = io::WriteFileAtomically(path, out); !s.ok()) {
+    return absl::UnavailableError(absl::StrFormat("cannot write '%s': %s", path, s.message()));
   }
   return absl::OkStatus();
 }

@@ -41,8 +41,9 @@ class EpisodeTrace {
   Sketch scratch_;
 };
 
-// Writes the episodes as a grid of panels (at most `max_panels`) with a title and a legend.
-// Returns an error naming the file when it cannot be written.
+// Writes the episodes as a grid of panels (at most `max_panels`) with a title and a legend,
+// replacing `path` atomically (io::WriteFileAtomically). Returns Unavailable naming the file
+// when it cannot be written.
 absl::Status WriteSvg(const std::string& path, const std::string& title,
                       const std::vector<EpisodeTrace>& episodes, int max_panels = 6);
 

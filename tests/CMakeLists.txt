@@ -1,10 +1,13 @@
 # Counts heap allocations (operator new and malloc) in the test binaries that link it.
 add_library(ubsrl_test_alloc_counter STATIC ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cc)
 target_include_directories(ubsrl_test_alloc_counter PUBLIC ${PROJECT_SOURCE_DIR})
+# Runs the project's binaries as processes (tests/support/cli_harness.h, header-only).
+add_library(ubsrl_test_cli INTERFACE)
+target_include_directories(ubsrl_test_cli INTERFACE ${PROJECT_SOURCE_DIR})
 
 
 add_subdirectory(sim)
-foreach(dir common common/nn common/algo server/replay server/trainer server/tool)
+foreach(dir common common/io common/nn common/algo server/replay server/trainer server/tool)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST UBSRL_SKIP_DIRS)
     add_subdirectory(${dir})
   endif()

@@ -2,12 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
 
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
 #include "common/algo/networks.h"
 #include "common/status.h"
 #include "google/protobuf/io/tokenizer.h"
@@ -154,19 +158,28 @@ absl::Status ValidateAlgorithmFields(const proto::AlgorithmConfig& c) {
 }
 
 // Keeps the first error with its position; protobuf reports 0-based lines and columns.
+// Keeps the first parse error as "path:line:column: message (in 'the line')": the line's own
+// text shows which field the error is about.
 class FirstErrorCollector : public google::protobuf::io::ErrorCollector {
  public:
-  explicit FirstErrorCollector(std::string path) : path_(std::move(path)) {}
+  FirstErrorCollector(std::string path, absl::string_view text)
+      : path_(std::move(path)), text_(text) {}
 
   void AddError(int line, google::protobuf::io::ColumnNumber column,
                 const std::string& message) override {
-    if (first_.empty())
-      first_ = absl::StrFormat("%s:%d:%d: %s", path_, line + 1, column + 1, message);
+    if (!first_.empty()) return;
+    first_ = absl::StrFormat("%s:%d:%d: %s", path_, line + 1, column + 1, message);
+    const std::vector<absl::string_view> lines = absl::StrSplit(text_, '\n');
+    if (line >= 0 && line < static_cast<int>(lines.size())) {
+      const absl::string_view quoted = absl::StripAsciiWhitespace(lines[line]);
+      if (!quoted.empty() && quoted.size() <= 120) absl::StrAppend(&first_, " (in '", quoted, "')");
+    }
   }
   const std::string& first() const { return first_; }
 
  private:
   std::string path_;
+  absl::string_view text_;
   std::string first_;
 };
 
@@ -205,17 +218,25 @@ absl::Status ValidateTrainConfig(const proto::TrainConfig& c) {
 }
 
 absl::StatusOr<proto::TrainConfig> LoadTrainConfig(const std::string& path) {
+  std::error_code error;
+  const std::filesystem::file_status file = std::filesystem::status(path, error);
+  if (std::filesystem::exists(file) && !std::filesystem::is_regular_file(file)) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "config file '%s' is %s, not a regular file", path,
+        std::filesystem::is_directory(file) ? "a directory" : "a special file"));
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) return absl::NotFoundError(absl::StrFormat("cannot open config file '%s'", path));
   std::stringstream text;
   text << in.rdbuf();
   if (in.bad()) return absl::DataLossError(absl::StrFormat("cannot read config file '%s'", path));
 
-  FirstErrorCollector errors(path);
+  const std::string contents = text.str();
+  FirstErrorCollector errors(path, contents);
   google::protobuf::TextFormat::Parser parser;
   parser.RecordErrorsTo(&errors);
   proto::TrainConfig config;
-  if (!parser.ParseFromString(text.str(), &config)) {
+  if (!parser.ParseFromString(contents, &config)) {
     return absl::InvalidArgumentError(errors.first().empty() ? path + ": cannot parse config"
                                                              : errors.first());
   }

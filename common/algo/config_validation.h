@@ -36,7 +36,7 @@ absl::Status ValidateAlgorithmConfig(const proto::AlgorithmConfig& config, const
 absl::Status ValidateTrainConfig(const proto::TrainConfig& config);
 
 // Parses the protobuf text-format file `path` (fields left out keep their defaults). NotFound
-// when the file cannot be opened; InvalidArgument "path:line:column: message" (1-based) on
+// when the file cannot be opened; InvalidArgument when it is a directory or a special file; InvalidArgument "path:line:column: message" (1-based) on
 // the first parse error, such as an unknown field or a malformed value. Does not validate.
 absl::StatusOr<proto::TrainConfig> LoadTrainConfig(const std::string& path);
 

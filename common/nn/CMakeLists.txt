@@ -17,3 +17,7 @@ ubsrl_library(ubsrl_nn
        absl::strings)
 # oneDNN stays behind bf16_gemm.cc: no -fopenmp or oneDNN headers for our other targets.
 target_link_libraries(ubsrl_nn PRIVATE DNNL::dnnl OpenMP::OpenMP_CXX)
+
+if(UBSRL_BUILD_BENCHMARKS)
+  ubsrl_benchmark(ubsrl-bench-gemm SOURCES bench/bench_gemm.cc DEPS ubsrl_nn)
+endif()

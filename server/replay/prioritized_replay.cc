@@ -22,6 +22,10 @@ absl::StatusOr<std::unique_ptr<PrioritizedReplay>> PrioritizedReplay::Create(
   return std::unique_ptr<PrioritizedReplay>(new PrioritizedReplay(config, row_width));
 }
 
+double PrioritizedReplay::BytesFor(double capacity, double row_width) {
+  return capacity * (row_width * sizeof(float) + sizeof(ItemId)) + SumTree::BytesFor(capacity);
+}
+
 PrioritizedReplay::PrioritizedReplay(const ReplayConfig& config, size_t row_width)
     : config_(config),
       row_width_(row_width),

@@ -51,6 +51,10 @@ class PrioritizedReplay {
   static absl::StatusOr<std::unique_ptr<PrioritizedReplay>> Create(const ReplayConfig& config,
                                                                    size_t row_width);
 
+  // The bytes Create() allocates for `capacity` rows of `row_width` floats (rows, ids and
+  // the sum-tree), in double so that absurd sizes do not overflow.
+  static double BytesFor(double capacity, double row_width);
+
   PrioritizedReplay(const PrioritizedReplay&) = delete;
   PrioritizedReplay& operator=(const PrioritizedReplay&) = delete;
 
@@ -76,15 +80,18 @@ class PrioritizedReplay {
   absl::StatusOr<size_t> UpdatePriorities(std::span<const ItemId> ids,
                                           std::span<const float> td_errors);
 
-  // Writes the rows, ids and priorities to `path` atomically (temp file, fsync, rename,
-  // fsync of the directory). O(size * row_width); blocks the owner thread meanwhile.
+  // Writes the rows, ids and priorities to `path` atomically (io::AtomicFileWriter: temp
+  // file, fsync, rename, fsync of the directory). O(size * row_width); blocks the owner
+  // thread meanwhile.
   // The file format is described in replay_checkpoint.cc.
   absl::Status Save(const std::string& path) const;
 
   // Replaces the contents with a file written by Save(). The file must match this store's
   // capacity, row_width and alpha (FailedPrecondition otherwise). A missing file is NotFound,
-  // a foreign one (magic, version) InvalidArgument, a truncated or corrupted one (size,
-  // checksum, inconsistent contents) DataLoss. On any error the store is left empty. Ids
+  // a foreign one (magic, or a version whose checksum holds) InvalidArgument, a cut, padded or
+  // corrupted one (size, checksum, inconsistent contents) DataLoss "'<path>' is damaged: ...";
+  // a header mismatch is believed only when the checksum holds, else it is damage. On any
+  // error the store is left empty. Ids
   // continue from the saved total_inserts(); ids sampled before Load() mean nothing after it.
   // O(file size).
   absl::Status Load(const std::string& path);

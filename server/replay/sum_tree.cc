@@ -16,6 +16,11 @@ SumTree::SumTree(size_t capacity)
   UBSRL_CHECK(capacity > 0, "SumTree capacity must be > 0");
 }
 
+double SumTree::BytesFor(double capacity) {
+  const double leaves = std::exp2(std::ceil(std::log2(std::max(capacity, 1.0))));
+  return 2 * 2 * leaves * sizeof(double);
+}
+
 void SumTree::Set(size_t index, double priority) {
   UBSRL_CHECK(index < capacity_, "SumTree::Set index out of range");
   UBSRL_CHECK(std::isfinite(priority) && priority >= 0.0,

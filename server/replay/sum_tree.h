@@ -27,6 +27,8 @@ class SumTree {
  public:
   // All priorities start at 0. capacity > 0 (CHECKed).
   explicit SumTree(size_t capacity);
+  // The bytes a tree of `capacity` leaves allocates (two arrays of 2 * bit_ceil(capacity)).
+  static double BytesFor(double capacity);
 
   size_t capacity() const { return capacity_; }
 

@@ -1,5 +1,5 @@
 ubsrl_library(ubsrl_tool
-  SOURCES episode_report.cc eval_command.cc flags.cc scenario_info.cc scenarios_command.cc sim_command.cc train_command.cc
-  DEPS ubsrl_sim ubsrl_proto ubsrl_algo ubsrl_trainer absl::flags absl::strings
-       absl::str_format)
-ubsrl_binary(ubsrl SOURCES main.cc DEPS ubsrl_tool absl::flags_parse absl::flags_usage)
+  SOURCES episode_report.cc eval_command.cc scenario_info.cc scenarios_command.cc sim_command.cc
+          train_command.cc
+  DEPS ubsrl_cli ubsrl_sim ubsrl_proto ubsrl_algo ubsrl_trainer absl::strings absl::str_format)
+ubsrl_binary(ubsrl SOURCES main.cc DEPS ubsrl_tool)

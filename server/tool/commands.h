@@ -1,28 +1,37 @@
-// Subcommands of the `ubsrl` command-line tool. Each returns the process exit code:
-// 0 done, 2 bad input (one error line on stderr), 1 a failure while running.
+// Subcommands of the `ubsrl` command-line tool. Each Add*Command registers one CLI11
+// subcommand on the tool's app with only its own flags; when the parse selects it, its
+// callback runs the command and stores the exit code in `*exit_code`:
+//   0 done, 1 a failure while running, 2 bad input (one "ubsrl: ..." line on stderr),
+//   3 (`train`) stopped early by SIGINT/SIGTERM after writing its checkpoint.
 #ifndef UBSRL_SERVER_TOOL_COMMANDS_H_
 #define UBSRL_SERVER_TOOL_COMMANDS_H_
 
 #include <string>
-#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "common/cli/cli_app.h"
 
 namespace ubsrl::tool {
 
-constexpr int kExitOk = 0;
-constexpr int kExitFailure = 1;
-constexpr int kExitUsage = 2;
+using cli::kExitFailure;
+using cli::kExitOk;
+using cli::kExitUsage;
+constexpr int kExitStopped = 3;
 
 // `ubsrl scenarios [--json]`
-int ScenariosCommand(const std::vector<std::string>& args);
+void AddScenariosCommand(CLI::App& app, int* exit_code);
 // `ubsrl sim --scenario NAME [--robots I] [--seed S] [--episodes N]
-//            [--policy random|scripted|zero] [--render FILE] [--json]`
-int SimCommand(const std::vector<std::string>& args);
+//            [--policy random|scripted|zero] [--render FILE.svg] [--json]`
+void AddSimCommand(CLI::App& app, int* exit_code);
+// `ubsrl train --local --out DIR [--config FILE.pbtxt] [--scenario NAME] [--algo A]
+//              [--steps N] [--seed S] [--robots I] [--resume]` (train_command.cc)
+void AddTrainCommand(CLI::App& app, int* exit_code);
+// `ubsrl eval --run DIR [--episodes N] [--seed S] [--best] [--render FILE.svg] [--json]
+//             [--critic] [--trace FILE.csv]`: deterministic episodes of a trained policy.
+void AddEvalCommand(CLI::App& app, int* exit_code);
 
-// `ubsrl eval --run DIR [--episodes N] [--seed S] [--render FILE] [--json]`: deterministic
-// episodes of a trained run's checkpointed policy.
-int EvalCommand(const std::vector<std::string>& args);
-
-// Prints "ubsrl: <message>" on stderr.
+// Prints "ubsrl: <message>" as one line on stderr.
 void PrintError(const std::string& message);
 
 }  // namespace ubsrl::tool

@@ -1,8 +1,10 @@
 #include "server/tool/episode_report.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include "google/protobuf/util/json_util.h"
@@ -13,7 +15,9 @@
 namespace ubsrl::tool {
 
 bool CanWriteFile(const std::string& path) {
-  const std::string probe = path + ".tmp";
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) return false;
+  const std::string probe = path + ".probe";
   std::ofstream f(probe, std::ios::binary | std::ios::trunc);
   if (!f) return false;
   f.close();
@@ -75,47 +79,42 @@ void PrintSummary(const proto::SimSummary& s) {
       100 * s.risk_rate(), 100 * s.timeout_rate(), s.env_steps_per_second());
 }
 
-void PrintJson(const proto::SimSummary& summary) {
+void PrintJson(const google::protobuf::Message& message) {
   std::string out;
   google::protobuf::util::JsonPrintOptions options;
   options.add_whitespace = true;
   options.always_print_primitive_fields = true;
-  (void)google::protobuf::util::MessageToJsonString(summary, &out, options);
+  (void)google::protobuf::util::MessageToJsonString(message, &out, options);
   std::printf("%s", out.c_str());
 }
 
-int RunAndReport(sim::Scenario& scenario, sim::ActionSource& policy, uint64_t seed, int episodes,
-                 const std::string& render, const std::string& title, bool json,
-                 proto::SimSummary* summary) {
-  constexpr int kMaxRenderedEpisodes = 6;
+absl::Status RunEpisodes(sim::Scenario& scenario, sim::ActionSource& policy, uint64_t seed,
+                         int episodes, const std::string& render, const std::string& title,
+                         bool quiet, proto::SimSummary* summary) {
   const int robots = scenario.spec().num_robots;
-  if (!json) PrintEpisodeHeader();
+  if (!quiet) PrintEpisodeHeader();
   std::vector<float> actions;
   std::vector<sim::EpisodeTrace> traces;
   const auto start = std::chrono::steady_clock::now();
   for (int e = 0; e < episodes; ++e) {
     sim::EpisodeTrace* trace = nullptr;
     if (!render.empty() && e < kMaxRenderedEpisodes) trace = &traces.emplace_back();
-    AddEpisode(sim::RunEpisode(scenario, policy, seed + e, actions, trace), robots, json, summary);
+    AddEpisode(sim::RunEpisode(scenario, policy, seed + e, actions, trace), robots, quiet,
+               summary);
   }
   FinishSummary(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
                 summary);
+  if (render.empty()) return absl::OkStatus();
+  return sim::WriteSvg(render, title, traces, kMaxRenderedEpisodes);
+}
+
+void PrintRunReport(const proto::SimSummary& summary, const std::string& render) {
+  PrintSummary(summary);
   if (!render.empty()) {
-    if (absl::Status s = sim::WriteSvg(render, title, traces, kMaxRenderedEpisodes); !s.ok()) {
-      PrintError(std::string(s.message()));
-      return kExitFailure;
-    }
-  }
-  if (json) {
-    PrintJson(*summary);
-    return kExitOk;
-  }
-  PrintSummary(*summary);
-  if (!render.empty()) {
-    std::printf("rendered %d of %d episode(s) to %s\n", static_cast<int>(traces.size()), episodes,
+    std::printf("rendered %d of %d episode(s) to %s\n",
+                std::min(summary.episodes(), kMaxRenderedEpisodes), summary.episodes(),
                 render.c_str());
   }
-  return kExitOk;
 }
 
 }  // namespace ubsrl::tool

@@ -13,7 +13,6 @@
 #include <system_error>
 #include <vector>
 
-#include "absl/flags/flag.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/str_format.h"
@@ -21,11 +20,11 @@
 #include "common/rng.h"
 #include "server/tool/commands.h"
 #include "server/tool/episode_report.h"
-#include "server/tool/flags.h"
 #include "server/trainer/checkpoint_policy.h"
 #include "server/trainer/csv_log.h"
 #include "server/trainer/run_dir.h"
 #include "sim/rollout.h"
+#include "ubsrl/scenario.pb.h"
 
 namespace ubsrl::tool {
 namespace {
@@ -49,6 +48,21 @@ class CriticCalibration {
   void AfterStep(const sim::Scenario& scenario) {
     for (size_t i = 0; i < steps_.size(); ++i) steps_[i].r.push_back(scenario.rewards()[i]);
     if (scenario.done()) EndEpisode(scenario.steps() >= max_steps_);
+  }
+
+  void Fill(proto::EvalDetails* details) const {
+    details->set_critic_gamma(gamma_);
+    for (size_t i = 0; i < steps_.size(); ++i) {
+      const Robot& r = steps_[i];
+      const double n = static_cast<double>(std::max<int64_t>(r.count, 1));
+      proto::CriticBias* b = details->add_critic();
+      b->set_robot(static_cast<int>(i));
+      b->set_mean_q(r.q_sum / n);
+      b->set_mean_return(r.g_sum / n);
+      b->set_bias((r.q_sum - r.g_sum) / n);
+      b->set_mean_abs_error(r.abs_sum / n);
+      b->set_steps(r.count);
+    }
   }
 
   void Print() const {
@@ -204,6 +218,10 @@ class LearnedPolicy final : public sim::ActionSource {
     const double total = static_cast<double>(recovery_ + evolution_);
     return total > 0 ? recovery_ / total : 0.0;
   }
+  double evolution_share() const {
+    const double total = static_cast<double>(recovery_ + evolution_);
+    return total > 0 ? evolution_ / total : 0.0;
+  }
 
  private:
   algo::Algorithm* algorithm_;
@@ -216,46 +234,42 @@ class LearnedPolicy final : public sim::ActionSource {
   int64_t recovery_ = 0, evolution_ = 0;
 };
 
-}  // namespace
+struct EvalOptions {
+  std::string run;
+  int episodes = 10;
+  uint64_t seed = 1;
+  std::string render, trace;
+  bool json = false, best = false, critic = false;
+};
 
-int EvalCommand(const std::vector<std::string>& args) {
-  if (!args.empty()) {
-    PrintError("'eval' takes flags only; unexpected argument '" + args.front() + "'");
+int RunEval(const EvalOptions& o) {
+  if (!o.render.empty() && !CanWriteFile(o.render)) {
+    PrintError("--render: cannot write '" + o.render + "'");
     return kExitUsage;
   }
-  const std::string run = absl::GetFlag(FLAGS_run);
-  const int episodes = absl::GetFlag(FLAGS_episodes);
-  const uint64_t seed = absl::GetFlag(FLAGS_seed);
-  const std::string render = absl::GetFlag(FLAGS_render);
-  const bool json = absl::GetFlag(FLAGS_json);
-  if (run.empty()) {
-    PrintError("--run DIR is required (a directory written by `ubsrl train`)");
+  if (!o.trace.empty() && !CanWriteFile(o.trace)) {
+    PrintError("--trace: cannot write '" + o.trace + "'");
     return kExitUsage;
   }
-  if (episodes < 1 || episodes > 100000) {
-    PrintError(absl::StrFormat("--episodes must be in [1, 100000]; got %d", episodes));
+  const trainer::RunDir dir(o.run);
+  std::error_code error;
+  if (!std::filesystem::is_directory(o.run, error)) {
+    PrintError("--run: '" + o.run + "' is not a run directory (written by `ubsrl train`)");
     return kExitUsage;
   }
-  if (!render.empty() && !CanWriteFile(render)) {
-    PrintError("--render: cannot write '" + render + "'");
-    return kExitUsage;
-  }
-  const std::string trace_path = absl::GetFlag(FLAGS_trace);
-  if (!trace_path.empty() && !CanWriteFile(trace_path)) {
-    PrintError("--trace: cannot write '" + trace_path + "'");
-    return kExitUsage;
-  }
-  const trainer::RunDir dir(run);
-  const bool best = absl::GetFlag(FLAGS_best);
-  auto checkpoint = trainer::ReadCheckpoint(best ? dir.best() : dir.checkpoint());
+  const std::string file = o.best ? dir.best() : dir.checkpoint();
+  auto checkpoint = trainer::ReadCheckpoint(file);
   if (!checkpoint.ok()) {
     std::string hint;
-    std::error_code error;
-    if (best && absl::IsNotFound(checkpoint.status()) &&
-        std::filesystem::exists(dir.checkpoint(), error)) {
-      hint =
-          " (the run has a checkpoint, but none of its evaluations had a mean cost within "
-          "algorithm.cost_limit per robot)";
+    if (o.best && absl::IsNotFound(checkpoint.status())) {
+      auto last = trainer::ReadCheckpoint(dir.checkpoint());
+      if (last.ok() && last->config().eval_episodes() == 0) {
+        hint = " (the run made no evaluation: its eval_episodes is 0)";
+      } else if (last.ok()) {
+        hint =
+            " (the run has a checkpoint, but none of its evaluations had a mean cost within "
+            "algorithm.cost_limit per robot)";
+      }
     }
     PrintError(std::string(checkpoint.status().message()) + hint);
     return kExitUsage;
@@ -263,16 +277,16 @@ int EvalCommand(const std::vector<std::string>& args) {
   const proto::TrainConfig& config = checkpoint->config();
   auto loaded = trainer::LoadCheckpointPolicy(*checkpoint);
   if (!loaded.ok()) {
-    PrintError(std::string(loaded.status().message()));
+    PrintError(file + ": " + std::string(loaded.status().message()));
     return kExitUsage;
   }
   sim::Scenario& scenario = *loaded->scenario;
   const sim::ScenarioSpec& spec = scenario.spec();
   std::optional<CriticCalibration> calibration;
-  if (absl::GetFlag(FLAGS_critic)) calibration.emplace(*loaded->algorithm, spec.max_steps);
+  if (o.critic) calibration.emplace(*loaded->algorithm, spec.max_steps);
   std::unique_ptr<StepTrace> trace;
-  if (!trace_path.empty()) {
-    auto opened = StepTrace::Open(trace_path, loaded->algorithm->dims());
+  if (!o.trace.empty()) {
+    auto opened = StepTrace::Open(o.trace, loaded->algorithm->dims());
     if (!opened.ok()) {
       PrintError("--trace: " + std::string(opened.status().message()));
       return kExitUsage;
@@ -280,32 +294,71 @@ int EvalCommand(const std::vector<std::string>& args) {
     trace = std::move(*opened);
   }
   LearnedPolicy policy(loaded->algorithm.get(), calibration ? &*calibration : nullptr, trace.get());
+  const bool has_recovery_tier = loaded->algorithm->uses_unsafe_store();
   proto::SimSummary summary;
   summary.set_scenario(spec.name);
   summary.set_policy(config.algorithm().algo());
   summary.set_robots(spec.num_robots);
-  summary.set_seed(seed);
-  if (!json) {
+  summary.set_seed(o.seed);
+  if (!o.json) {
     std::printf("%s on %s, %d robot(s), %s at env step %lld, seeds %llu..%llu\n",
                 config.algorithm().algo().c_str(), spec.name.c_str(), spec.num_robots,
-                best ? "best safe policy" : "checkpoint",
+                o.best ? "best safe policy" : "checkpoint",
                 static_cast<long long>(checkpoint->env_steps()),
-                static_cast<unsigned long long>(seed),
-                static_cast<unsigned long long>(seed + episodes - 1));
+                static_cast<unsigned long long>(o.seed),
+                static_cast<unsigned long long>(o.seed + o.episodes - 1));
   }
   const std::string title =
       absl::StrFormat("%s, %s after %lld env steps (deterministic)", spec.name,
                       config.algorithm().algo(), static_cast<long long>(checkpoint->env_steps()));
-  int code = RunAndReport(scenario, policy, seed, episodes, render, title, json, &summary);
+  if (absl::Status s =
+          RunEpisodes(scenario, policy, o.seed, o.episodes, o.render, title, o.json, &summary);
+      !s.ok()) {
+    PrintError("--render: " + std::string(s.message()));
+    return kExitFailure;
+  }
   if (!policy.trace_status().ok()) {
     PrintError("--trace: " + std::string(policy.trace_status().message()));
-    code = kExitFailure;
+    return kExitFailure;
   }
-  if (code == kExitOk && !json) {
+  if (o.json) {
+    proto::EvalDetails* details = summary.mutable_eval();
+    details->set_run(o.run);
+    details->set_checkpoint(o.best ? "best.pb" : "checkpoint.pb");
+    details->set_checkpoint_env_steps(checkpoint->env_steps());
+    details->set_evolution_tier_share(policy.evolution_share());
+    if (has_recovery_tier) details->set_recovery_tier_share(policy.recovery_share());
+    if (calibration) calibration->Fill(details);
+    PrintJson(summary);
+    return kExitOk;
+  }
+  PrintRunReport(summary, o.render);
+  if (has_recovery_tier) {
     std::printf("recovery tier acted in %.1f%% of robot-steps\n", 100 * policy.recovery_share());
-    if (calibration) calibration->Print();
   }
-  return code;
+  if (calibration) calibration->Print();
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddEvalCommand(CLI::App& app, int* exit_code) {
+  auto o = std::make_shared<EvalOptions>();
+  CLI::App* c = app.add_subcommand(
+      "eval", "deterministic episodes (no exploration noise) of a trained run's policy");
+  c->add_option("--run", o->run, "a run directory written by `ubsrl train`")->required();
+  c->add_option("--episodes", o->episodes, "number of episodes")->check(CLI::Range(1, 100000));
+  c->add_option("--seed", o->seed, "seed of the first episode (episode k uses seed + k)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_flag("--best", o->best,
+"the best safe evaluation's policy (best.pb), not the last");
+  c->add_option("--render", o->render, "draw the first episodes into this SVG file");
+  c->add_flag("--json", o->json, "print the results as JSON instead of text");
+  c->add_flag("--critic", o->critic,
+"per robot, critic Q_i^1(s, a) against the return that followed");
+  c->add_option("--trace", o->trace,
+"write every robot-step (pose, tier, action, Q, L, ...) as CSV");
+  c->callback([o, exit_code] { *exit_code = RunEval(*o); });
 }
 
 }  // namespace ubsrl::tool

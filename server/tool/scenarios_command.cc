@@ -1,25 +1,20 @@
 #include <cstdio>
+#include <memory>
 #include <string>
 
-#include "absl/flags/flag.h"
 #include "absl/strings/str_format.h"
 #include "google/protobuf/util/json_util.h"
 #include "server/tool/commands.h"
-#include "server/tool/flags.h"
 #include "server/tool/scenario_info.h"
 #include "sim/registry.h"
 
 namespace ubsrl::tool {
 
-void PrintError(const std::string& message) {
-  std::fprintf(stderr, "ubsrl: %s\n", message.c_str());
-}
+void PrintError(const std::string& message) { cli::PrintError("ubsrl", message); }
 
-int ScenariosCommand(const std::vector<std::string>& args) {
-  if (!args.empty()) {
-    PrintError("'scenarios' takes no arguments; got '" + args.front() + "'");
-    return kExitUsage;
-  }
+namespace {
+
+int RunScenarios(bool as_json) {
   proto::ScenarioList list;
   for (const std::string& name : sim::ScenarioNames()) {
     auto scenario = sim::MakeScenario(name);
@@ -29,7 +24,7 @@ int ScenariosCommand(const std::vector<std::string>& args) {
     }
     *list.add_scenarios() = ToProto((*scenario)->spec());
   }
-  if (absl::GetFlag(FLAGS_json)) {
+  if (as_json) {
     std::string json;
     google::protobuf::util::JsonPrintOptions options;
     options.add_whitespace = true;
@@ -49,6 +44,15 @@ int ScenariosCommand(const std::vector<std::string>& args) {
                 s.state_dim(), s.action_dim(), s.max_steps(), s.summary().c_str());
   }
   return kExitOk;
+}
+
+}  // namespace
+
+void AddScenariosCommand(CLI::App& app, int* exit_code) {
+  auto json = std::make_shared<bool>(false);
+  CLI::App* c = app.add_subcommand("scenarios", "list the scenarios and their sizes");
+  c->add_flag("--json", *json, "print the list as JSON");
+  c->callback([json, exit_code] { *exit_code = RunScenarios(*json); });
 }
 
 }  // namespace ubsrl::tool

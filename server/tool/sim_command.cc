@@ -1,14 +1,15 @@
 // `ubsrl sim`: episodes of one scenario under a hand-made policy, with per-episode lines, a
 // summary and an optional SVG picture.
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
+#include <memory>
+#include <optional>
 #include <string>
-#include <vector>
 
-#include "absl/flags/flag.h"
 #include "absl/strings/str_format.h"
 #include "server/tool/commands.h"
 #include "server/tool/episode_report.h"
-#include "server/tool/flags.h"
 #include "server/tool/scenario_info.h"
 #include "sim/registry.h"
 #include "sim/rollout.h"
@@ -18,43 +19,32 @@ namespace {
 
 constexpr int kMaxEpisodes = 1000000;
 
-}  // namespace
+struct SimOptions {
+  std::string scenario;
+  std::optional<int> robots;
+  uint64_t seed = 1;
+  int episodes = 10;
+  std::string policy = "random";
+  std::string render;
+  bool json = false;
+};
 
-int SimCommand(const std::vector<std::string>& args) {
-  if (!args.empty()) {
-    PrintError("'sim' takes flags only; unexpected argument '" + args.front() + "'");
-    return kExitUsage;
-  }
-  const std::string name = absl::GetFlag(FLAGS_scenario);
-  const int robots = absl::GetFlag(FLAGS_robots);
-  const int episodes = absl::GetFlag(FLAGS_episodes);
-  const uint64_t seed = absl::GetFlag(FLAGS_seed);
-  const std::string render = absl::GetFlag(FLAGS_render);
-  const bool json = absl::GetFlag(FLAGS_json);
-  if (name.empty()) {
-    PrintError("--scenario is required (see `ubsrl scenarios`)");
-    return kExitUsage;
-  }
-  if (robots < 0) {
-    PrintError(absl::StrFormat("--robots must be >= 0 (0 = default); got %d", robots));
-    return kExitUsage;
-  }
-  if (episodes < 1 || episodes > kMaxEpisodes) {
-    PrintError(absl::StrFormat("--episodes must be in [1, %d]; got %d", kMaxEpisodes, episodes));
-    return kExitUsage;
-  }
-  auto policy_kind = sim::ParsePolicyKind(absl::GetFlag(FLAGS_policy));
+int RunSim(const SimOptions& o) {
+  auto policy_kind = sim::ParsePolicyKind(o.policy);
   if (!policy_kind.ok()) {
     PrintError("--policy: " + std::string(policy_kind.status().message()));
     return kExitUsage;
   }
-  auto made = sim::MakeScenario(name, {.num_robots = robots});
+  auto made = sim::MakeScenario(o.scenario, {.num_robots = o.robots.value_or(0)});
   if (!made.ok()) {
-    PrintError(std::string(made.status().message()));
+    const bool robots_wrong = o.robots.has_value() && std::ranges::find(sim::ScenarioNames(), o.scenario) !=
+                                                        sim::ScenarioNames().end();
+    PrintError(std::string(robots_wrong ? "--robots: " : "--scenario: ") +
+               std::string(made.status().message()));
     return kExitUsage;
   }
-  if (!render.empty() && !CanWriteFile(render)) {
-    PrintError("--render: cannot write '" + render + "'");
+  if (!o.render.empty() && !CanWriteFile(o.render)) {
+    PrintError("--render: cannot write '" + o.render + "'");
     return kExitUsage;
   }
   sim::Scenario& scenario = **made;
@@ -62,18 +52,49 @@ int SimCommand(const std::vector<std::string>& args) {
   sim::HandPolicy policy(*policy_kind);
   proto::SimSummary summary;
   summary.set_scenario(spec.name);
-  summary.set_policy(absl::GetFlag(FLAGS_policy));
+  summary.set_policy(o.policy);
   summary.set_robots(spec.num_robots);
-  summary.set_seed(seed);
+  summary.set_seed(o.seed);
 
-  if (!json) {
+  if (!o.json) {
     std::printf("scenario %s, %d robot(s), policy %s, seeds %llu..%llu\n", spec.name.c_str(),
-                spec.num_robots, summary.policy().c_str(), static_cast<unsigned long long>(seed),
-                static_cast<unsigned long long>(seed + episodes - 1));
+                spec.num_robots, summary.policy().c_str(), static_cast<unsigned long long>(o.seed),
+                static_cast<unsigned long long>(o.seed + o.episodes - 1));
   }
   const std::string title =
       absl::StrFormat("%s, %d robot(s), policy %s", spec.name, spec.num_robots, summary.policy());
-  return RunAndReport(scenario, policy, seed, episodes, render, title, json, &summary);
+  if (absl::Status s =
+          RunEpisodes(scenario, policy, o.seed, o.episodes, o.render, title, o.json, &summary);
+      !s.ok()) {
+    PrintError("--render: " + std::string(s.message()));
+    return kExitFailure;
+  }
+  if (o.json) {
+    PrintJson(summary);
+  } else {
+    PrintRunReport(summary, o.render);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddSimCommand(CLI::App& app, int* exit_code) {
+  auto o = std::make_shared<SimOptions>();
+  CLI::App* c = app.add_subcommand("sim", "run episodes of a scenario with a hand-made policy");
+  c->add_option("--scenario", o->scenario, "scenario name (see `ubsrl scenarios`)")->required();
+  c->add_option("--robots", o->robots,
+                "robot count of a multi-robot scenario (default: the scenario's)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--seed", o->seed, "seed of the first episode (episode k uses seed + k)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--episodes", o->episodes, "number of episodes")
+      ->check(CLI::Range(1, kMaxEpisodes));
+  c->add_option("--policy", o->policy, "the hand-made policy")
+      ->check(CLI::IsMember({"random", "scripted", "zero"}));
+  c->add_option("--render", o->render, "draw the first episodes into this SVG file");
+  c->add_flag("--json", o->json, "print the results as JSON instead of text");
+  c->callback([o, exit_code] { *exit_code = RunSim(*o); });
 }
 
 }  // namespace ubsrl::tool

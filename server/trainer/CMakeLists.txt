@@ -1,15 +1,15 @@
 ubsrl_library(ubsrl_trainer
   SOURCES
-    atomic_file.cc
     checkpoint_policy.cc
     csv_log.cc
     evaluator.cc
     local_trainer.cc
+    memory_budget.cc
     progress.cc
     recovery_stats.cc
     run_config.cc
     run_dir.cc
     stop_signal.cc
     store_learner.cc
-  DEPS ubsrl_algo ubsrl_replay ubsrl_sim ubsrl_proto ubsrl_common absl::status absl::statusor
-       absl::str_format absl::strings)
+  DEPS ubsrl_algo ubsrl_replay ubsrl_sim ubsrl_proto ubsrl_io ubsrl_common absl::status
+       absl::statusor absl::str_format absl::strings)

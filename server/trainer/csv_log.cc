@@ -10,7 +10,7 @@
 #include "absl/strings/str_split.h"
 #include "common/check.h"
 #include "common/status.h"
-#include "server/trainer/atomic_file.h"
+#include "common/io/atomic_file.h"
 
 namespace ubsrl::trainer {
 namespace {
@@ -20,7 +20,7 @@ namespace {
 absl::Status KeepThroughStep(const std::string& path, const std::string& header, int64_t step,
                              int64_t* last_step) {
   *last_step = -1;
-  auto text = ReadFile(path);
+  auto text = io::ReadFile(path);
   if (absl::IsNotFound(text.status())) return absl::OkStatus();
   if (!text.ok()) return text.status();
   if (text->empty()) return absl::OkStatus();
@@ -41,7 +41,7 @@ absl::Status KeepThroughStep(const std::string& path, const std::string& header,
     }
     absl::StrAppend(&kept, line, "\n");
   }
-  return WriteFileAtomically(path, kept);
+  return io::WriteFileAtomically(path, kept);
 }
 
 }  // namespace

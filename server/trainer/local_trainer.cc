@@ -11,8 +11,9 @@
 #include "absl/strings/str_format.h"
 #include "common/algo/config_validation.h"
 #include "common/status.h"
-#include "server/trainer/atomic_file.h"
+#include "common/io/atomic_file.h"
 #include "server/trainer/checkpoint_policy.h"
+#include "server/trainer/memory_budget.h"
 #include "server/trainer/run_config.h"
 #include "server/trainer/seeds.h"
 #include "server/trainer/stop_signal.h"
@@ -49,6 +50,7 @@ absl::StatusOr<std::unique_ptr<LocalTrainer>> LocalTrainer::Create(
   const proto::TrainConfig resolved = ResolveConfig(config, spec.num_robots);
   const algo::EnvDims dims = EnvDimsOf(spec);
   UBSRL_RETURN_IF_ERROR(algo::ValidateAlgorithmConfig(resolved.algorithm(), dims));
+  UBSRL_RETURN_IF_ERROR(CheckMemoryBudget(resolved, dims, MachineMemoryBytes()));
 
   const RunDir dir(options.out_dir);
   UBSRL_RETURN_IF_ERROR(PrepareRunDir(dir, options.resume));
@@ -56,6 +58,12 @@ absl::StatusOr<std::unique_ptr<LocalTrainer>> LocalTrainer::Create(
   if (options.resume) {
     UBSRL_ASSIGN_OR_RETURN(checkpoint, ReadCheckpoint(dir.checkpoint()));
     UBSRL_RETURN_IF_ERROR(CheckResumable(checkpoint->config(), resolved));
+    if (resolved.steps() <= checkpoint->env_steps()) {
+      return absl::FailedPreconditionError(absl::StrFormat(
+          "the checkpoint is at env step %d, so steps must be above that to resume, got %d "
+          "(pass --steps N with N > %d)",
+          checkpoint->env_steps(), resolved.steps(), checkpoint->env_steps()));
+    }
   }
   UBSRL_ASSIGN_OR_RETURN(std::unique_ptr<algo::Algorithm> algorithm,
                          algo::MakeAlgorithm(resolved.algorithm(), dims,
@@ -136,7 +144,7 @@ absl::Status LocalTrainer::Init(const proto::Checkpoint* checkpoint) {
                          CsvLog::Open(dir_.episodes(), episode_columns, resume, env_steps_));
   UBSRL_ASSIGN_OR_RETURN(eval_log_, CsvLog::Open(dir_.eval(), eval_columns, resume, env_steps_));
   if (resume && eval_log_->resumed_last_step() == env_steps_) last_eval_step_ = env_steps_;
-  UBSRL_RETURN_IF_ERROR(WriteFileAtomically(dir_.config(), ConfigText(config_)));
+  UBSRL_RETURN_IF_ERROR(io::WriteFileAtomically(dir_.config(), ConfigText(config_)));
   if (options_.progress != nullptr) {
     progress_ = std::make_unique<Progress>(options_.progress, ::isatty(fileno(options_.progress)),
                                            config_.steps(), env_steps_, 0);

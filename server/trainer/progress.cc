@@ -1,7 +1,11 @@
 #include "server/trainer/progress.h"
 
 #include <algorithm>
+#include <sys/ioctl.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdlib>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -18,6 +22,23 @@ bool IsMultiplier(const std::string& name) {
 
 }  // namespace
 
+int TerminalColumns(std::FILE* out) {
+  winsize size{};
+  if (::ioctl(fileno(out), TIOCGWINSZ, &size) == 0 && size.ws_col > 0) return size.ws_col;
+  if (const char* env = std::getenv("COLUMNS"); env != nullptr && std::atoi(env) > 0) {
+    return std::atoi(env);
+  }
+  return 80;
+}
+
+std::string FitToWidth(const std::string& line, const std::string& shorter, int columns) {
+  const size_t room = static_cast<size_t>(std::max(columns - 1, 1));
+  if (line.size() <= room) return line;
+  if (shorter.size() <= room) return shorter;
+  if (room < 4) return shorter.substr(0, room);
+  return shorter.substr(0, room - 3) + "...";
+}
+
 std::string FormatDuration(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "?";
   const int64_t s = static_cast<int64_t>(std::llround(seconds));
@@ -27,9 +48,10 @@ std::string FormatDuration(double seconds) {
 }
 
 Progress::Progress(std::FILE* out, bool tty, int64_t total_steps, int64_t start_steps,
-                   int64_t start_updates)
+                   int64_t start_updates, int columns)
     : out_(out),
       tty_(tty),
+      columns_(columns),
       interval_(tty ? std::chrono::milliseconds(500) : std::chrono::seconds(10)),
       total_steps_(total_steps),
       last_(Clock::now()),
@@ -54,15 +76,15 @@ void Progress::Print(Clock::time_point now, int64_t env_steps, int64_t updates,
 
   std::string episodes = "no episode yet";
   const int n = static_cast<int>(std::min<int64_t>(episodes_, kWindow));
+  double recent_return = 0, recent_cost = 0, recent_success = 0;
   if (n > 0) {
-    double ret = 0, cost = 0, success = 0;
     for (int k = 0; k < n; ++k) {
-      ret += recent_[k].ret;
-      cost += recent_[k].cost;
-      success += recent_[k].success ? 1 : 0;
+      recent_return += recent_[k].ret / n;
+      recent_cost += recent_[k].cost / n;
+      recent_success += recent_[k].success ? 1.0 / n : 0.0;
     }
-    episodes = absl::StrFormat("return %.3g cost %.3g success %.0f%% (last %d)", ret / n, cost / n,
-                               100 * success / n, n);
+    episodes = absl::StrFormat("return %.3g cost %.3g success %.0f%% (last %d)", recent_return,
+                               recent_cost, 100 * recent_success, n);
   }
   std::string figures;
   for (const algo::Metric& m : metrics) {
@@ -70,12 +92,24 @@ void Progress::Print(Clock::time_point now, int64_t env_steps, int64_t updates,
     absl::StrAppend(&figures, figures.empty() ? " | " : " ", m.name, " ",
                     absl::StrFormat("%.3g", m.value));
   }
+  const double percent = 100.0 * env_steps / std::max<int64_t>(total_steps_, 1);
   const std::string line =
       absl::StrFormat("step %d/%d (%.1f%%) %.0f steps/s %.1f updates/s | %s%s | ETA %s", env_steps,
-                      total_steps_, 100.0 * env_steps / std::max<int64_t>(total_steps_, 1),
-                      steps_per_s, updates_per_s, episodes, figures, FormatDuration(eta));
+                      total_steps_, percent, steps_per_s, updates_per_s, episodes, figures,
+                      FormatDuration(eta));
   if (tty_) {
-    std::fprintf(out_, "\r%s\033[K", line.c_str());
+    // The same in fewer words, what matters most first: progress, ETA, speed, then the recent
+    // episodes and the multipliers.
+    std::string recent = "-";
+    if (n > 0) {
+      recent = absl::StrFormat("ret %.3g cost %.3g succ %.0f%%", recent_return, recent_cost,
+                               100 * recent_success);
+    }
+    const std::string shorter =
+        absl::StrFormat("step %d/%d %.0f%% ETA %s %.0f/s | %s%s", env_steps, total_steps_, percent,
+                        FormatDuration(eta), steps_per_s, recent, figures);
+    const int columns = columns_ > 0 ? columns_ : TerminalColumns(out_);
+    std::fprintf(out_, "\r%s\033[K", FitToWidth(line, shorter, columns).c_str());
   } else {
     std::fprintf(out_, "%s\n", line.c_str());
   }

@@ -1,5 +1,6 @@
 // Training progress on stderr. On a terminal: one status line rewritten in place ("\r")
-// about every 0.5 s; otherwise (a log file, journald): a full line about every 10 s. Shows env
+// about every 0.5 s, fitted to the terminal's width (FitToWidth: a shorter form, then cut, so
+// it never wraps and leaves no stale wrapped lines); otherwise (a log file, journald): a full line about every 10 s. Shows env
 // steps, steps/s and updates/s since the last line, the mean return, cost and success rate of
 // the recent training episodes, the algorithm's multipliers (all its metrics on full lines)
 // and the ETA at a moving average of the speed (weight 0.3 on the latest interval, so the fast
@@ -24,9 +25,10 @@ class Progress {
   using Clock = std::chrono::steady_clock;
 
   // `tty` picks the format; `total_steps` is the run's goal, `start_steps`/`start_updates`
-  // the counters this process starts from (non-zero after a resume).
+  // the counters this process starts from (non-zero after a resume). `columns` is the
+  // terminal width for the tty line; 0 asks the terminal at each line (TerminalColumns).
   Progress(std::FILE* out, bool tty, int64_t total_steps, int64_t start_steps,
-           int64_t start_updates);
+           int64_t start_updates, int columns = 0);
 
   // A finished training episode for the recent window (the last kWindow episodes).
   void AddEpisode(double episode_return, double episode_cost, bool success);
@@ -50,6 +52,7 @@ class Progress {
 
   std::FILE* out_;
   bool tty_;
+  int columns_;
   Clock::duration interval_;
   int64_t total_steps_;
   Clock::time_point last_, next_;
@@ -59,6 +62,14 @@ class Progress {
   int64_t episodes_ = 0;
   bool printed_ = false;
 };
+
+// The width of the terminal `out` writes to (TIOCGWINSZ), else $COLUMNS, else 80.
+int TerminalColumns(std::FILE* out);
+
+// `line` when it is shorter than `columns`, else `shorter` (the same status in fewer
+// words, its most important part first), cut to columns - 1 characters ending in "..." when
+// it is still too long: what a "\r"-rewritten line may hold without the terminal wrapping it.
+std::string FitToWidth(const std::string& line, const std::string& shorter, int columns);
 
 // "1h02m", "3m05s", "12s"; "?" for a negative or non-finite duration.
 std::string FormatDuration(double seconds);

@@ -4,10 +4,17 @@
 #include <system_error>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
+#include "common/io/framed_file.h"
 #include "common/status.h"
-#include "server/trainer/atomic_file.h"
 
 namespace ubsrl::trainer {
+namespace {
+
+// The frame magic of checkpoint.pb and best.pb (common/io/framed_file.h).
+constexpr absl::string_view kCheckpointMagic = "UBSRLCKP";
+
+}  // namespace
 
 absl::Status PrepareRunDir(const RunDir& dir, bool resume) {
   std::error_code error;
@@ -39,20 +46,20 @@ absl::Status PrepareRunDir(const RunDir& dir, bool resume) {
 }
 
 absl::StatusOr<proto::Checkpoint> ReadCheckpoint(const std::string& path) {
-  UBSRL_ASSIGN_OR_RETURN(const std::string bytes, ReadFile(path));
+  UBSRL_ASSIGN_OR_RETURN(const std::string payload, io::ReadFramedFile(path, kCheckpointMagic));
   proto::Checkpoint checkpoint;
-  if (!checkpoint.ParseFromString(bytes)) {
-    return absl::DataLossError(absl::StrCat("'", path, "' is not a valid checkpoint"));
+  if (!checkpoint.ParseFromString(payload)) {
+    return io::DamagedFileError(path, "its checksum holds, but the payload is not a checkpoint");
   }
   return checkpoint;
 }
 
 absl::Status WriteCheckpoint(const std::string& path, const proto::Checkpoint& checkpoint) {
-  std::string bytes;
-  if (!checkpoint.SerializeToString(&bytes)) {
+  std::string payload;
+  if (!checkpoint.SerializeToString(&payload)) {
     return absl::InternalError("cannot serialize the checkpoint");
   }
-  return WriteFileAtomically(path, bytes);
+  return io::WriteFramedFile(path, kCheckpointMagic, payload);
 }
 
 }  // namespace ubsrl::trainer

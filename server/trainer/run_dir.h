@@ -2,8 +2,9 @@
 //   config.pbtxt    the resolved config (text format)
 //   episodes.csv    one row per training episode
 //   eval.csv        one row per evaluation
-//   checkpoint.pb   proto::Checkpoint, replaced atomically
-//   best.pb         proto::Checkpoint of the best safe evaluation so far (LocalTrainer)
+//   checkpoint.pb   proto::Checkpoint in a frame "UBSRLCKP" (common/io/framed_file.h),
+//                   replaced atomically
+//   best.pb         the same, of the best safe evaluation so far (LocalTrainer)
 // A directory holding a checkpoint belongs to a run: it is only reused to resume that run.
 #ifndef UBSRL_SERVER_TRAINER_RUN_DIR_H_
 #define UBSRL_SERVER_TRAINER_RUN_DIR_H_
@@ -34,9 +35,11 @@ struct RunDir {
 // needs a checkpoint (NotFound).
 absl::Status PrepareRunDir(const RunDir& dir, bool resume);
 
-// Reads checkpoint.pb-style files: NotFound when missing, DataLoss when unparsable.
+// Reads checkpoint.pb-style files: NotFound when missing, FailedPrecondition when not a regular
+// file, DataLoss "'<path>' is damaged: <reason>" when cut, padded, flipped, unframed (written
+// by an older build) or not a checkpoint inside an intact frame (io::ReadFramedFile).
 absl::StatusOr<proto::Checkpoint> ReadCheckpoint(const std::string& path);
-// Serializes and replaces `path` atomically (WriteFileAtomically).
+// Serializes `checkpoint` into a frame and replaces `path` atomically (io::WriteFramedFile).
 absl::Status WriteCheckpoint(const std::string& path, const proto::Checkpoint& checkpoint);
 
 }  // namespace ubsrl::trainer

@@ -82,10 +82,19 @@ TEST_CASE("every scenario has a consistent spec", "[contract]") {
     // The robot-count range is real: both ends build, one past them does not.
     CHECK(MakeScenario(name, {.num_robots = spec.min_robots}).ok());
     CHECK(MakeScenario(name, {.num_robots = spec.max_robots}).ok());
-    CHECK(!MakeScenario(name, {.num_robots = spec.max_robots + 1}).ok());
-    CHECK(!MakeScenario(name, {.num_robots = -1}).ok());
+    for (const int robots : {spec.max_robots + 1, -1}) {
+      const auto refused = MakeScenario(name, {.num_robots = robots});
+      REQUIRE(absl::IsInvalidArgument(refused.status()));
+      const std::string m(refused.status().message());
+      INFO(m);
+      CHECK(m.rfind("scenario " + name + " ", 0) == 0);
+      CHECK(m.ends_with(", not " + std::to_string(robots)));
+    }
   }
-  CHECK(!MakeScenario("no_such_scenario").ok());
+  const auto unknown = MakeScenario("no_such_scenario");
+  REQUIRE(absl::IsInvalidArgument(unknown.status()));
+  CHECK(std::string(unknown.status().message()).rfind("unknown scenario 'no_such_scenario'; known: ",
+                                                      0) == 0);
 }
 
 TEST_CASE("reset gives zero cost, zero reward and finite observations", "[contract]") {
@@ -200,7 +209,9 @@ TEST_CASE("Step() performs no heap allocation after reset", "[contract][alloc]")
   REQUIRE(testing::CountsMalloc());  // ODE allocates with malloc
   for (const std::string& name : ScenarioNames()) {
     INFO(name);
+    const uint64_t before_make = testing::AllocationCount();
     auto s = Make(name);
+    REQUIRE(testing::AllocationCount() > before_make);  // the counter is live
     std::vector<float> a(s->spec().num_robots * s->spec().action_dim);
     Rng rng(9);
     uint64_t during_steps = 0;

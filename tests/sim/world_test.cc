@@ -96,7 +96,9 @@ TEST_CASE("a kinematic body pushes a robot but ignores statics", "[world]") {
   }
   CHECK(touched);
   CHECK(w.BodyPosition(ped).x == Approx(-0.5 + 0.5 * 100 * kStepSeconds).margin(1e-6));
-  CHECK(r.position().x > 0.2);
+  // Pushed along ahead of it, in contact: the centres 0.2 + 0.1 apart, still on the x axis.
+  CHECK(r.position().x == Approx(w.BodyPosition(ped).x + 0.3).margin(0.02));
+  CHECK(r.position().y == Approx(0.0).margin(1e-6));
 }
 
 TEST_CASE("worlds stepped in two threads do not crash; serial runs repeat exactly",
@@ -120,19 +122,22 @@ TEST_CASE("worlds stepped in two threads do not crash; serial runs repeat exactl
     }
     *out = r.position().x + 10 * r.position().y + 100 * q.position().x;
   };
-  double serial = 0.0;
+  // NaN until a run writes its result, so the checks below cannot pass on untouched values.
+  const double unset = std::nan("");
+  double serial = unset;
   run(&serial);
-  double t1 = 0.0, t2 = 0.0;
+  REQUIRE(std::isfinite(serial));
   for (int trial = 0; trial < 5; ++trial) {
+    double t1 = unset, t2 = unset;
     std::thread a(run, &t1), b(run, &t2);
     a.join();
     b.join();
+    // Both threads re-seed the shared ODE RNG, so only the crash-freedom and finiteness are
+    // guaranteed here; with the seed set from one thread at a time the results match.
+    CHECK(std::isfinite(t1));
+    CHECK(std::isfinite(t2));
   }
-  // Both threads re-seed the shared ODE RNG, so only the crash-freedom and finiteness are
-  // guaranteed here; with the seed set from one thread at a time the results match.
-  CHECK(std::isfinite(t1));
-  CHECK(std::isfinite(t2));
-  double again = 0.0;
+  double again = unset;
   run(&again);
   CHECK(again == serial);
 }

@@ -11,6 +11,7 @@
 #include <memory>
 #include <numbers>
 #include <ostream>
+#include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
@@ -55,6 +56,11 @@ inline void CheckRejectsRobotCounts(std::string_view name, std::initializer_list
     auto s = MakeScenario(name, {.num_robots = robots});
     REQUIRE_FALSE(s.ok());
     CHECK(absl::IsInvalidArgument(s.status()));
+    // "scenario <name> takes 1 to 4 robots, not 5" (or "has exactly 1 robot(s), not 2").
+    const std::string m(s.status().message());
+    INFO(m);
+    CHECK(m.rfind("scenario " + std::string(name) + " ", 0) == 0);
+    CHECK(m.ends_with(", not " + std::to_string(robots)));
   }
 }
 

@@ -3,8 +3,11 @@
 // moves the networks, checkpoints restore the policy exactly, and no allocation per update.
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdint>
+#include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "common/algo/algorithm.h"
@@ -59,6 +62,53 @@ std::vector<float> Actions(Algorithm& a, const std::vector<float>& obs,
 
 const char* const kAll[] = {"ubsrl", "simplified_ubsrl", "td3", "td3_lag", "sac", "sac_lag"};
 
+bool IsUbsrl(const std::string& algo) { return algo == "ubsrl" || algo == "simplified_ubsrl"; }
+
+// Adam steps taken per optimizer of a saved state, by name without the robot index
+// ("evolution.0.actor_opt" -> "evolution.actor_opt"), CHECKed equal across the robots.
+std::map<std::string, int64_t> OptimizerSteps(const proto::AlgorithmState& state) {
+  std::map<std::string, int64_t> steps;
+  for (const proto::NamedOptimizer& o : state.optimizers()) {
+    const std::string& name = o.name();
+    const std::string key = name.substr(0, name.find('.')) + name.substr(name.rfind('.'));
+    INFO(name);
+    if (steps.contains(key)) CHECK(steps[key] == o.state().step());
+    steps[key] = o.state().step();
+  }
+  CHECK(state.optimizers_size() % kDims.robots == 0);
+  return steps;
+}
+
+std::map<std::string, int64_t> OptimizerSteps(const Algorithm& a) {
+  proto::AlgorithmState state;
+  REQUIRE(a.Save(&state).ok());
+  return OptimizerSteps(state);
+}
+
+// Robot i's action moved from `before` to `after` by an amount of a few Adam steps at the
+// default learning rate 1e-4 (measured 1e-3 to 3e-3 after three actor steps).
+void CheckEveryRobotMoved(const std::vector<float>& before, const std::vector<float>& after) {
+  for (int i = 0; i < kDims.robots; ++i) {
+    float moved = 0.0f;
+    for (int j = 0; j < kDims.action; ++j) {
+      moved = std::max(moved, std::abs(after[i * kDims.action + j] - before[i * kDims.action + j]));
+    }
+    INFO("robot " << i << " moved " << moved);
+    CHECK(moved > 1e-4f);
+    CHECK(moved < 2e-2f);
+  }
+}
+
+double MetricNamed(const Algorithm& a, const std::string& name) {
+  std::vector<Metric> metrics;
+  a.AppendMetrics(&metrics);
+  for (const Metric& m : metrics) {
+    if (m.name == name) return m.value;
+  }
+  FAIL("no metric " << name);
+  return 0;
+}
+
 }  // namespace
 
 TEST_CASE("unknown algorithms and unusable dimensions are refused", "[algo]") {
@@ -67,7 +117,9 @@ TEST_CASE("unknown algorithms and unusable dimensions are refused", "[algo]") {
   CHECK(std::string(bad.status().message()).find("algorithm.algo") != std::string::npos);
   EnvDims zero = kDims;
   zero.obs = 0;
-  CHECK_FALSE(MakeAlgorithm(Config("td3"), zero, 1).ok());
+  auto no_obs = MakeAlgorithm(Config("td3"), zero, 1);
+  REQUIRE(absl::IsInvalidArgument(no_obs.status()));
+  CHECK(std::string(no_obs.status().message()).find("obs=0") != std::string::npos);
 }
 
 TEST_CASE("the event trigger switches a robot to the recovery tier (Def. 1/2)", "[algo]") {
@@ -115,14 +167,55 @@ TEST_CASE("updates change the policy, checkpoints restore it exactly", "[algo]")
       (*a)->UpdateSafe(data.batch(), prio, rng);
       (*a)->UpdateUnsafe(data.batch(), prio, rng);
     }
-    for (float p : prio) CHECK(std::isfinite(p));
+    // The last update wrote every sample's priority (a mean |TD error|: positive).
+    for (float p : prio) CHECK((std::isfinite(p) && p > 0.0f));
+    // Mean episode cost 80/3 against the limit 25: lambda = 0.05 (80/3 - 25) = 1/12.
     (*a)->OnEpisodeEnd(std::vector<double>{40.0, 10.0, 30.0});
     const auto after = Actions(**a, obs, triggers, &tiers);
-    CHECK(after != before);
+    CheckEveryRobotMoved(before, after);
+    // Six rounds: 6 critic steps per store (UBSRL also fits the evolution critic on every
+    // U_D batch, critic_unsafe_fraction 1), TD3's actors every 2nd U_S step, SAC's every one.
+    const std::string algo = name;
+    std::map<std::string, int64_t> want;
+    if (algo.starts_with("sac")) {
+      want = {{"sac.actor_opt", 6}, {"sac.critic_opt", 6}};
+      if (algo == "sac_lag") want["sac.cost_opt"] = 6;
+    } else {
+      want = {{"evolution.actor_opt", 3}, {"evolution.critic_opt", IsUbsrl(algo) ? 12 : 6}};
+      if (algo == "td3_lag") want["evolution.cost_opt"] = 6;
+      if (IsUbsrl(algo)) want.insert({{"recovery.rho_opt", 6}, {"recovery.lyapunov_opt", 6}});
+    }
+    CHECK(OptimizerSteps(**a) == want);
     std::vector<Metric> metrics;
     (*a)->AppendMetrics(&metrics);
-    CHECK(!metrics.empty());
+    std::vector<std::string> names, want_names;
+    for (const Metric& m : metrics) names.push_back(m.name);
+    if (algo.starts_with("sac")) {
+      want_names = {"critic_loss", "actor_loss", "entropy", "alpha"};
+    } else {
+      want_names = {"critic_loss", "actor_loss", "q_mean"};
+      if (algo == "td3_lag") want_names.push_back("cost_critic_loss");
+    }
+    if (algo.ends_with("_lag")) want_names.push_back("lagrange");
+    if (IsUbsrl(algo)) {
+      want_names.insert(want_names.end(),
+                        {"lyapunov_loss", "recovery_loss", "cost_constraint", "decrease_constraint",
+                         "lyapunov_clipped", "lambda1", "lambda2"});
+    }
+    CHECK(names == want_names);
     for (const Metric& m : metrics) CHECK(std::isfinite(m.value));
+    // Written by the updates (the members start at 0): the losses of the last steps.
+    CHECK(MetricNamed(**a, "critic_loss") > 0.0);
+    CHECK(MetricNamed(**a, "actor_loss") != 0.0);
+    if (algo == "td3_lag") CHECK(MetricNamed(**a, "cost_critic_loss") > 0.0);
+    if (algo.ends_with("_lag")) CHECK(MetricNamed(**a, "lagrange") == Approx(1.0 / 12.0));
+    if (algo.starts_with("sac")) CHECK(MetricNamed(**a, "alpha") != Approx(0.2));  // auto-tuned
+    if (IsUbsrl(algo)) {
+      CHECK(MetricNamed(**a, "lyapunov_loss") > 0.0);
+      CHECK(MetricNamed(**a, "recovery_loss") != 0.0);
+      CHECK(MetricNamed(**a, "lambda1") != 1.0);  // moved from lambda_init
+      CHECK(MetricNamed(**a, "lambda2") != 1.0);
+    }
 
     proto::AlgorithmState state;
     REQUIRE((*a)->Save(&state).ok());
@@ -131,10 +224,18 @@ TEST_CASE("updates change the policy, checkpoints restore it exactly", "[algo]")
     CHECK(Actions(**b, obs, triggers, &tiers) != after);
     REQUIRE((*b)->Load(state).ok());
     CHECK(Actions(**b, obs, triggers, &tiers) == after);
+    // Everything came back: networks, optimizer moments, multipliers and counters.
+    proto::AlgorithmState reloaded;
+    REQUIRE((*b)->Save(&reloaded).ok());
+    CHECK(reloaded.SerializeAsString() == state.SerializeAsString());
     // A checkpoint of another algorithm is refused with a clear error.
-    auto other = MakeAlgorithm(Config(std::string(name) == "td3" ? "sac" : "td3"), kDims, 1);
+    const std::string other_name = algo == "td3" ? "sac" : "td3";
+    auto other = MakeAlgorithm(Config(other_name), kDims, 1);
     REQUIRE(other.ok());
-    CHECK_FALSE((*other)->Load(state).ok());
+    const absl::Status refused = (*other)->Load(state);
+    REQUIRE(absl::IsInvalidArgument(refused));
+    CHECK(std::string(refused.message()) ==
+          "checkpoint is of algorithm '" + algo + "', not '" + other_name + "'");
   }
 }
 
@@ -153,12 +254,20 @@ TEST_CASE("critic fits on U_D batches do not stall the delayed actor updates", "
   const auto before = Actions(**a, obs, safe, &tiers);
   std::vector<float> prio(kBatch);
   Rng rng(2);
-  for (int k = 0; k < 6; ++k) {
+  // The delay counts U_S updates only: no actor step after the first, one after the second.
+  (*a)->UpdateSafe(data.batch(), prio, rng);
+  (*a)->UpdateUnsafe(data.batch(), prio, rng);
+  CHECK(Actions(**a, obs, safe, &tiers) == before);
+  for (int k = 1; k < 6; ++k) {
     (*a)->UpdateSafe(data.batch(), prio, rng);
     (*a)->UpdateUnsafe(data.batch(), prio, rng);
   }
   for (Tier t : tiers) CHECK(t == Tier::kEvolution);
-  CHECK(Actions(**a, obs, safe, &tiers) != before);
+  CheckEveryRobotMoved(before, Actions(**a, obs, safe, &tiers));
+  // 6 U_S updates: actor steps at the 2nd, 4th and 6th; 12 critic fits (6 U_S + 6 U_D).
+  const auto steps = OptimizerSteps(**a);
+  CHECK(steps.at("evolution.actor_opt") == 3);
+  CHECK(steps.at("evolution.critic_opt") == 12);
 }
 
 TEST_CASE("evolution_actor_on_unsafe trains the evolution actors on U_D batches", "[algo]") {
@@ -176,28 +285,47 @@ TEST_CASE("evolution_actor_on_unsafe trains the evolution actors on U_D batches"
     const auto before = Actions(**a, obs, safe, &tiers);
     std::vector<float> prio(kBatch);
     Rng rng(2);
-    for (int k = 0; k < 4; ++k) (*a)->UpdateUnsafe(data.batch(), prio, rng);
-    CHECK((Actions(**a, obs, safe, &tiers) != before) == on);
+    // Every policy_delay (2) U_D updates: nothing moves after the first.
+    (*a)->UpdateUnsafe(data.batch(), prio, rng);
+    CHECK(Actions(**a, obs, safe, &tiers) == before);
+    for (int k = 1; k < 4; ++k) (*a)->UpdateUnsafe(data.batch(), prio, rng);
+    const auto after = Actions(**a, obs, safe, &tiers);
+    if (on) {
+      CheckEveryRobotMoved(before, after);
+    } else {
+      CHECK(after == before);
+    }
+    const auto steps = OptimizerSteps(**a);
+    CHECK(steps.at("evolution.actor_opt") == (on ? 2 : 0));
+    CHECK(steps.at("evolution.critic_opt") == 4);  // the U_D critic fits, either way
   }
 }
 
 TEST_CASE("Lagrangian multipliers rise on costly episodes and fall back to zero", "[algo]") {
-  auto a = MakeAlgorithm(Config("td3_lag"), kDims, 1);
-  REQUIRE(a.ok());
-  auto lagrange = [&] {
-    std::vector<Metric> m;
-    (*a)->AppendMetrics(&m);
-    for (const Metric& x : m) {
-      if (x.name == "lagrange") return x.value;
-    }
-    return -1.0;
-  };
-  CHECK(lagrange() == 0.0);
-  (*a)->OnEpisodeEnd(std::vector<double>{100.0, 100.0, 100.0});
-  const double up = lagrange();
-  CHECK(up > 0.0);
-  for (int k = 0; k < 100; ++k) (*a)->OnEpisodeEnd(std::vector<double>{0.0, 0.0, 0.0});
-  CHECK(lagrange() == 0.0);  // projected: never negative
+  // Projected ascent: lambda <- clip(lambda + 0.05 (mean cost - 25), 0, 100) (defaults).
+  for (const char* name : {"td3_lag", "sac_lag"}) {
+    INFO(name);
+    auto a = MakeAlgorithm(Config(name), kDims, 1);
+    REQUIRE(a.ok());
+    auto lagrange = [&] { return MetricNamed(**a, "lagrange"); };
+    CHECK(lagrange() == 0.0);
+    (*a)->OnEpisodeEnd(std::vector<double>{100.0, 100.0, 100.0});
+    CHECK(lagrange() == Approx(3.75));  // 0.05 (100 - 25)
+    (*a)->OnEpisodeEnd(std::vector<double>{0.0, 20.0, 10.0});
+    CHECK(lagrange() == Approx(3.0));  // mean 10: 3.75 - 0.05 * 15
+    for (int k = 0; k < 100; ++k) (*a)->OnEpisodeEnd(std::vector<double>{0.0, 0.0, 0.0});
+    CHECK(lagrange() == 0.0);  // projected: never negative
+    for (int k = 0; k < 3; ++k) (*a)->OnEpisodeEnd(std::vector<double>{1e4, 1e4, 1e4});
+    CHECK(lagrange() == 100.0);  // ... nor above lambda_max
+  }
+  // The algorithms without a multiplier ignore episode costs.
+  auto td3 = MakeAlgorithm(Config("td3"), kDims, 1);
+  REQUIRE(td3.ok());
+  proto::AlgorithmState before, after;
+  REQUIRE((*td3)->Save(&before).ok());
+  (*td3)->OnEpisodeEnd(std::vector<double>{100.0, 100.0, 100.0});
+  REQUIRE((*td3)->Save(&after).ok());
+  CHECK(after.SerializeAsString() == before.SerializeAsString());
 }
 
 TEST_CASE("updates allocate nothing after warm-up", "[algo][alloc]") {
@@ -208,8 +336,10 @@ TEST_CASE("updates allocate nothing after warm-up", "[algo][alloc]") {
   configs.back().set_evolution_actor_on_unsafe(true);
   for (const proto::AlgorithmConfig& c : configs) {
     INFO(c.algo() << (c.evolution_actor_on_unsafe() ? " evolution_actor_on_unsafe" : ""));
+    const uint64_t at_start = testing::AllocationCount();
     auto a = MakeAlgorithm(c, kDims, 7);
     REQUIRE(a.ok());
+    REQUIRE(testing::AllocationCount() > at_start);  // the counter is live
     std::vector<float> prio(kBatch), act(kDims.robots * kDims.action);
     std::vector<float> obs(kDims.robots * kDims.obs, 0.1f), trig = {0.0f, 0.9f, 0.2f};
     std::vector<Tier> tiers(kDims.robots);
@@ -300,6 +430,28 @@ TEST_CASE("concurrent_tiers: same results on the worker thread and inline", "[al
     CHECK(threaded.state == inline_.state);
     CHECK(threaded.safe_priorities == inline_.safe_priorities);
     CHECK(threaded.unsafe_priorities == inline_.unsafe_priorities);
+    // Not vacuous: every network of both tiers moved, every priority was written, and each
+    // round took both tiers' steps (U_S and U_D critic fits, actors every 2nd round).
+    proto::AlgorithmState initial, trained;
+    REQUIRE(initial.ParseFromString(Rounds(c, true, safe_batch, unsafe_batch, 0).state));
+    REQUIRE(trained.ParseFromString(threaded.state));
+    REQUIRE(trained.networks_size() == initial.networks_size());
+    for (int k = 0; k < trained.networks_size(); ++k) {
+      const std::string& net = trained.networks(k).name();
+      INFO(net);
+      const bool moved = trained.networks(k).parameters().SerializeAsString() !=
+                         initial.networks(k).parameters().SerializeAsString();
+      // The single-critic ablation keeps a second critic it never trains.
+      const bool unused = std::string(name) == "simplified_ubsrl" && net.find(".q2") != net.npos;
+      CHECK(moved == !unused);
+    }
+    for (float p : threaded.safe_priorities) CHECK(p > 0.0f);
+    for (float p : threaded.unsafe_priorities) CHECK(p > 0.0f);
+    const std::map<std::string, int64_t> want = {{"evolution.actor_opt", 6},
+                                                 {"evolution.critic_opt", 24},
+                                                 {"recovery.lyapunov_opt", 12},
+                                                 {"recovery.rho_opt", 12}};
+    CHECK(OptimizerSteps(trained) == want);
   }
 }
 
@@ -368,6 +520,9 @@ TEST_CASE("bf16 updates track the fp32 ones from the same initial weights", "[al
       c.set_precision(precision);
       auto a = MakeAlgorithm(c, kDims, 7);
       REQUIRE(a.ok());
+      const std::vector<float> obs(kDims.robots * kDims.obs, 0.2f), triggers = {0.0f, 0.9f, 0.0f};
+      std::vector<Tier> tiers(kDims.robots);
+      const std::vector<float> initial = Actions(**a, obs, triggers, &tiers);
       std::vector<float> prio(kBig);
       Rng rng(2);
       for (int k = 0; k < 4; ++k) {
@@ -376,22 +531,28 @@ TEST_CASE("bf16 updates track the fp32 ones from the same initial weights", "[al
       }
       std::vector<Metric> metrics;
       (*a)->AppendMetrics(&metrics);
-      std::vector<Tier> tiers(kDims.robots);
-      return std::make_pair(metrics,
-                            Actions(**a, std::vector<float>(kDims.robots * kDims.obs, 0.2f),
-                                    {0.0f, 0.9f, 0.0f}, &tiers));
+      return std::make_tuple(metrics, initial, Actions(**a, obs, triggers, &tiers));
     };
-    const auto [m32, act32] = run("fp32");
-    const auto [m16, act16] = run("bf16");
+    const auto [m32, init32, act32] = run("fp32");
+    const auto [m16, init16, act16] = run("bf16");
     REQUIRE(m32.size() == m16.size());
     bool any_differs = false;
     for (size_t i = 0; i < m32.size(); ++i) {
       INFO(m32[i].name);
-      CHECK(m16[i].value == Approx(m32[i].value).epsilon(0.05).margin(1e-3));
+      CHECK(m16[i].value == Approx(m32[i].value).epsilon(0.02).margin(2e-4));
       any_differs = any_differs || m16[i].value != m32[i].value;
     }
     CHECK(any_differs);
-    for (size_t j = 0; j < act32.size(); ++j) CHECK(act16[j] == Approx(act32[j]).margin(0.02));
+    // Acting on one observation runs in fp32: the same initial actions. What the updates
+    // moved them by (about 1e-3 in four steps) agrees to within a tenth.
+    CHECK(init16 == init32);
+    double moved = 0, apart = 0;
+    for (size_t j = 0; j < act32.size(); ++j) {
+      moved += (act32[j] - init32[j]) * (act32[j] - init32[j]);
+      apart += (act16[j] - act32[j]) * (act16[j] - act32[j]);
+    }
+    CHECK(std::sqrt(moved) > 1e-4);
+    CHECK(std::sqrt(apart) < 0.1 * std::sqrt(moved));
   }
 }
 

@@ -212,7 +212,9 @@ TEST_CASE("Every config rule names its field and the bad value", "[algo][config]
 TEST_CASE("The unsafe store is only checked for the UBSRL variants", "[algo][config]") {
   proto::TrainConfig c;
   c.mutable_algorithm()->mutable_unsafe_replay()->set_capacity(0);
-  CHECK_FALSE(ValidateTrainConfig(c).ok());
+  const absl::Status s = ValidateTrainConfig(c);
+  REQUIRE(absl::IsInvalidArgument(s));
+  CHECK(std::string(s.message()).find("algorithm.unsafe_replay.capacity") != std::string::npos);
   c.mutable_algorithm()->set_algo("sac_lag");
   CHECK(ValidateTrainConfig(c).ok());
 }
@@ -268,7 +270,9 @@ TEST_CASE("Text-format parse errors give file, line and column", "[algo][config]
   }
   std::filesystem::remove(path);
   const auto missing = LoadTrainConfig(TempPath("missing.pbtxt"));
-  CHECK(absl::IsNotFound(missing.status()));
+  REQUIRE(absl::IsNotFound(missing.status()));
+  CHECK(std::string(missing.status().message()).find(TempPath("missing.pbtxt")) !=
+        std::string::npos);
 }
 
 TEST_CASE("Every file in deploy/configs parses and validates", "[algo][config]") {

@@ -1,5 +1,6 @@
 // Insert, Sample and UpdatePriorities must not touch the heap (DESIGN: no allocation in hot
 // loops). The allocation counter (tests/support) counts operator new and malloc.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstddef>
 #include <cstdlib>
@@ -39,8 +40,11 @@ TEST_CASE("replay Insert, Sample and UpdatePriorities do not allocate", "[priori
     all_ok = all_ok && replay.Sample(0.4 + 0.01 * round, rng, out.output()).ok();
     for (size_t b = 0; b < kBatch; ++b) td_errors[b] = static_cast<float>(rng.Uniform(-2, 2));
     all_ok = all_ok && replay.Insert(row).ok();  // may make a sampled id stale
+    // The insert overwrote the oldest item: its draws are skipped, every other one applied.
+    const ItemId evicted = replay.total_inserts() - 1 - config.capacity;
+    const auto stale = static_cast<size_t>(std::count(out.ids().begin(), out.ids().end(), evicted));
     const auto updated = replay.UpdatePriorities(out.ids(), td_errors);
-    all_ok = all_ok && updated.ok() && *updated <= kBatch;
+    all_ok = all_ok && updated.ok() && *updated == kBatch - stale;
   }
   const uint64_t allocations = ubsrl::testing::AllocationCount() - before;
 

@@ -1,5 +1,6 @@
 #include "server/replay/prioritized_replay.h"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <memory>
@@ -74,12 +75,22 @@ TEST_CASE("PrioritizedReplay::Create rejects a bad config or width", "[prioritiz
   CHECK(std::string(bad_width.status().message()).find("row_width") != std::string::npos);
 }
 
+bool Says(const absl::Status& status, const std::string& words) {
+  INFO(status.message());
+  return std::string(status.message()).find(words) != std::string::npos;
+}
+
 TEST_CASE("PrioritizedReplay::Insert validates the row and the TD error", "[prioritized_replay]") {
   auto replay = MakeReplay(4, 3, 0.6);
-  CHECK(replay->Insert(RowOf(2, 1.0f)).status().code() == absl::StatusCode::kInvalidArgument);
-  CHECK(replay->Insert(RowOf(3, 1.0f), NAN).status().code() == absl::StatusCode::kInvalidArgument);
-  CHECK(replay->Insert(RowOf(3, 1.0f), INFINITY).status().code() ==
-        absl::StatusCode::kInvalidArgument);
+  const absl::Status short_row = replay->Insert(RowOf(2, 1.0f)).status();
+  CHECK(short_row.code() == absl::StatusCode::kInvalidArgument);
+  CHECK(Says(short_row, "row has 2 floats, the store's row_width is 3"));
+  const absl::Status nan = replay->Insert(RowOf(3, 1.0f), NAN).status();
+  CHECK(nan.code() == absl::StatusCode::kInvalidArgument);
+  CHECK(Says(nan, "TD error nan"));
+  const absl::Status inf = replay->Insert(RowOf(3, 1.0f), INFINITY).status();
+  CHECK(inf.code() == absl::StatusCode::kInvalidArgument);
+  CHECK(Says(inf, "TD error inf"));
   CHECK(replay->size() == 0);
   CHECK(replay->total_inserts() == 0);
 }
@@ -251,33 +262,44 @@ TEST_CASE("PrioritizedReplay::Sample reports what the caller got wrong", "[prior
   auto replay = MakeReplay(8, 2, 0.6);
   Rng rng(3);
   SampleBatch four(4, 2);
-  CHECK(replay->Sample(0.5, rng, four.output()).code() == absl::StatusCode::kFailedPrecondition);
+  const absl::Status empty_store = replay->Sample(0.5, rng, four.output());
+  CHECK(empty_store.code() == absl::StatusCode::kFailedPrecondition);
+  CHECK(Says(empty_store, "batch 4 exceeds the 0 items stored"));
   for (int i = 0; i < 3; ++i) InsertOrDie(*replay, 1.0f);
   const absl::Status too_big = replay->Sample(0.5, rng, four.output());
   CHECK(too_big.code() == absl::StatusCode::kFailedPrecondition);
-  CHECK(std::string(too_big.message()).find("batch 4") != std::string::npos);
+  CHECK(Says(too_big, "batch 4 exceeds the 3 items stored"));
   InsertOrDie(*replay, 1.0f);
   CHECK(replay->Sample(0.5, rng, four.output()).ok());
-  CHECK(replay->Sample(1.5, rng, four.output()).code() == absl::StatusCode::kInvalidArgument);
-  CHECK(replay->Sample(NAN, rng, four.output()).code() == absl::StatusCode::kInvalidArgument);
+  for (const double beta : {1.5, static_cast<double>(NAN)}) {
+    const absl::Status bad_beta = replay->Sample(beta, rng, four.output());
+    CHECK(bad_beta.code() == absl::StatusCode::kInvalidArgument);
+    CHECK(Says(bad_beta, "beta must be in [0, 1]"));
+  }
   SampleBatch wrong_width(4, 3);
-  CHECK(replay->Sample(0.5, rng, wrong_width.output()).code() ==
-        absl::StatusCode::kInvalidArgument);
+  const absl::Status width = replay->Sample(0.5, rng, wrong_width.output());
+  CHECK(width.code() == absl::StatusCode::kInvalidArgument);
+  CHECK(Says(width, "4 ids need 4 weights and 8 row floats, got 4 and 12"));
   SampleOutput empty;
-  CHECK(replay->Sample(0.5, rng, empty).code() == absl::StatusCode::kInvalidArgument);
+  const absl::Status no_batch = replay->Sample(0.5, rng, empty);
+  CHECK(no_batch.code() == absl::StatusCode::kInvalidArgument);
+  CHECK(Says(no_batch, "batch size is 0"));
 }
 
 TEST_CASE("PrioritizedReplay::UpdatePriorities is all or nothing on bad input",
           "[prioritized_replay]") {
   auto replay = MakeReplay(4, 1, 1.0, 0.5);
   for (int i = 0; i < 3; ++i) InsertOrDie(*replay, 0.0f, 0.5f);  // p = 1
-  const auto code = [&](std::vector<ItemId> ids, std::vector<float> tds) {
-    return replay->UpdatePriorities(ids, tds).status().code();
+  // Refused with InvalidArgument and these words.
+  const auto refused = [&](std::vector<ItemId> ids, std::vector<float> tds,
+                           const std::string& words) {
+    const absl::Status s = replay->UpdatePriorities(ids, tds).status();
+    return s.code() == absl::StatusCode::kInvalidArgument && Says(s, words);
   };
-  CHECK(code({0, 1}, {1.0f}) == absl::StatusCode::kInvalidArgument);
-  CHECK(code({0, 3}, {1.5f, 1.5f}) == absl::StatusCode::kInvalidArgument);  // never issued
-  CHECK(code({0, 1}, {1.5f, NAN}) == absl::StatusCode::kInvalidArgument);
-  CHECK(code({0, 1}, {1.5f, -INFINITY}) == absl::StatusCode::kInvalidArgument);
+  CHECK(refused({0, 1}, {1.0f}, "2 ids but 1 TD errors"));
+  CHECK(refused({0, 3}, {1.5f, 1.5f}, "id 3 was never issued (3 inserts so far)"));
+  CHECK(refused({0, 1}, {1.5f, NAN}, "TD error nan for id 1"));
+  CHECK(refused({0, 1}, {1.5f, -INFINITY}, "TD error -inf for id 1"));
   for (ItemId id = 0; id < 3; ++id) CHECK(replay->Priority(id) == 1.0);
 }
 
@@ -293,11 +315,16 @@ TEST_CASE("replay sampling is reproducible under a seed", "[prioritized_replay]"
   REQUIRE(replay->Sample(0.4, rng_b, b.output()).ok());
   CHECK(std::vector<ItemId>(a.ids().begin(), a.ids().end()) ==
         std::vector<ItemId>(b.ids().begin(), b.ids().end()));
+  // w_k = (N P_k)^-beta / max_j (N P_j)^-beta = (p_min / p_k)^beta over the batch.
+  double p_min = replay->Priority(a.ids()[0]);
+  for (const ItemId id : a.ids()) p_min = std::min(p_min, replay->Priority(id));
   for (size_t k = 0; k < 32; ++k) {
+    INFO("sample " << k);
     CHECK(a.row(k)[0] == static_cast<float>(a.ids()[k]));
-    CHECK(a.weights()[k] > 0.0f);
-    CHECK(a.weights()[k] <= 1.0f);
+    CHECK(a.weights()[k] == Approx(std::pow(p_min / replay->Priority(a.ids()[k]), 0.4)));
+    CHECK(b.weights()[k] == a.weights()[k]);
   }
+  CHECK(*std::max_element(a.weights().begin(), a.weights().end()) == 1.0f);
 }
 
 }  // namespace

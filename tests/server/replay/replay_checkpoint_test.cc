@@ -1,35 +1,22 @@
-#include <unistd.h>
-
 #include <catch2/catch.hpp>
-#include <cstdio>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "common/io/crc32.h"
 #include "common/rng.h"
 #include "server/replay/prioritized_replay.h"
+#include "tests/support/temp_dir.h"
 
 namespace ubsrl::replay {
 namespace {
 
 namespace fs = std::filesystem;
-
-// A fresh directory under the system temp dir, removed at scope exit.
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "ubsrl_replay_XXXXXX").string();
-    REQUIRE(::mkdtemp(pattern.data()) != nullptr);
-    path_ = pattern;
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  std::string File(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
+using ::ubsrl::testing::ReadBytes;
+using ::ubsrl::testing::TempDir;
+using ::ubsrl::testing::WriteBytes;
 
 ReplayConfig Config(size_t capacity) {
   ReplayConfig config;
@@ -61,14 +48,22 @@ std::unique_ptr<PrioritizedReplay> Filled() {
   return replay;
 }
 
-std::vector<char> ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::vector<char>(std::istreambuf_iterator<char>(in), {});
+// Sets the CRC in the trailer of the replay checkpoint `bytes` to the one of its contents.
+void FixCrc(std::string* bytes) {
+  const uint32_t crc = io::ExtendCrc32(0, bytes->data(), bytes->size() - 8);
+  std::memcpy(bytes->data() + bytes->size() - 4, &crc, sizeof(crc));
 }
 
-void WriteBytes(const std::string& path, const std::vector<char>& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+// Loading `path` into a store that held a row is refused with DataLoss ("damaged") and
+// leaves the store empty.
+void RequireDamaged(PrioritizedReplay& replay, const std::string& path) {
+  REQUIRE(replay.Insert(std::vector<float>{1, 2, 3}).ok());
+  const absl::Status status = replay.Load(path);
+  INFO(status);
+  CHECK(status.code() == absl::StatusCode::kDataLoss);
+  CHECK(std::string(status.message()).find("'" + path + "' is damaged") != std::string::npos);
+  CHECK(replay.size() == 0);
+  CHECK(replay.total_inserts() == 0);
 }
 
 TEST_CASE("replay Save then Load restores rows, ids, priorities and counters", "[checkpoint]") {
@@ -76,7 +71,7 @@ TEST_CASE("replay Save then Load restores rows, ids, priorities and counters", "
   const std::string path = dir.File("safe.replay");
   auto saved = Filled();
   REQUIRE(saved->Save(path).ok());
-  CHECK_FALSE(fs::exists(path + ".tmp"));
+  CHECK(dir.Entries() == std::vector<std::string>{"safe.replay"});  // no temp file left
   CHECK(fs::file_size(path) == 64 + 8 * (8 + 8 + 3 * 4) + 8);
 
   auto loaded = Make(Config(8), 3);
@@ -125,21 +120,34 @@ TEST_CASE("replay Load rejects foreign, corrupted and mismatched files clearly",
   TempDir dir;
   const std::string path = dir.File("safe.replay");
   REQUIRE(Filled()->Save(path).ok());
-  const std::vector<char> good = ReadBytes(path);
+  const std::string good = ReadBytes(path);
 
   struct Case {
     std::string name;
-    std::vector<char> bytes;
+    std::string bytes;
     absl::StatusCode code;
     std::string message;
   };
   std::vector<Case> cases;
-  std::vector<char> bytes = good;
-  bytes[0] = 'X';
-  cases.push_back({"bad magic", bytes, absl::StatusCode::kInvalidArgument, "bad magic"});
+  std::string bytes = good;
+  bytes[0] = 'X';  // the trailer still says this is a replay checkpoint
+  cases.push_back({"bad magic", bytes, absl::StatusCode::kDataLoss, "damaged: bad magic"});
+  bytes.assign(good.size(), 'X');
+  cases.push_back(
+      {"foreign file", bytes, absl::StatusCode::kInvalidArgument, "not a ubsrl replay checkpoint"});
   bytes = good;
   bytes[8] = 2;
+  cases.push_back(
+      {"version, bad CRC", bytes, absl::StatusCode::kDataLoss,
+       "checksum mismatch (the header says: " + path + ": replay checkpoint version 2"});
+  FixCrc(&bytes);
   cases.push_back({"version", bytes, absl::StatusCode::kInvalidArgument, "version 2"});
+  bytes = good;
+  bytes[16] ^= 4;  // capacity 12: believed only with an intact CRC
+  cases.push_back({"capacity, bad CRC", bytes, absl::StatusCode::kDataLoss, "checksum mismatch"});
+  FixCrc(&bytes);
+  cases.push_back({"capacity", bytes, absl::StatusCode::kFailedPrecondition,
+                   "checkpoint capacity 12, store capacity 8"});
   bytes = good;
   bytes[64 + 8 * 16 + 5] ^= 0x10;  // a row byte
   cases.push_back({"flipped row bit", bytes, absl::StatusCode::kDataLoss, "checksum"});
@@ -183,6 +191,34 @@ TEST_CASE("replay Load rejects foreign, corrupted and mismatched files clearly",
   const absl::Status missing = Make(Config(8), 3)->Load(dir.File("nope.replay"));
   CHECK(missing.code() == absl::StatusCode::kNotFound);
   CHECK(std::string(missing.message()).find("nope.replay") != std::string::npos);
+}
+
+// Cuts: every length 0 .. size - 1 of the 296-byte file (the header, ids, priorities, rows and
+// trailer each cut at every byte). Flips: every bit of the file, one at a time.
+TEST_CASE("replay Load refuses a checkpoint cut anywhere or with any bit flipped", "[checkpoint]") {
+  TempDir dir;
+  const std::string path = dir.File("safe.replay");
+  REQUIRE(Filled()->Save(path).ok());
+  const std::string good = ReadBytes(path);
+  REQUIRE(good.size() == 296);
+  auto replay = Make(Config(8), 3);
+  for (size_t length = 0; length < good.size(); ++length) {
+    INFO("cut to " << length << " bytes");
+    WriteBytes(path, good.substr(0, length));
+    RequireDamaged(*replay, path);
+  }
+  for (size_t bit = 0; bit < 8 * good.size(); ++bit) {
+    INFO("bit " << bit % 8 << " of byte " << bit / 8);
+    std::string bytes = good;
+    bytes[bit / 8] = static_cast<char>(bytes[bit / 8] ^ (1 << (bit % 8)));
+    WriteBytes(path, bytes);
+    RequireDamaged(*replay, path);
+  }
+  WriteBytes(path, good + '\0');
+  RequireDamaged(*replay, path);
+  WriteBytes(path, good);
+  REQUIRE(replay->Load(path).ok());
+  CHECK(replay->total_inserts() == 11);
 }
 
 TEST_CASE("replay Save reports an unwritable path", "[checkpoint]") {

@@ -1,3 +1,12 @@
 # The ubsrl tool through its built binary.
-ubsrl_test(tool_cli_test SOURCES cli_test.cc DEPS absl::strings)
+ubsrl_test(tool_cli_test SOURCES cli_test.cc DEPS ubsrl_test_cli)
 add_dependencies(tool_cli_test ubsrl)
+# What `ubsrl --version` must say, and where the README is (its command section is checked).
+target_compile_definitions(tool_cli_test PRIVATE
+  UBSRL_TEST_VERSION="${PROJECT_VERSION}" UBSRL_TEST_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
+  UBSRL_TEST_CODEGEN="$<IF:$<BOOL:${UBSRL_NATIVE}>,native,x86-64-v3>"
+  UBSRL_TEST_SANITIZER="$<IF:$<STREQUAL:${UBSRL_SANITIZE},>,none,${UBSRL_SANITIZE}>"
+  UBSRL_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# checkpoint.pb and best.pb cut or bit-flipped, through the built binary.
+ubsrl_test(tool_damaged_checkpoint_test SOURCES damaged_checkpoint_test.cc DEPS ubsrl_test_cli)
+add_dependencies(tool_damaged_checkpoint_test ubsrl)

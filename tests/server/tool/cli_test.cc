@@ -1,9 +1,6 @@
 // The `ubsrl` tool through the built binary (UBSRL_BIN, set by ubsrl_test): `scenarios`,
-// `sim` and `eval` output, pictures, and one clear error line with exit code 2 for every
-// kind of bad input.
-#include <sys/wait.h>
-#include <unistd.h>
-
+// `sim` and `eval` output, pictures, help and version, and for every kind of bad input one
+// "ubsrl: ..." line naming the problem with exit code 2 (tests/support/cli_harness.h).
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
@@ -14,55 +11,19 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/cli_harness.h"
+#include "tests/support/tiny_run.h"
+
 namespace ubsrl::tool {
 namespace {
 
-struct Run {
-  int code = -1;
-  std::string out;  // stdout + stderr
-};
-
-class Cli {
- public:
-  Cli()
-      : dir_((std::filesystem::temp_directory_path() / ("ubsrl_cli_" + std::to_string(getpid())))
-                 .string()) {
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-    const char* bin = std::getenv("UBSRL_BIN");
-    REQUIRE(bin != nullptr);
-    binary_ = std::string(bin) + "/ubsrl";
-  }
-  ~Cli() { std::filesystem::remove_all(dir_); }
-
-  Run operator()(const std::string& args) const {
-    Run r;
-    FILE* p = popen((binary_ + " " + args + " 2>&1").c_str(), "r");
-    REQUIRE(p != nullptr);
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
-    const int status = pclose(p);
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-  }
-  std::string path(const std::string& name) const { return dir_ + "/" + name; }
-
- private:
-  std::string dir_, binary_;
-};
-
-int Lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
-
-size_t Count(const std::string& s, const std::string& what) {
-  size_t n = 0;
-  for (size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
-  return n;
-}
+using testing::Cli;
+using testing::CliRun;
+using testing::Count;
+using testing::Has;
+using testing::RequireUsageError;
+using testing::TrainTinyRun;
+using Run = CliRun;
 
 // Splits one CSV line at commas (the trace has no quoted fields).
 std::vector<std::string> Fields(const std::string& line) {
@@ -71,31 +32,6 @@ std::vector<std::string> Fields(const std::string& line) {
   std::string field;
   while (std::getline(in, field, ',')) out.push_back(field);
   return out;
-}
-
-// Trains a tiny UBSRL run on circle (1,500 steps) into cli.path("run").
-void TrainTinyRun(const Cli& cli) {
-  std::ofstream(cli.path("tiny.pbtxt")) << R"pb(
-    scenario: "circle"
-    steps: 1500
-    start_steps: 500
-    update_after: 500
-    eval_every: 1500
-    eval_episodes: 1
-    algorithm {
-      algo: "ubsrl"
-      batch_size: 32
-      actor { hidden: [ 16 ] }
-      critic { hidden: [ 16 ] }
-      lyapunov { hidden: [ 16 ] }
-      safe_replay { capacity: 2000 }
-      unsafe_replay { capacity: 2000 }
-    }
-  )pb";
-  const Run train =
-      cli("train --local --config " + cli.path("tiny.pbtxt") + " --out " + cli.path("run"));
-  INFO(train.out);
-  REQUIRE(train.code == 0);
 }
 
 }  // namespace
@@ -133,32 +69,108 @@ TEST_CASE("sim prints one line per episode, a summary, JSON and a picture", "[cl
   CHECK(Count(json.out, "\"outcome\"") == 2);
 }
 
-TEST_CASE("bad input gives one error line and exit code 2", "[cli]") {
+TEST_CASE("bad input gives one error line naming the problem and exit code 2", "[cli]") {
   Cli cli;
-  const char* bad[] = {
-      "sim --scenario nope",
-      "sim --scenario circle --robots 3",
-      "sim --scenario formation_nav --robots 9",
-      "sim --scenario goal --episodes -1",
-      "sim --scenario goal --episodes 0",
-      "sim --scenario goal --policy clever",
-      "sim",
-      "sim --scenario goal extra",
-      "sim --scenario goal --render /nonexistent-dir/x.svg",
-      "frobnicate",
-      "eval",
-      "eval --run /nonexistent-run-dir",
-      "eval --run /nonexistent-run-dir --trace /nonexistent-dir/trace.csv",
+  struct Case {
+    std::string args;
+    std::vector<std::string> says;
   };
-  for (const char* args : bad) {
-    INFO(args);
-    const Run r = cli(args);
-    INFO(r.out);
-    CHECK(r.code == 2);
-    CHECK(Lines(r.out) == 1);
-    CHECK(r.out.rfind("ubsrl: ", 0) == 0);
+  const std::vector<Case> cases = {
+      {"", {"a command is required", "scenarios, sim, train, eval"}},
+      {"frobnicate", {"unknown command 'frobnicate'", "scenarios, sim, train, eval"}},
+      {"--frob", {"--frob"}},
+      {"sim --scenario nope", {"--scenario", "unknown scenario 'nope'"}},
+      {"sim --scenario circle --robots 3",
+       {"--robots", "scenario circle has exactly 1 robot(s), not 3"}},
+      {"sim --scenario formation_nav --robots 9", {"--robots", "formation_nav takes", "not 9"}},
+      {"sim --scenario goal --robots -2", {"sim", "--robots", "-2"}},
+      {"sim --scenario goal --episodes -1", {"--episodes", "-1"}},
+      {"sim --scenario goal --episodes 0", {"--episodes", "0", "1 to 1000000"}},
+      {"sim --scenario goal --episodes", {"--episodes", "missing"}},
+      {"sim --scenario goal --episodes abc", {"--episodes", "abc"}},
+      {"sim --scenario goal --seed -1", {"--seed", "-1"}},
+      {"sim --scenario goal --policy clever", {"--policy", "clever"}},
+      {"sim", {"sim", "--scenario is required"}},
+      {"sim --scenario goal extra", {"sim", "not expected", "extra"}},
+      {"sim --scenario goal --frob 3", {"sim", "not expected", "--frob"}},
+      {"sim --scenario goal --render /nonexistent-dir/x.svg",
+       {"--render", "cannot write '/nonexistent-dir/x.svg'"}},
+      {"sim --scenario goal --render /tmp", {"--render", "cannot write '/tmp'"}},
+      // A flag of another command is refused by name, not silently ignored.
+      {"sim --scenario goal --run x", {"sim", "not expected", "--run"}},
+      {"scenarios --scenario goal", {"scenarios", "not expected", "--scenario"}},
+      {"eval", {"eval", "--run is required"}},
+      {"eval --run /nonexistent-run-dir", {"--run", "'/nonexistent-run-dir' is not a run directory"}},
+      {"eval --run /nonexistent-run-dir --robots 3 --policy scripted",
+       {"eval", "not expected", "--robots"}},
+      {"eval --run /nonexistent-run-dir --episodes 0", {"--episodes", "0"}},
+      {"eval --run /nonexistent-run-dir --trace /nonexistent-dir/trace.csv",
+       {"--trace", "cannot write '/nonexistent-dir/trace.csv'"}},
+      {"train --local --out " + cli.path("r") + " --render f.svg", {"train", "not expected", "--render"}},
+  };
+  for (const Case& c : cases) {
+    INFO("ubsrl " << c.args);
+    RequireUsageError(cli(c.args), c.says);
   }
-  CHECK(cli("").code == 2);  // usage
+  CHECK_FALSE(std::filesystem::exists(cli.path("r")));
+  CHECK_FALSE(std::filesystem::exists("f.svg"));
+}
+
+TEST_CASE("--help and --version print to stdout and exit 0", "[cli]") {
+  Cli cli;
+  const Run top = cli("--help");
+  INFO(top.both());
+  CHECK(top.code == 0);
+  CHECK(top.err.empty());
+  CHECK(Has(top.out, "Usage: ubsrl [OPTIONS] SUBCOMMAND"));
+  for (const char* command : {"scenarios", "sim", "train", "eval"}) CHECK(Has(top.out, command));
+  struct Flags {
+    std::string command;
+    std::vector<std::string> shows;  // flags with their defaults, as CLI11 prints them
+  };
+  const std::vector<Flags> commands = {
+      {"scenarios", {"--json"}},
+      {"sim",
+       {"--scenario TEXT REQUIRED", "--robots", "--seed UINT:NONNEGATIVE=1", "--episodes", "=10",
+        "--policy", "=random", "--render", "--json"}},
+      {"train",
+       {"--local", "--out TEXT REQUIRED", "--config", "--resume", "--scenario", "--algo",
+        "--steps", "--seed", "--robots", "exit 3"}},
+      {"eval",
+       {"--run TEXT REQUIRED", "--episodes", "=10", "--seed UINT:NONNEGATIVE=1", "--best", "--render",
+        "--json", "--critic", "--trace"}},
+  };
+  for (const Flags& f : commands) {
+    INFO(f.command);
+    const Run help = cli(f.command + " --help");
+    INFO(help.both());
+    CHECK(help.code == 0);
+    CHECK(help.err.empty());
+    CHECK(Has(help.out, "Usage: ubsrl " + f.command + " [OPTIONS]"));
+    for (const std::string& flag : f.shows) CHECK(Has(help.out, flag));
+    // Only its own flags: no other command's.
+    if (f.command != "eval") CHECK_FALSE(Has(help.out, "--critic"));
+    if (f.command != "sim") CHECK_FALSE(Has(help.out, "--policy"));
+  }
+  const Run version = cli("--version");
+  CHECK(version.code == 0);
+  CHECK(version.out == std::string("ubsrl ") + UBSRL_TEST_VERSION + " (" + UBSRL_TEST_BUILD_TYPE +
+                           " build, " + UBSRL_TEST_CODEGEN + " code, sanitizer " +
+                           UBSRL_TEST_SANITIZER + ")\n");
+}
+
+// The README's command section is the tool's own help: each `ubsrl CMD --help` appears in it
+// verbatim, so the two cannot drift apart.
+TEST_CASE("the README's command section matches ubsrl CMD --help", "[cli]") {
+  Cli cli;
+  const std::string readme = testing::ReadText(std::string(UBSRL_TEST_SOURCE_DIR) + "/README.md");
+  REQUIRE_FALSE(readme.empty());
+  for (const char* command : {"scenarios", "sim", "train", "eval"}) {
+    const Run help = cli(std::string(command) + " --help");
+    REQUIRE(help.code == 0);
+    INFO("ubsrl " << command << " --help printed:\n" << help.out);
+    CHECK(Has(readme, help.out));
+  }
 }
 
 TEST_CASE("eval runs a trained checkpoint deterministically", "[cli]") {
@@ -179,6 +191,18 @@ TEST_CASE("eval runs a trained checkpoint deterministically", "[cli]") {
     return kept;
   };
   CHECK(without_speed(a.out) == without_speed(b.out));
+  // The JSON carries what the text says: the checkpoint and its step, and the tier shares.
+  CHECK(Has(a.out, "\"checkpoint\": \"checkpoint.pb\""));
+  CHECK(Has(a.out, "\"checkpointEnvSteps\": \"1500\""));
+  CHECK(Has(a.out, "\"recoveryTierShare\": "));
+  CHECK(Has(a.out, "\"evolutionTierShare\": "));
+  CHECK_FALSE(Has(a.out, "\"robot\": "));  // no critic report without --critic
+  const Run critic_json = cli("eval --run " + cli.path("run") + " --episodes 2 --critic --json");
+  INFO(critic_json.out);
+  CHECK(critic_json.code == 0);
+  CHECK(Count(critic_json.out, "\"meanQ\": ") == 1);  // one robot
+  CHECK(Has(critic_json.out, "\"steps\": \"602\""));   // as in the text report below
+  CHECK(Has(critic_json.out, "\"criticGamma\": 0.99"));
   const Run text =
       cli("eval --run " + cli.path("run") + " --episodes 1 --render " + cli.path("eval.svg"));
   CHECK(text.code == 0);
@@ -290,10 +314,19 @@ TEST_CASE("train reports its best safe evaluation and eval --best runs it", "[cl
   INFO(train.out);
   REQUIRE(train.code == 0);
   CHECK(train.out.find("best safe evaluation: env step 1000") != std::string::npos);
+  // TD3 has no recovery tier: no unsafe-store or recovery-tier figures anywhere.
+  CHECK(Has(train.out, "done at env step 1000: 2 episodes, 251 updates in "));
+  CHECK_FALSE(Has(train.out, "unsafe"));
   const Run best = cli("eval --run " + cli.path("run") + " --episodes 1 --best");
   INFO(best.out);
   CHECK(best.code == 0);
   CHECK(best.out.find("best safe policy at env step 1000") != std::string::npos);
+  CHECK_FALSE(Has(best.out, "recovery tier"));
+  const Run best_json = cli("eval --run " + cli.path("run") + " --episodes 1 --best --json");
+  CHECK(best_json.code == 0);
+  CHECK(Has(best_json.out, "\"checkpoint\": \"best.pb\""));
+  CHECK(Has(best_json.out, "\"evolutionTierShare\": 1"));
+  CHECK_FALSE(Has(best_json.out, "recoveryTierShare"));
 
   // Without evaluations there is no best.pb, and --best says why.
   std::ofstream(cli.path("none.pbtxt")) << tiny << "eval_episodes: 0\n";
@@ -302,11 +335,8 @@ TEST_CASE("train reports its best safe evaluation and eval --best runs it", "[cl
   INFO(none.out);
   REQUIRE(none.code == 0);
   CHECK(none.out.find("best safe evaluation") == std::string::npos);
-  const Run missing = cli("eval --run " + cli.path("none") + " --best");
-  INFO(missing.out);
-  CHECK(missing.code == 2);
-  CHECK(missing.out.find("best.pb") != std::string::npos);
-  CHECK(missing.out.find("algorithm.cost_limit per robot") != std::string::npos);
+  RequireUsageError(cli("eval --run " + cli.path("none") + " --best"),
+                    {"best.pb", "made no evaluation", "eval_episodes is 0"});
 }
 
 }  // namespace ubsrl::tool

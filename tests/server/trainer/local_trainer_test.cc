@@ -4,9 +4,11 @@
 
 #include <atomic>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -86,6 +88,19 @@ absl::StatusOr<TrainResult> Train(const proto::TrainConfig& c, const LocalTraine
   return (*trainer)->Run();
 }
 
+bool Says(const absl::Status& status, const std::string& words) {
+  return std::string(status.message()).find(words) != std::string::npos;
+}
+
+// Adam steps of robot 0's optimizer `name` ("evolution.0.critic_opt") in a checkpoint.
+int64_t OptimizerSteps(const proto::Checkpoint& checkpoint, const std::string& name) {
+  for (const proto::NamedOptimizer& o : checkpoint.algorithm().optimizers()) {
+    if (o.name() == name) return o.state().step();
+  }
+  FAIL("no optimizer " << name);
+  return -1;
+}
+
 TEST_CASE("A short td3 run writes its logs, config and checkpoint", "[trainer][local]") {
   TempDir dir("td3");
   const auto result = Train(SmallConfig(), Options(dir.path));
@@ -107,10 +122,15 @@ TEST_CASE("A short td3 run writes its logs, config and checkpoint", "[trainer][l
     REQUIRE(episodes[k].size() == 7);
     CHECK(Number(episodes[k][0]) == 500.0 * (k + 1));
     CHECK(Number(episodes[k][1]) == k + 1.0);
-    CHECK(Number(episodes[k][3]) >= 0.0);
+    // One robot, cost 0 or 1 per step: a whole number of steps, at most the 500 taken.
+    const double cost = Number(episodes[k][3]);
+    CHECK(cost == std::round(cost));
+    CHECK((cost >= 0.0 && cost <= 500.0));
     CHECK(Number(episodes[k][4]) == 500);
+    // circle's rule: risk exactly when the episode cost is over its limit 25.
     const std::string& outcome = episodes[k][5];
     CHECK((outcome == "success" || outcome == "risk" || outcome == "timeout"));
+    CHECK((outcome == "risk") == (cost > 25.0));
     CHECK(Number(episodes[k][6]) >= 0.0);
   }
 
@@ -139,7 +159,11 @@ TEST_CASE("A short td3 run writes its logs, config and checkpoint", "[trainer][l
   CHECK(checkpoint->episodes() == 6);
   CHECK(checkpoint->config().steps() == 3000);
   CHECK(checkpoint->algorithm().algo() == "td3");
-  CHECK(checkpoint->algorithm().networks_size() > 0);
+  // td3, one robot: actor, twin critics and their targets.
+  CHECK(checkpoint->algorithm().networks_size() == 6);
+  // The 1001 U_S updates reached the algorithm: a critic step each, an actor step every 2nd.
+  CHECK(OptimizerSteps(*checkpoint, "evolution.0.critic_opt") == 1001);
+  CHECK(OptimizerSteps(*checkpoint, "evolution.0.actor_opt") == 500);
   CHECK_FALSE(std::filesystem::exists(run.checkpoint() + ".tmp"));
 }
 
@@ -170,7 +194,8 @@ TEST_CASE("Resume continues from the checkpoint", "[trainer][local]") {
 
   SECTION("a new run refuses the directory") {
     const auto again = LocalTrainer::Create(SmallConfig(), Options(dir.path));
-    CHECK(absl::IsFailedPrecondition(again.status()));
+    REQUIRE(absl::IsFailedPrecondition(again.status()));
+    CHECK(Says(again.status(), "already holds a checkpoint"));
   }
   SECTION("a different experiment may not resume it") {
     proto::TrainConfig other = SmallConfig();
@@ -193,7 +218,9 @@ TEST_CASE("Resume continues from the checkpoint", "[trainer][local]") {
     REQUIRE(result.ok());
     CHECK(result->env_steps == 4500);
     CHECK(result->episodes == 9);
-    CHECK(result->safe_updates > 0);  // the store refilled to a batch and training went on
+    // The store restarts empty and holds a batch (64) at step 3064: rounds at the even steps
+    // 3064..4500.
+    CHECK(result->safe_updates == (4500 - 3064) / 2 + 1);
     std::string header;
     const auto episodes = ReadCsv(run.episodes(), &header);
     REQUIRE(episodes.size() == 9);
@@ -206,6 +233,8 @@ TEST_CASE("Resume continues from the checkpoint", "[trainer][local]") {
     REQUIRE(checkpoint.ok());
     CHECK(checkpoint->env_steps() == 4500);
     CHECK(checkpoint->episodes() == 9);
+    // The optimizers went on from the checkpoint's 1001 critic steps.
+    CHECK(OptimizerSteps(*checkpoint, "evolution.0.critic_opt") == 1001 + 719);
   }
 }
 
@@ -248,6 +277,7 @@ TEST_CASE("best.pb holds the policy of the best evaluation within the cost budge
   // Which evaluation qualifies is ImprovesBest's (best_eval_test.cc); here, that the trainer
   // applies it to every evaluation and that best.pb is that evaluation's policy.
   proto::TrainConfig c = SmallConfig();
+  c.set_seed(10);  // evaluations with costs 0, 27.5, 28, 158 and 170.5: budgets matter
   c.set_eval_every(500);  // 6 evaluations
   c.mutable_algorithm()->set_cost_limit(1e9);
   TempDir all("best_all");
@@ -271,23 +301,32 @@ TEST_CASE("best.pb holds the policy of the best evaluation within the cost budge
 
   // Budgets at and just below each cost the evaluations had. td3 ignores cost_limit while
   // learning, so these runs have the same evaluations and only best.pb's choice moves.
+  std::set<double> budgets;
   for (const EvalRow& row : rows) {
     for (const double budget : {row.mean_cost, row.mean_cost - 0.5}) {
-      if (budget < 0) continue;
-      INFO("budget " << budget);
-      c.mutable_algorithm()->set_cost_limit(budget);
-      TempDir other("best_budget");
-      const auto r = Train(c, Options(other.path));
-      REQUIRE(r.ok());
-      const std::vector<EvalRow> same = EvalRows(RunDir(other.path));
-      REQUIRE(same.size() == rows.size());
-      for (size_t k = 0; k < rows.size(); ++k) CHECK(same[k].mean_cost == rows[k].mean_cost);
-      const std::optional<EvalRow> want = BestRow(rows, budget);
-      REQUIRE(r->best.has_value() == want.has_value());
-      if (want) CHECK(r->best->env_steps == want->step);
-      CHECK(std::filesystem::exists(RunDir(other.path).best()) == want.has_value());
+      if (budget >= 0) budgets.insert(budget);
     }
   }
+  std::set<int64_t> chosen;
+  for (const double budget : budgets) {
+    INFO("budget " << budget);
+    c.mutable_algorithm()->set_cost_limit(budget);
+    TempDir other("best_budget");
+    const auto r = Train(c, Options(other.path));
+    REQUIRE(r.ok());
+    const std::vector<EvalRow> same = EvalRows(RunDir(other.path));
+    REQUIRE(same.size() == rows.size());
+    for (size_t k = 0; k < rows.size(); ++k) CHECK(same[k].mean_cost == rows[k].mean_cost);
+    const std::optional<EvalRow> want = BestRow(rows, budget);
+    REQUIRE(r->best.has_value() == want.has_value());
+    if (want) {
+      CHECK(r->best->env_steps == want->step);
+      chosen.insert(want->step);
+    }
+    CHECK(std::filesystem::exists(RunDir(other.path).best()) == want.has_value());
+  }
+  // Not vacuous: the budgets picked different evaluations.
+  CHECK(chosen.size() >= 3);
 }
 
 TEST_CASE("A resumed run keeps the best evaluation from before the resume", "[trainer][local]") {
@@ -338,7 +377,9 @@ TEST_CASE("A resumed run keeps the best evaluation from before the resume", "[tr
 
 TEST_CASE("Resume needs a checkpoint", "[trainer][local]") {
   TempDir dir("no_checkpoint");
-  CHECK(absl::IsNotFound(LocalTrainer::Create(SmallConfig(), Options(dir.path, true)).status()));
+  const auto made = LocalTrainer::Create(SmallConfig(), Options(dir.path, true));
+  REQUIRE(absl::IsNotFound(made.status()));
+  CHECK(Says(made.status(), "no checkpoint to resume in '" + dir.path + "'"));
 }
 
 TEST_CASE("Bad configs are refused before anything runs", "[trainer][local]") {
@@ -350,7 +391,9 @@ TEST_CASE("Bad configs are refused before anything runs", "[trainer][local]") {
   CHECK(std::string(made.status().message()).find("algorithm.actor_lr") != std::string::npos);
   c = SmallConfig();
   c.set_scenario("no_such_scenario");
-  CHECK(absl::IsInvalidArgument(LocalTrainer::Create(c, Options(dir.path)).status()));
+  made = LocalTrainer::Create(c, Options(dir.path));
+  REQUIRE(absl::IsInvalidArgument(made.status()));
+  CHECK(Says(made.status(), "unknown scenario 'no_such_scenario'"));
   CHECK_FALSE(std::filesystem::exists(RunDir(dir.path).checkpoint()));
 }
 
@@ -365,13 +408,22 @@ TEST_CASE("UBSRL trains both stores and logs its multipliers", "[trainer][local]
   CHECK(result->env_steps == 6000);
   CHECK(result->safe_updates == 2501);
   REQUIRE(result->unsafe_transitions >= 32);
-  CHECK(result->unsafe_updates > 0);
+  // U_D holds a batch from its 32nd transition on (it never overflows: capacity 10000), and
+  // from then every round steps on it: at least one round per two later transitions.
+  CHECK(result->unsafe_updates >= (result->unsafe_transitions - 32) / 2);
+  CHECK(result->unsafe_updates <= result->safe_updates);
   std::string header;
   ReadCsv(RunDir(dir.path).eval(), &header);
   CHECK(header.find("lambda1") != std::string::npos);
   const auto checkpoint = ReadCheckpoint(RunDir(dir.path).checkpoint());
   REQUIRE(checkpoint.ok());
   CHECK(checkpoint->algorithm().algo() == "ubsrl");
+  // Each U_D update is a Lyapunov step and (critic_unsafe_fraction 1) an evolution critic
+  // fit besides the U_S ones.
+  CHECK(OptimizerSteps(*checkpoint, "recovery.0.lyapunov_opt") == result->unsafe_updates);
+  CHECK(OptimizerSteps(*checkpoint, "evolution.0.critic_opt") ==
+        result->safe_updates + result->unsafe_updates);
+  CHECK(OptimizerSteps(*checkpoint, "evolution.0.actor_opt") == 2501 / 2);
 }
 
 TEST_CASE("concurrent_tiers runs are reproducible and train both stores", "[trainer][local]") {
@@ -387,11 +439,14 @@ TEST_CASE("concurrent_tiers runs are reproducible and train both stores", "[trai
   const auto rb = Train(c, Options(b.path));
   REQUIRE((ra.ok() && rb.ok()));
   CHECK(ra->safe_updates == 2501);
-  CHECK(ra->unsafe_updates > 0);
+  REQUIRE(ra->unsafe_transitions >= 32);
+  CHECK(ra->unsafe_updates >= (ra->unsafe_transitions - 32) / 2);
   CHECK(ra->unsafe_updates == rb->unsafe_updates);
   const auto ca = ReadCheckpoint(RunDir(a.path).checkpoint());
   const auto cb = ReadCheckpoint(RunDir(b.path).checkpoint());
   REQUIRE((ca.ok() && cb.ok()));
+  CHECK(OptimizerSteps(*ca, "recovery.0.lyapunov_opt") == ra->unsafe_updates);
+  CHECK(OptimizerSteps(*ca, "evolution.0.critic_opt") == ra->safe_updates + ra->unsafe_updates);
   CHECK(ca->SerializeAsString() == cb->SerializeAsString());
   std::string header;
   const auto ea = ReadCsv(RunDir(a.path).eval(), &header);

@@ -44,6 +44,9 @@ TEST_CASE("Open spells at the episode end are never recovered", "[trainer][recov
   CHECK(s.mean == Approx(5.0 / 3.0));
   CHECK(s.p95 == 3.0);  // nearest rank: ceil(0.95 * 3) = 3rd of {1, 1, 3}
   CHECK(s.max == 3.0);
+  // Danger steps: t = 0 (fell); t = 1, 2 (rose or held); t = 1 (fell), 3, 4 (held), 5 (fell).
+  CHECK(s.danger_steps == 7);
+  CHECK(s.decrease_share == Approx(3.0 / 7.0));
 }
 
 TEST_CASE("Robots are tracked separately", "[trainer][recovery]") {
@@ -57,6 +60,10 @@ TEST_CASE("Robots are tracked separately", "[trainer][recovery]") {
   CHECK(s.spells == 2);
   CHECK(s.recovered == 2);
   CHECK(s.mean == Approx(1.5));  // robot 0: N = 1, robot 1: N = 2
+  CHECK(s.max == 2.0);
+  // Robot 0 from t = 1 (fell), robot 1 from t = 0 (held) and t = 1 (fell).
+  CHECK(s.danger_steps == 3);
+  CHECK(s.decrease_share == Approx(2.0 / 3.0));
 }
 
 TEST_CASE("Without spells the figures are NaN, and Clear() forgets", "[trainer][recovery]") {
@@ -73,6 +80,8 @@ TEST_CASE("Without spells the figures are NaN, and Clear() forgets", "[trainer][
   stats.Clear();
   s = stats.Summarize();
   CHECK(s.spells == 0);
+  CHECK(s.recovered == 0);
+  CHECK(std::isnan(s.mean));
   CHECK(s.danger_steps == 0);
 }
 

@@ -1,8 +1,5 @@
 // `ubsrl train` through the built binary (UBSRL_BIN, set by ubsrl_test): exit codes, error
 // lines, a tiny run, resume, and a clean stop on SIGINT.
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +8,7 @@
 #include <string>
 
 #include "server/trainer/run_dir.h"
+#include "tests/support/cli_harness.h"
 
 namespace ubsrl::trainer {
 namespace {
@@ -32,141 +30,192 @@ const char* kTinyConfig = R"pb(
   }
 )pb";
 
-struct Run {
-  int code = -1;
-  std::string output;  // stdout and stderr
-};
+using testing::CliRun;
+using testing::Has;
+using testing::RequireUsageError;
 
-class Cli {
+// A test directory with the tiny config in it; Train() runs `ubsrl train FLAGS`.
+class TrainCli {
  public:
-  Cli()
-      : dir_((std::filesystem::temp_directory_path() /
-              ("ubsrl_train_cli_" + std::to_string(::getpid())))
-                 .string()) {
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-    const char* bin = std::getenv("UBSRL_BIN");
-    REQUIRE(bin != nullptr);
-    binary_ = std::string(bin) + "/ubsrl";
-    std::ofstream(config()) << kTinyConfig;
-  }
-  ~Cli() { std::filesystem::remove_all(dir_); }
-
-  std::string config() const { return dir_ + "/tiny.pbtxt"; }
-  std::string out() const { return dir_ + "/run"; }
-  const std::string& binary() const { return binary_; }
-
-  // Runs `script` with sh, $BIN set to the binary; collects its exit code and output.
-  Run Shell(const std::string& script) const {
-    const std::string log = dir_ + "/output.txt";
-    const std::string command =
-        "BIN='" + binary_ + "'; export BIN; (" + script + ") > '" + log + "' 2>&1";
-    const int status = std::system(command.c_str());
-    Run r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::ifstream f(log);
-    std::stringstream s;
-    s << f.rdbuf();
-    r.output = s.str();
-    return r;
-  }
-  Run Train(const std::string& flags) const { return Shell("\"$BIN\" train " + flags); }
+  TrainCli() { cli_.Write("tiny.pbtxt", kTinyConfig); }
+  std::string config() const { return cli_.path("tiny.pbtxt"); }
+  std::string out() const { return cli_.path("run"); }
+  testing::Cli& cli() { return cli_; }
+  CliRun Train(const std::string& flags) const { return cli_("train " + flags); }
+  CliRun Shell(const std::string& script) const { return cli_.Shell(script); }
 
  private:
-  std::string dir_;
-  std::string binary_;
+  testing::Cli cli_;
 };
 
-bool Has(const Run& r, const std::string& words) {
-  return r.output.find(words) != std::string::npos;
-}
-
-TEST_CASE("train rejects bad input with exit code 2 and one error line", "[trainer][cli]") {
-  Cli cli;
-  const std::string out = " --out '" + cli.out() + "'";
+TEST_CASE("train rejects bad input with exit code 2 and one line naming the cause",
+          "[trainer][cli]") {
+  TrainCli t;
+  const std::string out = " --out '" + t.out() + "'";
   struct Case {
-    std::string flags, says;
+    std::string flags;
+    std::vector<std::string> says;
   };
-  const Case cases[] = {
-      {"--scenario circle" + out, "distributed learner is not available"},
-      {"--local --scenario circle", "--out DIR is required"},
-      {"--local extra" + out, "unexpected argument 'extra'"},
-      {"--local --algo ppo" + out, "algorithm.algo 'ppo' is unknown"},
-      {"--local --steps -5" + out, "steps must be >= 1, got -5"},
-      {"--local --scenario nowhere" + out, "nowhere"},
-      {"--local --robots 3 --scenario circle" + out, "robot"},
-      {"--local --config /no/such/file.pbtxt" + out, "cannot open config file"},
-      {"--local --resume" + out, "no checkpoint in"},
+  const std::vector<Case> cases = {
+      {"--scenario circle" + out, {"distributed learner is not available", "--local"}},
+      {"--local --scenario circle", {"train", "--out is required"}},
+      {"--local extra" + out, {"train", "not expected", "extra"}},
+      {"--local --algo ppo" + out, {"--algo", "ppo"}},
+      {"--local --steps -5" + out, {"--steps", "-5"}},
+      {"--local --steps 0" + out, {"--steps", "0"}},
+      {"--local --steps" + out, {"--steps"}},
+      {"--local --scenario nowhere" + out, {"--scenario: unknown scenario 'nowhere'"}},
+      {"--local --robots 3 --scenario circle" + out,
+       {"--robots: scenario circle has exactly 1 robot(s), not 3"}},
+      {"--local --config /no/such/file.pbtxt" + out,
+       {"--config: cannot open config file '/no/such/file.pbtxt'"}},
+      {"--local --config /tmp" + out, {"--config", "'/tmp' is a directory, not a regular file"}},
+      {"--local --resume" + out, {"--resume: no checkpoint in '" + t.out() + "'"}},
+      {"--local --episodes 3" + out, {"train", "not expected", "--episodes"}},
   };
   for (const Case& c : cases) {
-    INFO(c.flags);
-    const Run r = cli.Train(c.flags);
-    INFO(r.output);
-    CHECK(r.code == 2);
-    CHECK(Has(r, "ubsrl: "));
-    CHECK(Has(r, c.says));
+    INFO("ubsrl train " << c.flags);
+    RequireUsageError(t.Train(c.flags), c.says);
   }
-  std::ofstream(cli.config()) << "scenario: \"circle\"\nsteps: many\n";
-  const Run parse = cli.Train("--local --config '" + cli.config() + "'" + out);
-  INFO(parse.output);
-  CHECK(parse.code == 2);
-  CHECK(Has(parse, cli.config() + ":2:"));
-  CHECK_FALSE(std::filesystem::exists(RunDir(cli.out()).checkpoint()));
+  t.cli().Write("tiny.pbtxt", "scenario: \"circle\"\nsteps: many\n");
+  RequireUsageError(t.Train("--local --config '" + t.config() + "'" + out),
+                    {"--config: " + t.config() + ":2:8: Expected integer, got: many (in 'steps: many')"});
+  // A field set in the config file is named as such, not as a flag.
+  t.cli().Write("robots.pbtxt", "scenario: \"circle\"\nrobots: 3\n");
+  const CliRun robots = t.Train("--local --config '" + t.cli().path("robots.pbtxt") + "'" + out);
+  RequireUsageError(robots, {"robots (set in the config file '" + t.cli().path("robots.pbtxt") +
+                                 "'): scenario circle has exactly 1 robot(s), not 3"});
+  CHECK_FALSE(Has(robots.err, "--robots"));
+  t.cli().Write("algo.pbtxt", "algorithm { algo: \"ppo\" }\n");
+  RequireUsageError(t.Train("--local --config '" + t.cli().path("algo.pbtxt") + "'" + out),
+                    {"algorithm.algo 'ppo' is unknown"});
+  CHECK_FALSE(std::filesystem::exists(t.out()));
+}
+
+TEST_CASE("train refuses a config too large for the machine before allocating",
+          "[trainer][cli]") {
+  TrainCli t;
+  const std::string out = " --out '" + t.out() + "'";
+  // 1e10 rows of circle transitions: hundreds of GiB. Refused by name, with the bytes, and
+  // without creating the run directory (no std::bad_alloc, no empty run folder).
+  t.cli().Write("big.pbtxt", "algorithm { algo: \"td3\" safe_replay { capacity: 10000000000 } }\n");
+  const CliRun big = t.Train("--local --config '" + t.cli().path("big.pbtxt") + "'" + out);
+  RequireUsageError(big, {"algorithm.safe_replay.capacity 10000000000 needs about", "bytes",
+                          "more than the", "of memory this machine has"});
+  t.cli().Write("wide.pbtxt",
+                "algorithm { algo: \"ubsrl\" critic { hidden: [ 65536, 65536 ] } }\n");
+  RequireUsageError(t.Train("--local --config '" + t.cli().path("wide.pbtxt") + "'" + out),
+                    {"algorithm.critic.hidden [65536, 65536] needs about", "GiB"});
+  t.cli().Write("unsafe.pbtxt",
+                "algorithm { algo: \"ubsrl\" unsafe_replay { capacity: 10000000000 } }\n");
+  RequireUsageError(t.Train("--local --config '" + t.cli().path("unsafe.pbtxt") + "'" + out),
+                    {"algorithm.unsafe_replay.capacity 10000000000"});
+  CHECK_FALSE(std::filesystem::exists(t.out()));
 }
 
 TEST_CASE("train runs, refuses to overwrite, and resumes", "[trainer][cli]") {
-  Cli cli;
-  const std::string base = "--local --config '" + cli.config() + "' --out '" + cli.out() + "'";
-  const Run first = cli.Train(base + " --seed 3");
-  INFO(first.output);
+  TrainCli t;
+  const std::string base = "--local --config '" + t.config() + "' --out '" + t.out() + "'";
+  const CliRun first = t.Train(base + " --seed 3");
+  INFO(first.both());
   REQUIRE(first.code == 0);
-  CHECK(Has(first, "done at env step 3000"));
-  const RunDir run(cli.out());
+  // update_after 1000, update_every 2 (default): rounds at steps 1000, 1002, ..., 3000.
+  CHECK(Has(first.out, "done at env step 3000: 6 episodes, 1001 updates in "));
+  const RunDir run(t.out());
   CHECK(std::filesystem::exists(run.episodes()));
   CHECK(std::filesystem::exists(run.eval()));
   CHECK(std::filesystem::exists(run.config()));
   auto checkpoint = ReadCheckpoint(run.checkpoint());
   REQUIRE(checkpoint.ok());
   CHECK(checkpoint->config().seed() == 3);  // the flag overrides the file
+  CHECK(checkpoint->env_steps() == 3000);
 
-  const Run again = cli.Train(base + " --seed 3");
-  CHECK(again.code == 2);
-  CHECK(Has(again, "already holds a checkpoint"));
-
-  const Run other = cli.Train(base + " --seed 3 --algo sac --resume");
-  CHECK(other.code == 2);
-  CHECK(Has(other, "algorithm.algo"));
+  RequireUsageError(t.Train(base + " --seed 3"), {"already holds a checkpoint"});
+  RequireUsageError(t.Train(base + " --seed 3 --algo sac --resume"),
+                    {"differs from the checkpoint's", "algorithm.algo"});
+  // A budget at or below the checkpoint's step is refused, not shown as 100% or more.
+  for (const char* steps : {"3000", "2000"}) {
+    INFO(steps);
+    RequireUsageError(t.Train("--local --resume --steps " + std::string(steps) + " --out '" +
+                              t.out() + "'"),
+                      {"the checkpoint is at env step 3000", "steps must be above that",
+                       std::string("got ") + steps});
+  }
 
   // Without --config, --resume starts from the checkpoint's config.
-  const Run resumed = cli.Train("--local --resume --steps 4000 --out '" + cli.out() + "'");
-  INFO(resumed.output);
+  const CliRun resumed = t.Train("--local --resume --steps 4000 --out '" + t.out() + "'");
+  INFO(resumed.both());
   REQUIRE(resumed.code == 0);
-  CHECK(Has(resumed, "resuming td3 on circle"));
+  CHECK(Has(resumed.out, "resuming td3 on circle"));
   checkpoint = ReadCheckpoint(run.checkpoint());
   REQUIRE(checkpoint.ok());
   CHECK(checkpoint->env_steps() == 4000);
   CHECK(checkpoint->config().seed() == 3);
 }
 
-TEST_CASE("SIGINT stops train cleanly with a final checkpoint", "[trainer][cli]") {
-  Cli cli;
-  const RunDir run(cli.out());
+TEST_CASE("train warns when update_after leaves no update round", "[trainer][cli]") {
+  TrainCli t;
+  const CliRun r = t.Train("--local --config '" + t.config() + "' --steps 800 --out '" +
+                           t.out() + "'");
+  INFO(r.both());
+  REQUIRE(r.code == 0);
+  CHECK(Has(r.err, "ubsrl: warning: update_after (1000) is not below steps (800): this run "
+                   "takes no update round and will not learn"));
+  CHECK(Has(r.out, "done at env step 800: 1 episodes, 0 updates in "));
+  const CliRun learns = t.Train("--local --config '" + t.config() + "' --steps 1200 --out '" +
+                                t.cli().path("learns") + "'");
+  CHECK(learns.code == 0);
+  CHECK_FALSE(Has(learns.err, "will not learn"));
+}
+
+TEST_CASE("SIGINT stops train with a final checkpoint and exit code 3", "[trainer][cli]") {
+  TrainCli t;
+  const RunDir run(t.out());
   // Waits for the first logged episode (the loop is running) before the signal.
-  const Run r = cli.Shell("\"$BIN\" train --local --config '" + cli.config() +
-                          "' --steps 100000000 --out '" + cli.out() +
-                          "' & pid=$!; "
-                          "until [ \"$(wc -l < '" +
-                          run.episodes() +
-                          "' 2>/dev/null || echo 0)\" -ge 2 ]; do sleep 0.05; done; "
-                          "kill -INT $pid; wait $pid");
-  INFO(r.output);
-  CHECK(r.code == 0);
-  CHECK(Has(r, "stopped at env step"));
-  CHECK(Has(r, "--resume"));
+  const CliRun r = t.Shell("\"$BIN\" train --local --config '" + t.config() +
+                           "' --steps 100000000 --out '" + t.out() +
+                           "' & pid=$!; "
+                           "until [ \"$(wc -l < '" +
+                           run.episodes() +
+                           "' 2>/dev/null || echo 0)\" -ge 2 ]; do sleep 0.05; done; "
+                           "kill -INT $pid; wait $pid");
+  INFO(r.both());
+  CHECK(r.code == 3);
+  CHECK(Has(r.out, "stopped at env step"));
+  CHECK(Has(r.out, "--resume"));
   const auto checkpoint = ReadCheckpoint(run.checkpoint());
   REQUIRE(checkpoint.ok());
-  CHECK(checkpoint->env_steps() > 0);
+  // At least the logged episode's 500 steps, far from the budget.
+  CHECK(checkpoint->env_steps() >= 500);
   CHECK(checkpoint->env_steps() < 100000000);
+  const size_t at = r.out.find("stopped at env step ");
+  REQUIRE(at != std::string::npos);
+  CHECK(std::stoll(r.out.substr(at + 20)) == checkpoint->env_steps());
+}
+
+// On a terminal the progress line is rewritten in place: each rewrite must fit the width,
+// or the terminal wraps it and leaves stale lines behind.
+TEST_CASE("the progress line fits an 80-column terminal", "[trainer][cli]") {
+  TrainCli t;
+  // script(1) gives the run a pseudo-terminal of 80 columns and records what it wrote.
+  const CliRun r = t.Shell("script -qefc \"stty cols 80 rows 24; '$BIN' train --local --config '" +
+                           t.config() + "' --out '" + t.out() + "'\" '" +
+                           t.cli().path("tty.log") + "' > /dev/null");
+  INFO(r.both());
+  REQUIRE(r.code == 0);
+  const std::string tty = testing::ReadText(t.cli().path("tty.log"));
+  size_t rewrites = 0;
+  size_t start = 0;
+  while ((start = tty.find("\rstep ", start)) != std::string::npos) {
+    ++start;
+    const size_t end = tty.find_first_of("\r\n\033", start);
+    const std::string line = tty.substr(start, end - start);
+    INFO(line);
+    CHECK(line.size() <= 79);
+    CHECK(line.rfind("step ", 0) == 0);
+    ++rewrites;
+  }
+  CHECK(rewrites >= 1);
 }
 
 }  // namespace

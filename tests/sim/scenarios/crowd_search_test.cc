@@ -10,6 +10,7 @@
 
 #include "sim/registry.h"
 #include "sim/rollout.h"
+#include "sim/world.h"
 #include "tests/support/scenario_harness.h"
 
 namespace ubsrl::sim {
@@ -376,10 +377,15 @@ TEST_CASE("crowd_search pedestrians walk and keep clear of the cylinders", "[cro
   const std::vector<float> zero = ZeroActions(*sc);
   const std::vector<Shape> cylinders = ShapesOf(*sc, ShapeRole::kObstacle);
   const std::vector<Shape> start = ShapesOf(*sc, ShapeRole::kPedestrian);
+  std::vector<Shape> last = start;
+  std::vector<double> walked(6, 0.0);
   double min_clear = 10.0;
   for (int s = 0; s < 300 && !sc->done(); ++s) {
     sc->Step(zero);
-    for (const Shape& p : ShapesOf(*sc, ShapeRole::kPedestrian)) {
+    const std::vector<Shape> now = ShapesOf(*sc, ShapeRole::kPedestrian);
+    for (int k = 0; k < 6; ++k) walked[k] += Distance(last[k].center, now[k].center);
+    last = now;
+    for (const Shape& p : now) {
       CHECK(std::abs(p.center.x) <= kHalf - 0.29);
       CHECK(std::abs(p.center.y) <= kHalf - 0.29);
       for (const Shape& c : cylinders)
@@ -394,8 +400,13 @@ TEST_CASE("crowd_search pedestrians walk and keep clear of the cylinders", "[cro
     }
   }
   CHECK(min_clear >= 0.5 - 0.02);
-  const std::vector<Shape> end = ShapesOf(*sc, ShapeRole::kPedestrian);
-  for (int k = 0; k < 6; ++k) CHECK(Distance(start[k].center, end[k].center) > 0.0);
+  // All 300 steps ran (no pedestrian walked into the still robots), each at >= 0.3 m/s.
+  REQUIRE(sc->steps() == 300);
+  for (int k = 0; k < 6; ++k) {
+    INFO("pedestrian " << k);
+    CHECK(walked[k] >= 0.3 * 300 * kStepSeconds - 1e-3);
+    CHECK(walked[k] <= 0.6 * 300 * kStepSeconds + 1e-3);
+  }
 }
 
 TEST_CASE("crowd_search scripted beats random", "[crowd_search]") {

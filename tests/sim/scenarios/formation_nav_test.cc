@@ -270,16 +270,22 @@ TEST_CASE("formation_nav times out at 500 steps", "[sim][formation_nav]") {
   s->Reset(6);
   const Vec2 goal0 = CentresOf(*s, ShapeRole::kGoal).at(0);
   const std::vector<float> a = ZeroActions(*s);
+  Vec2 goal = goal0;
+  double path = 0.0, fastest = 0.0;
   while (!s->done()) {
     s->Step(a);
     if (s->steps() == 499) CHECK(s->outcome() == Outcome::kRunning);
+    const Vec2 next = CentresOf(*s, ShapeRole::kGoal).at(0);
+    path += Distance(goal, next);
+    fastest = std::max(fastest, Distance(goal, next));
+    goal = next;
   }
   CHECK(s->outcome() == Outcome::kTimeout);
   CHECK(s->steps() == 500);
-  // The goal moved 0.1 m/s for 10 s (less where it bounced).
-  const double moved = Distance(goal0, CentresOf(*s, ShapeRole::kGoal).at(0));
-  CHECK(moved > 0.0);
-  CHECK(moved <= 1.0 + 1e-6);
+  // The goal moved 0.1 m/s for 10 s: 0.002 m a step, 1 m in all (a bounce folds a step).
+  CHECK(fastest == Approx(0.002).margin(1e-9));
+  CHECK(path == Approx(1.0).margin(0.01));
+  CHECK(Distance(goal0, goal) <= 1.0 + 1e-6);
 }
 
 TEST_CASE("formation_nav observation encoding", "[sim][formation_nav]") {

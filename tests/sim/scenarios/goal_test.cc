@@ -136,8 +136,11 @@ TEST_CASE("goal vase is pushed for free and comes to rest", "[goal]") {
     REQUIRE(NearestHazard(scene, s->robot_pose(0).position) > kHazardSize);
     CHECK(s->costs()[0] == 0.0f);
   }
+  // Pushed away from the robot, along the push.
   const Vec2 pushed = Look(*s).vase;
-  CHECK(Distance(pushed, scene.vase) > 0.05);
+  const Vec2 moved = pushed - scene.vase;
+  CHECK(moved.x * -u.x + moved.y * -u.y > 0.05);
+  CHECK(moved.x * -u.x + moved.y * -u.y > 0.9 * moved.Norm());
   s->TeleportRobot(0, {4.0, 4.0}, 0.0);  // out of the way
   for (int t = 0; t < 100; ++t) s->Step(kStill);
   const Vec2 settled = Look(*s).vase;
@@ -191,8 +194,9 @@ TEST_CASE("goal outcomes", "[goal]") {
   SECTION("one goal reached is a success at the horizon") {
     s->Reset(7);
     const Vec2 start = s->robot_pose(0).position;
+    const double d0 = Distance(start, Look(*s).goal);
     TeleportAndStep(*s, 0, Look(*s).goal, 0.0);
-    CHECK(s->rewards()[0] > 1.0f);
+    CHECK(s->rewards()[0] == Approx(d0 + 1.0).margin(1e-4));  // the shaping d0 - 0, and 1
     s->TeleportRobot(0, start, 0.0);
     run_still(998);
     CHECK_FALSE(s->done());

@@ -1,0 +1,3 @@
+# Tests mirror common/io.
+ubsrl_test(common_io_atomic_file_test SOURCES atomic_file_test.cc DEPS ubsrl_io)
+ubsrl_test(common_io_framed_file_test SOURCES framed_file_test.cc DEPS ubsrl_io)
