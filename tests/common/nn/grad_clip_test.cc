@@ -29,6 +29,7 @@ TEST_CASE("ClipGradNorm scales to the global norm and returns the norm before cl
   SECTION("a non-finite norm is returned and the gradients are left alone") {
     a.gradients()[1] = std::numeric_limits<float>::quiet_NaN();
     CHECK(std::isnan(ClipGradNorm(set, 1.0f)));
+    CHECK(a.gradients()[0] == 3.0f);
     CHECK(b.gradients()[1] == 4.0f);
   }
 }

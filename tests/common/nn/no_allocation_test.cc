@@ -115,6 +115,7 @@ TEST_CASE("Training steps allocate nothing after construction at the max batch",
           "[nn][allocation]") {
   Rng rng(71);
   Learner learner(&rng);
+  const Vector actor0 = learner.actor.parameters(), lyapunov0 = learner.lyapunov.parameters();
   {
     // Construction with max_batch pre-sizes everything: even the first step is free.
     const AllocationCounter counter;
@@ -130,8 +131,11 @@ TEST_CASE("Training steps allocate nothing after construction at the max batch",
     CHECK(counter.news() == 0);
     CHECK(counter.mallocs() == 0);
   }
-  CHECK(learner.critic.parameters().allFinite());
+  // The steps did train (the critic sits at its fixed point: its target is its own copy).
+  CHECK(learner.actor.parameters() != actor0);
+  CHECK(learner.lyapunov.parameters() != lyapunov0);
   CHECK(learner.actor.parameters().allFinite());
+  CHECK(learner.lyapunov.parameters().allFinite());
 }
 
 TEST_CASE("bf16 training steps allocate no buffers once each product shape has run",
@@ -142,6 +146,7 @@ TEST_CASE("bf16 training steps allocate no buffers once each product shape has r
   // per step is therefore the same every step (nothing grows) and bounded.
   Rng rng(73);
   Learner learner(&rng, Precision::kBf16);
+  const Vector actor0 = learner.actor.parameters(), lyapunov0 = learner.lyapunov.parameters();
   learner.Step(kBatch);
   std::vector<long> per_step;
   per_step.reserve(5);
@@ -154,8 +159,10 @@ TEST_CASE("bf16 training steps allocate no buffers once each product shape has r
   CHECK(per_step[0] < 2000);
   // Without AVX512-BF16 the products are emulated in the fp32 kernel: nothing at all.
   if (!Bf16Supported() && ubsrl::testing::CountsMalloc()) CHECK(per_step[0] == 0);
-  CHECK(learner.critic.parameters().allFinite());
+  CHECK(learner.actor.parameters() != actor0);
+  CHECK(learner.lyapunov.parameters() != lyapunov0);
   CHECK(learner.actor.parameters().allFinite());
+  CHECK(learner.lyapunov.parameters().allFinite());
 }
 
 TEST_CASE("A network grown by a larger batch allocates only on that first call",

@@ -64,6 +64,7 @@ TEST_CASE("A shape mismatch names the tensor and both shapes and changes nothing
     CHECK(absl::IsInvalidArgument(status));
     INFO(status.message());
     CHECK(Contains(status, "tensor 'layers.0.weight': expected shape [6, 5], got [4, 5]"));
+    CHECK(wider.parameters().isZero());  // as built: nothing was loaded
   }
   SECTION("bias shape mismatch after valid tensors leaves the target unchanged") {
     msg.mutable_tensors(3)->set_shape(0, 2);
@@ -149,6 +150,7 @@ TEST_CASE("Adam state round-trips and rejects a parameter-count mismatch", "[nn]
 
   msg.mutable_second_moment()->set_values(0, -1.0f);
   CHECK(Contains(LoadAdamState(msg, &restored), "tensor 'second_moment': value 0 is negative"));
+  CHECK(restored.second_moment() == adam.second_moment());  // refused whole: unchanged
 }
 
 }  // namespace
