@@ -45,6 +45,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 find_package(Eigen3 3.3 CONFIG REQUIRED)
 find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+find_package(Boost 1.74 REQUIRED)
 find_package(absl CONFIG REQUIRED)
 # oneDNN: bf16 matrix products (common/nn/bf16_gemm.h); its CPU runtime is OpenMP.
 find_package(dnnl CONFIG REQUIRED)

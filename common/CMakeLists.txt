@@ -1,7 +1,8 @@
 ubsrl_library(ubsrl_common
-  SOURCES malloc_tuning.cc worker_thread.cc
+  SOURCES malloc_tuning.cc stop_signal.cc worker_thread.cc
   DEPS absl::status absl::statusor absl::str_format absl::strings Threads::Threads)
 
+add_subdirectory(concurrency)
 add_subdirectory(io)
 
 add_subdirectory(cli)
@@ -11,5 +12,6 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/nn/CMakeLists.txt AND NOT "common/nn" IN_L
 endif()
 
 if(TARGET ubsrl_nn)
+  add_subdirectory(policy)
   add_subdirectory(algo)
 endif()

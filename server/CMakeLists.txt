@@ -1,4 +1,4 @@
-foreach(dir replay trainer tool)
+foreach(dir replay trainer learner tool)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT "server/${dir}" IN_LIST UBSRL_SKIP_DIRS)
     add_subdirectory(${dir})
   endif()

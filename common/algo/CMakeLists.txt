@@ -1,3 +1,7 @@
+# The transition row layout (transition.h): what actors pack and the stores hold. A library
+# of its own so the actor links it without the learner code of ubsrl_algo.
+ubsrl_library(ubsrl_transition SOURCES transition.cc DEPS ubsrl_common Eigen3::Eigen)
+
 ubsrl_library(ubsrl_algo
   SOURCES
     algorithms.cc
@@ -6,9 +10,8 @@ ubsrl_library(ubsrl_algo
     networks.cc
     recovery_tier.cc
     sac_tier.cc
-    transition.cc
-  DEPS ubsrl_nn ubsrl_proto absl::cleanup absl::status absl::statusor absl::str_format
-       absl::strings)
+  DEPS ubsrl_nn ubsrl_policy ubsrl_transition ubsrl_proto absl::cleanup absl::status
+       absl::statusor absl::str_format absl::strings)
 target_sources(ubsrl_algo PRIVATE config_validation.cc)
 
 if(UBSRL_BUILD_BENCHMARKS)

@@ -6,6 +6,8 @@
 //  - Act() picks every robot's action from its local observation (decentralised execution)
 //    and reports the tier it used. UBSRL switches robot i to the recovery actor while its
 //    trigger e_i >= m (paper Def. 1/2); the baselines always use their one policy.
+//    ExportPolicy()/SyncPolicy() hand the same acting to a policy::Policy (what actors, the
+//    local trainer and `ubsrl eval` run); Act() stays as its reference (the tests).
 //  - RouteToUnsafe() says which store a joint transition belongs to (paper: U_D when any
 //    robot is in danger); baselines keep one store.
 //  - UpdateSafe()/UpdateUnsafe() take one gradient step on a batch from U_S / U_D and write
@@ -28,9 +30,11 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "common/algo/transition.h"
+#include "common/policy/policy.h"
 #include "common/rng.h"
 #include "ubsrl/checkpoint.pb.h"
 #include "ubsrl/config.pb.h"
+#include "ubsrl/policy.pb.h"
 
 namespace ubsrl::algo {
 
@@ -52,6 +56,15 @@ class Algorithm {
   // false for the deterministic policy. Writes robots * action floats in [-1, 1].
   virtual void Act(std::span<const float> obs, std::span<const float> triggers, bool explore,
                    Rng& rng, std::span<float> actions, std::span<Tier> tiers) = 0;
+
+  // The acting part as a snapshot: every field but version, update_rounds and env_steps
+  // (action_rule of the family, dims, trigger threshold, exploration noise, the evolution
+  // actors and, with a recovery tier, the recovery actors). policy::Policy::Create() of it
+  // acts as Act() does.
+  virtual void ExportPolicy(proto::PolicySnapshot* out) const = 0;
+  // Copies the live actor parameters into `policy`, which was created from this algorithm's
+  // ExportPolicy() (shapes CHECKed). In place: no allocation.
+  virtual void SyncPolicy(policy::Policy* policy) const = 0;
 
   // True when the transition belongs in the unsafe store U_D.
   virtual bool RouteToUnsafe(std::span<const float> triggers,

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "absl/cleanup/cleanup.h"
@@ -18,6 +19,7 @@
 #include "common/algo/recovery_tier.h"
 #include "common/algo/sac_tier.h"
 #include "common/check.h"
+#include "common/nn/serialization.h"
 #include "common/status.h"
 #include "common/worker_thread.h"
 
@@ -29,6 +31,33 @@ bool AnyInDanger(std::span<const float> triggers, double m) {
     if (e >= m) return true;
   }
   return false;
+}
+
+// The snapshot fields every family fills alike (the actors follow).
+void ExportFields(const proto::AlgorithmConfig& config, const EnvDims& dims,
+                  policy::ActionRule rule, proto::PolicySnapshot* out) {
+  out->Clear();
+  out->set_action_rule(std::string(policy::ActionRuleName(rule)));
+  out->set_robots(dims.robots);
+  out->set_obs_dim(dims.obs);
+  out->set_action_dim(dims.action);
+  out->set_trigger_threshold(config.trigger_threshold());
+  out->set_exploration_noise(config.exploration_noise());
+}
+
+// SyncPolicy's contract: `policy` came from this algorithm's ExportPolicy().
+void CheckPolicyOf(const policy::Policy& policy, const EnvDims& dims, policy::ActionRule rule,
+                   bool recovery) {
+  UBSRL_CHECK(policy.action_rule() == rule && policy.dims().robots == dims.robots &&
+                  policy.dims().obs == dims.obs && policy.dims().action == dims.action &&
+                  policy.has_recovery_tier() == recovery,
+              "SyncPolicy: the policy was not made from this algorithm's ExportPolicy()");
+}
+
+// In place, no allocation.
+void CopyParameters(const nn::Mlp& from, nn::Mlp& to) {
+  UBSRL_CHECK(from.SameArchitecture(to), "SyncPolicy: an actor of another architecture");
+  to.parameters() = from.parameters();
 }
 
 // Q(s, a_1..a_I) of one critic at a single state and joint action, through `input` (a
@@ -87,6 +116,21 @@ class Td3Family final : public Algorithm {
                          1.0f);
         }
       }
+    }
+  }
+
+  void ExportPolicy(proto::PolicySnapshot* out) const override {
+    ExportFields(config_, dims_, policy::ActionRule::kDeterministic, out);
+    for (int i = 0; i < dims_.robots; ++i) {
+      nn::ParametersToProto(evolution_.actor(i), out->add_evolution_actors());
+      if (recovery_) nn::ParametersToProto(recovery_->rho(i), out->add_recovery_actors());
+    }
+  }
+  void SyncPolicy(policy::Policy* policy) const override {
+    CheckPolicyOf(*policy, dims_, policy::ActionRule::kDeterministic, recovery_.has_value());
+    for (int i = 0; i < dims_.robots; ++i) {
+      CopyParameters(evolution_.actor(i), policy->evolution_actor(i));
+      if (recovery_) CopyParameters(recovery_->rho(i), policy->recovery_actor(i));
     }
   }
 
@@ -223,6 +267,18 @@ class SacFamily final : public Algorithm {
       tiers[i] = Tier::kEvolution;
       sac_.Policy(i, obs.subspan(static_cast<size_t>(i) * dims_.obs, dims_.obs), explore, rng,
                   actions.subspan(static_cast<size_t>(i) * dims_.action, dims_.action));
+    }
+  }
+  void ExportPolicy(proto::PolicySnapshot* out) const override {
+    ExportFields(config_, dims_, policy::ActionRule::kGaussian, out);
+    for (int i = 0; i < dims_.robots; ++i) {
+      nn::ParametersToProto(sac_.actor(i), out->add_evolution_actors());
+    }
+  }
+  void SyncPolicy(policy::Policy* policy) const override {
+    CheckPolicyOf(*policy, dims_, policy::ActionRule::kGaussian, /*recovery=*/false);
+    for (int i = 0; i < dims_.robots; ++i) {
+      CopyParameters(sac_.actor(i), policy->evolution_actor(i));
     }
   }
   bool RouteToUnsafe(std::span<const float>, std::span<const float>) const override {

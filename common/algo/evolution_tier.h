@@ -65,6 +65,7 @@ class EvolutionTier {
   nn::Mlp& critic2(int robot) { return nets_[robot]->q2; }
   nn::Mlp& cost_critic(int robot) { return nets_[robot]->qc; }
   nn::Mlp& actor(int robot) { return nets_[robot]->actor; }
+  const nn::Mlp& actor(int robot) const { return nets_[robot]->actor; }
   double lagrange() const { return lambda_; }
   // Loss values of the last update (critic: summed over the twin critics, mean over robots;
   // actor: mean over robots of -mean Q_i^1).

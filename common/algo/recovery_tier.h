@@ -71,6 +71,7 @@ class RecoveryTier {
   void Update(const Batch& batch, std::span<float> priorities);
 
   nn::Mlp& rho(int robot) { return robots_[robot]->rho; }
+  const nn::Mlp& rho(int robot) const { return robots_[robot]->rho; }
   nn::Mlp& rho_target(int robot) { return robots_[robot]->rho_target; }
   nn::Mlp& lyapunov(int robot) { return robots_[robot]->lyap; }
   nn::Mlp& lyapunov_target(int robot) { return robots_[robot]->lyap_target; }

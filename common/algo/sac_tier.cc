@@ -8,22 +8,16 @@
 #include "common/algo/lagrangian.h"
 #include "common/nn/loss.h"
 #include "common/nn/target_update.h"
+#include "common/policy/squashed_gaussian.h"
 #include "common/status.h"
 
 namespace ubsrl::algo {
 namespace {
 
-constexpr float kLogStdMin = -5.0f, kLogStdMax = 2.0f;
-constexpr float kSquashEps = 1e-6f;
+using policy::LogStd;
+using policy::LogStdSlope;
 
-// log_std = min + (max - min) (tanh(raw) + 1) / 2, and its derivative.
-float LogStd(float raw) {
-  return kLogStdMin + 0.5f * (kLogStdMax - kLogStdMin) * (std::tanh(raw) + 1.0f);
-}
-float LogStdSlope(float raw) {
-  const float t = std::tanh(raw);
-  return 0.5f * (kLogStdMax - kLogStdMin) * (1.0f - t * t);
-}
+constexpr float kSquashEps = 1e-6f;
 
 std::span<const float> Span(const nn::ConstMatrixMap& m) {
   return {m.data(), static_cast<size_t>(m.size())};

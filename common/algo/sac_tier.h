@@ -35,6 +35,7 @@ class SacTier {
   void OnEpisodeEnd(std::span<const double> robot_costs);
 
   nn::Mlp& actor(int robot) { return nets_[robot]->actor; }
+  const nn::Mlp& actor(int robot) const { return nets_[robot]->actor; }
   nn::Mlp& critic(int robot) { return nets_[robot]->q1; }
   double critic_loss() const { return critic_loss_; }
   double actor_loss() const { return actor_loss_; }

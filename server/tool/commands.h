@@ -30,6 +30,8 @@ void AddTrainCommand(CLI::App& app, int* exit_code);
 // `ubsrl eval --run DIR [--episodes N] [--seed S] [--best] [--render FILE.svg] [--json]
 //             [--critic] [--trace FILE.csv]`: deterministic episodes of a trained policy.
 void AddEvalCommand(CLI::App& app, int* exit_code);
+// `ubsrl status [--learner ADDR] [--json] [--watch] [--interval S] [--timeout S]`
+void AddStatusCommand(CLI::App& app, int* exit_code);
 
 // Prints "ubsrl: <message>" as one line on stderr.
 void PrintError(const std::string& message);

@@ -17,6 +17,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/str_format.h"
 #include "common/algo/algorithm.h"
+#include "common/policy/policy.h"
 #include "common/rng.h"
 #include "server/tool/commands.h"
 #include "server/tool/episode_report.h"
@@ -179,13 +180,16 @@ class StepTrace {
   std::vector<Pending> pending_;  // per robot
 };
 
-// A learned policy as an ActionSource: every robot acts with the tier its trigger selects;
-// with a calibration it also records the critic's value of each step (divided by
-// reward_scale: in reward units), with a trace every robot-step.
+// A learned policy as an ActionSource: `policy` (made from `algorithm`'s ExportPolicy())
+// acts, every robot with the tier its trigger selects; with a calibration it also records
+// the algorithm's critic value of each step (divided by reward_scale: in reward units), with
+// a trace every robot-step.
 class LearnedPolicy final : public sim::ActionSource {
  public:
-  LearnedPolicy(algo::Algorithm* algorithm, CriticCalibration* calibration, StepTrace* trace)
+  LearnedPolicy(algo::Algorithm* algorithm, policy::Policy* policy, CriticCalibration* calibration,
+                StepTrace* trace)
       : algorithm_(algorithm),
+        policy_(policy),
         reward_scale_(algorithm->config().reward_scale()),
         calibration_(calibration),
         trace_(trace),
@@ -195,8 +199,8 @@ class LearnedPolicy final : public sim::ActionSource {
     if (trace_ != nullptr) trace_->BeginEpisode(seed);
   }
   void Act(sim::Scenario& scenario, std::span<float> actions) override {
-    algorithm_->Act(scenario.observations(), scenario.triggers(), /*explore=*/false, rng_, actions,
-                    tiers_);
+    policy_->Act(scenario.observations(), scenario.triggers(), /*explore=*/false, rng_, actions,
+                 tiers_);
     for (algo::Tier t : tiers_) (t == algo::Tier::kRecovery ? recovery_ : evolution_)++;
     if (calibration_ == nullptr && trace_ == nullptr) return;
     for (int i = 0; i < static_cast<int>(tiers_.size()); ++i) {
@@ -225,6 +229,7 @@ class LearnedPolicy final : public sim::ActionSource {
 
  private:
   algo::Algorithm* algorithm_;
+  policy::Policy* policy_;
   double reward_scale_;
   CriticCalibration* calibration_;
   StepTrace* trace_;
@@ -293,7 +298,15 @@ int RunEval(const EvalOptions& o) {
     }
     trace = std::move(*opened);
   }
-  LearnedPolicy policy(loaded->algorithm.get(), calibration ? &*calibration : nullptr, trace.get());
+  proto::PolicySnapshot snapshot;
+  loaded->algorithm->ExportPolicy(&snapshot);
+  auto acting = policy::Policy::Create(snapshot, /*max_envs=*/1);
+  if (!acting.ok()) {
+    PrintError(file + ": " + std::string(acting.status().message()));
+    return kExitUsage;
+  }
+  LearnedPolicy policy(loaded->algorithm.get(), acting->get(),
+                       calibration ? &*calibration : nullptr, trace.get());
   const bool has_recovery_tier = loaded->algorithm->uses_unsafe_store();
   proto::SimSummary summary;
   summary.set_scenario(spec.name);

@@ -15,5 +15,6 @@ int main(int argc, char** argv) {
   ubsrl::tool::AddSimCommand(app, &exit_code);
   ubsrl::tool::AddTrainCommand(app, &exit_code);
   ubsrl::tool::AddEvalCommand(app, &exit_code);
+  ubsrl::tool::AddStatusCommand(app, &exit_code);
   return ubsrl::cli::ParseAndRun(app, argc, argv, exit_code);
 }

@@ -16,74 +16,19 @@
 #include "common/nn/bf16_gemm.h"
 #include "common/status.h"
 #include "server/tool/commands.h"
+#include "server/tool/config_flags.h"
 #include "server/trainer/local_trainer.h"
 #include "server/trainer/run_dir.h"
-#include "sim/registry.h"
 
 namespace ubsrl::tool {
 namespace {
 
 struct TrainOptions {
   bool local = false;
-  std::string out, config;
+  std::string out;
   bool resume = false;
-  std::optional<std::string> scenario, algo;
-  std::optional<int64_t> steps;
-  std::optional<uint64_t> seed;
-  std::optional<int> robots;
+  ConfigFlags config;
 };
-
-// Where the run's config came from, to name the real cause of an error: a flag, a field of
-// the config file, or of the resumed checkpoint's config.
-struct ConfigSources {
-  const TrainOptions& flags;
-  std::string base;  // "the config file 'F'", "the checkpoint's config" or "" (defaults)
-
-  // "--robots", "robots (set in the config file 'F')" or "robots".
-  std::string Name(const std::string& field, bool flag_given) const {
-    if (flag_given) return "--" + field;
-    if (base.empty()) return field;
-    return field + " (set in " + base + ")";
-  }
-};
-
-// The config file, the checkpoint's config or the defaults, with the given flags on top.
-absl::StatusOr<proto::TrainConfig> BuildConfig(const TrainOptions& o, ConfigSources* sources) {
-  proto::TrainConfig config;
-  if (!o.config.empty()) {
-    auto loaded = algo::LoadTrainConfig(o.config);
-    if (!loaded.ok()) return WithContext("--config", loaded.status());
-    config = *std::move(loaded);
-    sources->base = "the config file '" + o.config + "'";
-  } else if (o.resume) {
-    auto checkpoint = trainer::ReadCheckpoint(trainer::RunDir(o.out).checkpoint());
-    if (absl::IsNotFound(checkpoint.status())) {
-      return absl::NotFoundError(absl::StrFormat("--resume: no checkpoint in '%s'", o.out));
-    }
-    if (!checkpoint.ok()) return WithContext("--resume", checkpoint.status());
-    config = checkpoint->config();
-    sources->base = "the checkpoint's config";
-  }
-  if (o.scenario) config.set_scenario(*o.scenario);
-  if (o.robots) config.set_robots(*o.robots);
-  if (o.seed) config.set_seed(*o.seed);
-  if (o.steps) config.set_steps(*o.steps);
-  if (o.algo) config.mutable_algorithm()->set_algo(*o.algo);
-  return config;
-}
-
-// The scenario and robot count, checked before the trainer is built, so that the error
-// names where the wrong value came from.
-absl::Status CheckScenario(const proto::TrainConfig& config, const ConfigSources& sources) {
-  if (config.scenario().empty()) return absl::OkStatus();  // validation names it
-  auto made = sim::MakeScenario(config.scenario(), {.num_robots = std::max(config.robots(), 0)});
-  if (made.ok()) return absl::OkStatus();
-  const auto& names = sim::ScenarioNames();
-  if (std::ranges::find(names, config.scenario()) == names.end()) {
-    return WithContext(sources.Name("scenario", sources.flags.scenario.has_value()), made.status());
-  }
-  return WithContext(sources.Name("robots", sources.flags.robots.has_value()), made.status());
-}
 
 std::string Percent(double share) { return absl::StrFormat("%.0f%%", 100 * share); }
 
@@ -128,14 +73,9 @@ int RunTrain(const TrainOptions& o) {
         "the distributed learner is not available yet; pass --local to train in this process");
     return kExitUsage;
   }
-  ConfigSources sources{.flags = o};
-  auto config = BuildConfig(o, &sources);
+  auto config = BuildConfig(o.config, o.resume, o.out);
   if (!config.ok()) {
     PrintError(std::string(config.status().message()));
-    return kExitUsage;
-  }
-  if (absl::Status s = CheckScenario(*config, sources); !s.ok()) {
-    PrintError(std::string(s.message()));
     return kExitUsage;
   }
   auto made = trainer::LocalTrainer::Create(*config, {.out_dir = o.out, .resume = o.resume});
@@ -187,17 +127,8 @@ void AddTrainCommand(CLI::App& app, int* exit_code) {
   c->add_flag("--local", o->local, "train in this process (the only mode for now)");
   c->add_option("--out", o->out, "run directory: config, CSV logs, checkpoint.pb, best.pb")
       ->required();
-  c->add_option("--config", o->config, "experiment config, protobuf text format");
   c->add_flag("--resume", o->resume, "continue the run checkpointed in --out");
-  c->add_option("--scenario", o->scenario, "scenario name (default: the config's, circle)");
-  c->add_option("--algo", o->algo, "algorithm (default: the config's, ubsrl)")
-      ->check(CLI::IsMember(algo::AlgorithmNames()));
-  c->add_option("--steps", o->steps, "env steps of the whole run (default: the config's)")
-      ->check(CLI::PositiveNumber);
-  c->add_option("--seed", o->seed, "the run's seed, from which every random stream derives")
-      ->check(CLI::NonNegativeNumber);
-  c->add_option("--robots", o->robots, "robot count (default: the config's, else the scenario's)")
-      ->check(CLI::NonNegativeNumber);
+  AddConfigFlags(c, &o->config);
   c->callback([o, exit_code] { *exit_code = RunTrain(*o); });
 }
 

@@ -3,13 +3,13 @@ ubsrl_library(ubsrl_trainer
     checkpoint_policy.cc
     csv_log.cc
     evaluator.cc
+    learning_loop.cc
     local_trainer.cc
     memory_budget.cc
     progress.cc
     recovery_stats.cc
     run_config.cc
     run_dir.cc
-    stop_signal.cc
     store_learner.cc
-  DEPS ubsrl_algo ubsrl_replay ubsrl_sim ubsrl_proto ubsrl_io ubsrl_common absl::status
+  DEPS ubsrl_algo ubsrl_policy ubsrl_replay ubsrl_sim ubsrl_proto ubsrl_io ubsrl_common absl::status
        absl::statusor absl::str_format absl::strings)

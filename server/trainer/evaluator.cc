@@ -4,7 +4,7 @@
 
 #include "common/check.h"
 #include "common/rng.h"
-#include "server/trainer/seeds.h"
+#include "common/seeds.h"
 
 namespace ubsrl::trainer {
 
@@ -22,7 +22,7 @@ Evaluator::Evaluator(std::unique_ptr<sim::Scenario> scenario, int episodes, uint
   tiers_.resize(spec.num_robots);
 }
 
-EvalResult Evaluator::Run(algo::Algorithm& algorithm) {
+EvalResult Evaluator::Run(policy::Policy& policy) {
   sim::Scenario& env = *scenario_;
   // Deterministic acting draws nothing, but Act() takes a generator: give it a fixed one.
   Rng rng(StreamSeed(run_seed_, SeedStream::kEvalEpisodes));
@@ -38,7 +38,7 @@ EvalResult Evaluator::Run(algo::Algorithm& algorithm) {
       // The scenario's spans change on Step(); Act() reads copies.
       std::ranges::copy(env.observations(), obs_.begin());
       std::ranges::copy(env.triggers(), triggers_.begin());
-      algorithm.Act(obs_, triggers_, /*explore=*/false, rng, actions_, tiers_);
+      policy.Act(obs_, triggers_, /*explore=*/false, rng, actions_, tiers_);
       env.Step(actions_);
       for (float x : env.rewards()) total_return += x;
       for (float x : env.costs()) total_cost += x;

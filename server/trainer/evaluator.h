@@ -2,7 +2,7 @@
 // training env is left mid-episode): `episodes` episodes with explore = false and the same
 // seeds every time (EvalEpisodeSeed), reporting the paper's outcome rates (Table 3), return,
 // cost and the recovery figures of RecoveryStats.
-// Not thread-safe; the algorithm is only read through Act().
+// Not thread-safe; the policy is only used through Act().
 #ifndef UBSRL_SERVER_TRAINER_EVALUATOR_H_
 #define UBSRL_SERVER_TRAINER_EVALUATOR_H_
 
@@ -10,7 +10,8 @@
 #include <memory>
 #include <vector>
 
-#include "common/algo/algorithm.h"
+#include "common/algo/transition.h"
+#include "common/policy/policy.h"
 #include "server/trainer/recovery_stats.h"
 #include "sim/scenario.h"
 
@@ -32,8 +33,9 @@ class Evaluator {
   Evaluator(std::unique_ptr<sim::Scenario> scenario, int episodes, uint64_t run_seed,
             double trigger_threshold);
 
-  // Runs the episodes with `algorithm`'s deterministic policy. O(episodes * max_steps) steps.
-  EvalResult Run(algo::Algorithm& algorithm);
+  // Runs the episodes with `policy` deterministic (explore = false; K = 1 env). O(episodes *
+  // max_steps) steps.
+  EvalResult Run(policy::Policy& policy);
 
  private:
   std::unique_ptr<sim::Scenario> scenario_;

@@ -1,42 +1,18 @@
 #include "server/trainer/local_trainer.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
-#include <cmath>
-#include <iterator>
 
-#include "absl/strings/str_cat.h"
-#include "absl/strings/str_format.h"
 #include "common/algo/config_validation.h"
+#include "common/seeds.h"
 #include "common/status.h"
-#include "common/io/atomic_file.h"
-#include "server/trainer/checkpoint_policy.h"
-#include "server/trainer/memory_budget.h"
-#include "server/trainer/run_config.h"
-#include "server/trainer/seeds.h"
-#include "server/trainer/stop_signal.h"
+#include "common/stop_signal.h"
 #include "sim/registry.h"
 
 namespace ubsrl::trainer {
 namespace {
 
 using Clock = Progress::Clock;
-
-constexpr const char* kEpisodeColumns[] = {"step",  "episode", "return",      "cost",
-                                           "steps", "outcome", "wall_seconds"};
-constexpr const char* kEvalColumns[] = {"step",
-                                        "success_rate",
-                                        "risk_rate",
-                                        "timeout_rate",
-                                        "mean_return",
-                                        "mean_cost",
-                                        "recovery_mean",
-                                        "recovery_p95",
-                                        "recovery_max",
-                                        "never_recovered_share",
-                                        "trigger_decrease_share"};
 
 }  // namespace
 
@@ -46,149 +22,57 @@ absl::StatusOr<std::unique_ptr<LocalTrainer>> LocalTrainer::Create(
   UBSRL_RETURN_IF_ERROR(algo::ValidateTrainConfig(config));
   UBSRL_ASSIGN_OR_RETURN(std::unique_ptr<sim::Scenario> env,
                          sim::MakeScenario(config.scenario(), {.num_robots = config.robots()}));
-  const sim::ScenarioSpec& spec = env->spec();
-  const proto::TrainConfig resolved = ResolveConfig(config, spec.num_robots);
-  const algo::EnvDims dims = EnvDimsOf(spec);
-  UBSRL_RETURN_IF_ERROR(algo::ValidateAlgorithmConfig(resolved.algorithm(), dims));
-  UBSRL_RETURN_IF_ERROR(CheckMemoryBudget(resolved, dims, MachineMemoryBytes()));
-
-  const RunDir dir(options.out_dir);
-  UBSRL_RETURN_IF_ERROR(PrepareRunDir(dir, options.resume));
-  std::optional<proto::Checkpoint> checkpoint;
-  if (options.resume) {
-    UBSRL_ASSIGN_OR_RETURN(checkpoint, ReadCheckpoint(dir.checkpoint()));
-    UBSRL_RETURN_IF_ERROR(CheckResumable(checkpoint->config(), resolved));
-    if (resolved.steps() <= checkpoint->env_steps()) {
-      return absl::FailedPreconditionError(absl::StrFormat(
-          "the checkpoint is at env step %d, so steps must be above that to resume, got %d "
-          "(pass --steps N with N > %d)",
-          checkpoint->env_steps(), resolved.steps(), checkpoint->env_steps()));
-    }
-  }
-  UBSRL_ASSIGN_OR_RETURN(std::unique_ptr<algo::Algorithm> algorithm,
-                         algo::MakeAlgorithm(resolved.algorithm(), dims,
-                                             StreamSeed(resolved.seed(), SeedStream::kAlgorithm)));
-  std::unique_ptr<LocalTrainer> trainer(
-      new LocalTrainer(resolved, options, std::move(env), std::move(algorithm)));
-  UBSRL_RETURN_IF_ERROR(trainer->Init(checkpoint ? &*checkpoint : nullptr));
-  return trainer;
+  std::unique_ptr<LocalTrainer> t(new LocalTrainer(options, std::move(env)));
+  LocalTrainer* self = t.get();
+  UBSRL_ASSIGN_OR_RETURN(
+      t->loop_,
+      LearningLoop::Create(config, {.out_dir = options.out_dir,
+                                    .resume = options.resume,
+                                    .progress = options.progress,
+                                    .on_reseed = [self](uint64_t seed) {
+                                      self->act_rng_.Seed(StreamSeed(seed, SeedStream::kActing));
+                                    }}));
+  const LearningLoop& loop = *t->loop_;
+  t->layout_ = &loop.layout();
+  t->tiers_from_triggers_ = loop.algorithm().uses_unsafe_store();
+  t->threshold_ = loop.config().algorithm().trigger_threshold();
+  proto::PolicySnapshot snapshot;
+  loop.ExportPolicy(&snapshot);
+  UBSRL_ASSIGN_OR_RETURN(t->policy_, policy::Policy::Create(snapshot, /*max_envs=*/1));
+  const algo::EnvDims& d = t->layout_->dims;
+  t->obs_.resize(static_cast<size_t>(d.robots) * d.obs);
+  t->state_.resize(d.state);
+  t->triggers_.resize(d.robots);
+  t->actions_.resize(static_cast<size_t>(d.robots) * d.action);
+  t->row_.resize(t->layout_->width);
+  t->tiers_.resize(d.robots, algo::Tier::kEvolution);
+  t->robot_costs_.resize(d.robots);
+  return t;
 }
 
-LocalTrainer::LocalTrainer(const proto::TrainConfig& config, const LocalTrainerOptions& options,
-                           std::unique_ptr<sim::Scenario> env,
-                           std::unique_ptr<algo::Algorithm> algorithm)
-    : config_(config),
-      options_(options),
-      dir_(options.out_dir),
-      env_(std::move(env)),
-      algorithm_(std::move(algorithm)),
-      layout_(algorithm_->dims()),
-      tiers_from_triggers_(algorithm_->uses_unsafe_store()),
-      threshold_(config.algorithm().trigger_threshold()) {
-  const algo::EnvDims& d = layout_.dims;
-  obs_.resize(static_cast<size_t>(d.robots) * d.obs);
-  state_.resize(d.state);
-  triggers_.resize(d.robots);
-  actions_.resize(static_cast<size_t>(d.robots) * d.action);
-  row_.resize(layout_.width);
-  tiers_.resize(d.robots, algo::Tier::kEvolution);
-  robot_costs_.resize(d.robots);
-}
-
-absl::Status LocalTrainer::Init(const proto::Checkpoint* checkpoint) {
-  if (checkpoint != nullptr) {
-    UBSRL_RETURN_IF_ERROR(WithContext("checkpoint", algorithm_->Load(checkpoint->algorithm())));
-    env_steps_ = checkpoint->env_steps();
-    episodes_ = checkpoint->episodes();
-    last_checkpoint_step_ = env_steps_;
-    ReseedStreams(checkpoint->rng_state_seed());
-    absl::StatusOr<proto::Checkpoint> best = ReadCheckpoint(dir_.best());
-    if (best.ok()) {
-      best_ = BestEval{.env_steps = best->env_steps(),
-                       .mean_return = best->eval_return(),
-                       .mean_cost = best->eval_cost()};
-    } else if (!absl::IsNotFound(best.status())) {
-      return best.status();
-    }
-  } else {
-    ReseedStreams(config_.seed());
-  }
-
-  const proto::AlgorithmConfig& a = config_.algorithm();
-  const uint64_t anneal = config_.steps() > config_.update_after()
-                              ? static_cast<uint64_t>(config_.steps() - config_.update_after())
-                              : 0;
-  UBSRL_ASSIGN_OR_RETURN(safe_, StoreLearner::Create(StoreKind::kSafe, a.safe_replay(),
-                                                     a.batch_size(), layout_, anneal));
-  if (algorithm_->uses_unsafe_store()) {
-    UBSRL_ASSIGN_OR_RETURN(unsafe_, StoreLearner::Create(StoreKind::kUnsafe, a.unsafe_replay(),
-                                                         a.batch_size(), layout_, anneal));
-  }
-  if (config_.eval_episodes() > 0) {
-    UBSRL_ASSIGN_OR_RETURN(std::unique_ptr<sim::Scenario> eval_env,
-                           sim::MakeScenario(config_.scenario(), {.num_robots = config_.robots()}));
-    evaluator_ = std::make_unique<Evaluator>(std::move(eval_env), config_.eval_episodes(),
-                                             config_.seed(), threshold_);
-  }
-
-  algorithm_->AppendMetrics(&metrics_);
-  const std::vector<std::string> episode_columns(std::begin(kEpisodeColumns),
-                                                 std::end(kEpisodeColumns));
-  std::vector<std::string> eval_columns(std::begin(kEvalColumns), std::end(kEvalColumns));
-  for (const algo::Metric& m : metrics_) {
-    metric_columns_.push_back(m.name);
-    eval_columns.push_back(m.name);
-  }
-  const bool resume = checkpoint != nullptr;
-  UBSRL_ASSIGN_OR_RETURN(episodes_log_,
-                         CsvLog::Open(dir_.episodes(), episode_columns, resume, env_steps_));
-  UBSRL_ASSIGN_OR_RETURN(eval_log_, CsvLog::Open(dir_.eval(), eval_columns, resume, env_steps_));
-  if (resume && eval_log_->resumed_last_step() == env_steps_) last_eval_step_ = env_steps_;
-  UBSRL_RETURN_IF_ERROR(io::WriteFileAtomically(dir_.config(), ConfigText(config_)));
-  if (options_.progress != nullptr) {
-    progress_ = std::make_unique<Progress>(options_.progress, ::isatty(fileno(options_.progress)),
-                                           config_.steps(), env_steps_, 0);
-  }
-  return absl::OkStatus();
-}
-
-void LocalTrainer::ReseedStreams(uint64_t seed) {
-  act_rng_.Seed(StreamSeed(seed, SeedStream::kActing));
-  learn_rng_.Seed(StreamSeed(seed, SeedStream::kLearning));
-}
+LocalTrainer::LocalTrainer(const LocalTrainerOptions& options, std::unique_ptr<sim::Scenario> env)
+    : options_(options), env_(std::move(env)) {}
 
 absl::StatusOr<TrainResult> LocalTrainer::Run() {
   std::optional<StopSignalScope> signals;
   if (options_.handle_signals) signals.emplace();
   const Clock::time_point start = Clock::now();
+  const proto::TrainConfig& c = loop_->config();
 
   StartEpisode();
-  while (env_steps_ < config_.steps() && !StopRequested()) {
+  while (loop_->env_steps() < c.steps() && !StopRequested()) {
     UBSRL_RETURN_IF_ERROR(EnvStep());
-    if (env_steps_ >= config_.update_after() && env_steps_ % config_.update_every() == 0) {
-      UBSRL_RETURN_IF_ERROR(UpdateRound());
+    const int64_t step = loop_->env_steps();
+    if (step >= c.update_after() && step % c.update_every() == 0) {
+      UBSRL_RETURN_IF_ERROR(loop_->UpdateRound());
+      loop_->SyncPolicy(policy_.get());
     }
-    if (env_steps_ % config_.eval_every() == 0) UBSRL_RETURN_IF_ERROR(Evaluate());
-    if (env_steps_ % config_.checkpoint_every() == 0) UBSRL_RETURN_IF_ERROR(SaveCheckpoint());
-    if (progress_ != nullptr && progress_->Due(Clock::now())) PrintProgress();
+    UBSRL_RETURN_IF_ERROR(loop_->AfterSteps());
+    loop_->PrintProgress();
   }
-  TrainResult result;
-  result.stopped = env_steps_ < config_.steps();
-  if (!result.stopped && last_eval_step_ != env_steps_) UBSRL_RETURN_IF_ERROR(Evaluate());
-  if (last_checkpoint_step_ != env_steps_) UBSRL_RETURN_IF_ERROR(SaveCheckpoint());
-  if (progress_ != nullptr) {
-    PrintProgress();
-    progress_->Finish();
-  }
-  result.env_steps = env_steps_;
-  result.episodes = episodes_;
-  result.safe_updates = safe_->updates();
-  result.unsafe_updates = unsafe_ != nullptr ? unsafe_->updates() : 0;
-  result.unsafe_transitions = unsafe_transitions_;
-  result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  result.last_eval = last_eval_;
-  result.best = best_;
-  return result;
+  const bool stopped = loop_->env_steps() < c.steps();
+  UBSRL_RETURN_IF_ERROR(loop_->Finish(/*completed=*/!stopped));
+  return loop_->Result(std::chrono::duration<double>(Clock::now() - start).count(), stopped);
 }
 
 void LocalTrainer::CopyCurrentState() {
@@ -198,7 +82,7 @@ void LocalTrainer::CopyCurrentState() {
 }
 
 void LocalTrainer::StartEpisode() {
-  env_->Reset(TrainEpisodeSeed(config_.seed(), episodes_));
+  env_->Reset(TrainEpisodeSeed(loop_->config().seed(), /*actor_index=*/0, loop_->episodes()));
   CopyCurrentState();
   std::fill(robot_costs_.begin(), robot_costs_.end(), 0.0);
   episode_return_ = episode_cost_ = 0.0;
@@ -206,17 +90,16 @@ void LocalTrainer::StartEpisode() {
 }
 
 absl::Status LocalTrainer::EnvStep() {
-  if (env_steps_ < config_.start_steps()) {
+  if (loop_->env_steps() < loop_->config().start_steps()) {
     for (float& a : actions_) a = static_cast<float>(act_rng_.Uniform(-1.0, 1.0));
     for (size_t i = 0; i < tiers_.size(); ++i) {
       tiers_[i] = tiers_from_triggers_ && triggers_[i] >= threshold_ ? algo::Tier::kRecovery
                                                                      : algo::Tier::kEvolution;
     }
   } else {
-    algorithm_->Act(obs_, triggers_, /*explore=*/true, act_rng_, actions_, tiers_);
+    policy_->Act(obs_, triggers_, /*explore=*/true, act_rng_, actions_, tiers_);
   }
   env_->Step(actions_);
-  ++env_steps_;
 
   const std::span<const float> rewards = env_->rewards(), costs = env_->costs();
   for (size_t i = 0; i < robot_costs_.size(); ++i) {
@@ -227,7 +110,7 @@ absl::Status LocalTrainer::EnvStep() {
   const sim::Outcome outcome = env_->outcome();
   const bool terminal = (outcome == sim::Outcome::kSuccess || outcome == sim::Outcome::kRisk) &&
                         env_->steps() < env_->spec().max_steps;
-  algo::PackTransition(layout_,
+  algo::PackTransition(*layout_,
                        {.state = state_,
                         .next_state = env_->state(),
                         .obs = obs_,
@@ -240,9 +123,7 @@ absl::Status LocalTrainer::EnvStep() {
                         .done = terminal,
                         .tiers = tiers_},
                        row_);
-  const bool unsafe = unsafe_ != nullptr && algorithm_->RouteToUnsafe(triggers_, env_->triggers());
-  unsafe_transitions_ += unsafe ? 1 : 0;
-  UBSRL_RETURN_IF_ERROR((unsafe ? *unsafe_ : *safe_).Insert(row_));
+  UBSRL_RETURN_IF_ERROR(loop_->Insert(row_));
   if (!env_->done()) {
     CopyCurrentState();
     return absl::OkStatus();
@@ -253,122 +134,13 @@ absl::Status LocalTrainer::EnvStep() {
 }
 
 absl::Status LocalTrainer::EndEpisode() {
-  ++episodes_;
-  algorithm_->OnEpisodeEnd(robot_costs_);
   const double wall = std::chrono::duration<double>(Clock::now() - episode_start_).count();
-  const sim::Outcome outcome = env_->outcome();
-  episodes_log_->Int(env_steps_)
-      .Int(episodes_)
-      .Num(episode_return_)
-      .Num(episode_cost_)
-      .Int(env_->steps())
-      .Str(sim::OutcomeName(outcome))
-      .Num(wall);
-  UBSRL_RETURN_IF_ERROR(episodes_log_->End());
-  if (progress_ != nullptr) {
-    progress_->AddEpisode(episode_return_, episode_cost_, outcome == sim::Outcome::kSuccess);
-  }
-  return absl::OkStatus();
-}
-
-absl::Status LocalTrainer::UpdateRound() {
-  const uint64_t schedule_step = static_cast<uint64_t>(env_steps_ - config_.update_after());
-  for (int r = 0; r < config_.updates_per_round(); ++r) {
-    if (unsafe_ == nullptr || !config_.algorithm().concurrent_tiers()) {
-      // Sample U_S, step, sample U_D, step: the sequential schedule's draw order.
-      UBSRL_RETURN_IF_ERROR(safe_->TrainStep(*algorithm_, schedule_step, learn_rng_).status());
-      if (unsafe_ != nullptr) {
-        UBSRL_RETURN_IF_ERROR(unsafe_->TrainStep(*algorithm_, schedule_step, learn_rng_).status());
-      }
-      continue;
-    }
-    // Both batches first, then one round that may run the two steps at once.
-    UBSRL_ASSIGN_OR_RETURN(const algo::Batch* safe, safe_->Sample(schedule_step, learn_rng_));
-    UBSRL_ASSIGN_OR_RETURN(const algo::Batch* unsafe, unsafe_->Sample(schedule_step, learn_rng_));
-    algorithm_->UpdateRound(safe, safe_->priorities(), unsafe, unsafe_->priorities(), learn_rng_);
-    if (safe != nullptr) UBSRL_RETURN_IF_ERROR(safe_->Commit());
-    if (unsafe != nullptr) UBSRL_RETURN_IF_ERROR(unsafe_->Commit());
-  }
-  return absl::OkStatus();
-}
-
-absl::Status LocalTrainer::Evaluate() {
-  last_eval_step_ = env_steps_;
-  if (evaluator_ == nullptr) return absl::OkStatus();
-  const Clock::time_point start = Clock::now();
-  const EvalResult r = evaluator_->Run(*algorithm_);
-  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  last_eval_ = r;
-  metrics_.clear();
-  algorithm_->AppendMetrics(&metrics_);
-  const RecoverySummary& n = r.recovery;
-  eval_log_->Int(env_steps_)
-      .Num(r.success_rate)
-      .Num(r.risk_rate)
-      .Num(r.timeout_rate)
-      .Num(r.mean_return)
-      .Num(r.mean_cost)
-      .Num(n.mean)
-      .Num(n.p95)
-      .Num(n.max)
-      .Num(n.never_recovered_share)
-      .Num(n.decrease_share);
-  for (const std::string& name : metric_columns_) {
-    const auto m = std::ranges::find(metrics_, name, &algo::Metric::name);
-    eval_log_->Num(m != metrics_.end() ? m->value : std::nan(""));
-  }
-  UBSRL_RETURN_IF_ERROR(eval_log_->End());
-  UBSRL_ASSIGN_OR_RETURN(const bool new_best, SaveBestIfBetter(r));
-  if (progress_ != nullptr) {
-    progress_->Note(absl::StrFormat(
-        "eval at step %d (%d episodes, %.1f s): success %.0f%% risk %.0f%% timeout %.0f%%, "
-        "return %.3g, cost %.3g, recovery N mean %.3g p95 %.3g max %.3g, never recovered %.3g%s",
-        env_steps_, r.episodes, seconds, 100 * r.success_rate, 100 * r.risk_rate,
-        100 * r.timeout_rate, r.mean_return, r.mean_cost, n.mean, n.p95, n.max,
-        n.never_recovered_share, new_best ? " (best safe so far: best.pb)" : ""));
-  }
-  return absl::OkStatus();
-}
-
-absl::StatusOr<bool> LocalTrainer::SaveBestIfBetter(const EvalResult& r) {
-  const BestEval candidate{
-      .env_steps = env_steps_, .mean_return = r.mean_return, .mean_cost = r.mean_cost};
-  if (!ImprovesBest(candidate, config_.algorithm().cost_limit() * layout_.dims.robots, best_)) {
-    return false;
-  }
-  UBSRL_ASSIGN_OR_RETURN(proto::Checkpoint best, Snapshot());
-  best.set_eval_return(r.mean_return);
-  best.set_eval_cost(r.mean_cost);
-  UBSRL_RETURN_IF_ERROR(WriteCheckpoint(dir_.best(), best));
-  best_ = candidate;
-  return true;
-}
-
-absl::StatusOr<proto::Checkpoint> LocalTrainer::Snapshot() const {
-  proto::Checkpoint checkpoint;
-  *checkpoint.mutable_config() = config_;
-  UBSRL_RETURN_IF_ERROR(algorithm_->Save(checkpoint.mutable_algorithm()));
-  checkpoint.set_env_steps(env_steps_);
-  checkpoint.set_episodes(episodes_);
-  return checkpoint;
-}
-
-absl::Status LocalTrainer::SaveCheckpoint() {
-  UBSRL_ASSIGN_OR_RETURN(proto::Checkpoint checkpoint, Snapshot());
-  // A resumed run re-seeds its generators from this value, as the running one does now.
-  const uint64_t seed = learn_rng_.NextU64();
-  checkpoint.set_rng_state_seed(seed);
-  UBSRL_RETURN_IF_ERROR(WriteCheckpoint(dir_.checkpoint(), checkpoint));
-  ReseedStreams(seed);
-  last_checkpoint_step_ = env_steps_;
-  return absl::OkStatus();
-}
-
-void LocalTrainer::PrintProgress() {
-  metrics_.clear();
-  algorithm_->AppendMetrics(&metrics_);
-  const int64_t updates = safe_->updates() + (unsafe_ != nullptr ? unsafe_->updates() : 0);
-  progress_->Print(Clock::now(), env_steps_, updates, metrics_);
+  return loop_->EndEpisode({.episode_return = episode_return_,
+                            .episode_cost = episode_cost_,
+                            .steps = env_->steps(),
+                            .outcome = env_->outcome(),
+                            .robot_costs = robot_costs_,
+                            .wall_seconds = wall});
 }
 
 }  // namespace ubsrl::trainer

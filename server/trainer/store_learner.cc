@@ -49,8 +49,8 @@ StoreLearner::StoreLearner(StoreKind kind, std::unique_ptr<replay::PrioritizedRe
       rows_(static_cast<size_t>(batch_size) * layout.width),
       priorities_(batch_size) {}
 
-absl::Status StoreLearner::Insert(std::span<const float> row) {
-  return Prefixed(kind_, replay_->Insert(row).status());
+absl::Status StoreLearner::Insert(std::span<const float> row, std::optional<float> td_error) {
+  return Prefixed(kind_, replay_->Insert(row, td_error).status());
 }
 
 absl::StatusOr<bool> StoreLearner::TrainStep(algo::Algorithm& algorithm, uint64_t schedule_step,

@@ -37,8 +37,9 @@ class StoreLearner {
                                                               const algo::TransitionLayout& layout,
                                                               uint64_t beta_anneal_steps);
 
-  // Adds one packed transition (layout.width floats) with the store's max priority.
-  absl::Status Insert(std::span<const float> row);
+  // Adds one packed transition (layout.width floats) with the store's max priority, or with
+  // the priority of `td_error` (|td_error| + eps)^alpha when given (an actor's, Ape-X style).
+  absl::Status Insert(std::span<const float> row, std::optional<float> td_error = std::nullopt);
 
   // Whether the store holds a full batch.
   bool ready() const { return replay_->size() >= static_cast<size_t>(batch_size_); }

@@ -17,11 +17,12 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_split.h"
 #include "common/algo/config_validation.h"
+#include "common/policy/policy.h"
 #include "server/trainer/checkpoint_policy.h"
 #include "server/trainer/evaluator.h"
 #include "server/trainer/run_config.h"
 #include "server/trainer/run_dir.h"
-#include "server/trainer/stop_signal.h"
+#include "common/stop_signal.h"
 
 namespace ubsrl::trainer {
 namespace {
@@ -267,9 +268,13 @@ EvalResult EvaluateCheckpoint(const proto::Checkpoint& checkpoint) {
   const proto::TrainConfig& c = checkpoint.config();
   auto loaded = LoadCheckpointPolicy(checkpoint);
   REQUIRE(loaded.ok());
+  proto::PolicySnapshot snapshot;
+  loaded->algorithm->ExportPolicy(&snapshot);
+  auto policy = policy::Policy::Create(snapshot, 1);
+  REQUIRE(policy.ok());
   Evaluator evaluator(std::move(loaded->scenario), c.eval_episodes(), c.seed(),
                       c.algorithm().trigger_threshold());
-  return evaluator.Run(*loaded->algorithm);
+  return evaluator.Run(**policy);
 }
 
 TEST_CASE("best.pb holds the policy of the best evaluation within the cost budget",

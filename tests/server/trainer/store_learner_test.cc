@@ -20,6 +20,8 @@ class FakeAlgorithm : public algo::Algorithm {
   const proto::AlgorithmConfig& config() const override { return config_; }
   void Act(std::span<const float>, std::span<const float>, bool, Rng&, std::span<float>,
            std::span<algo::Tier>) override {}
+  void ExportPolicy(proto::PolicySnapshot*) const override {}
+  void SyncPolicy(policy::Policy*) const override {}
   bool RouteToUnsafe(std::span<const float>, std::span<const float>) const override {
     return false;
   }

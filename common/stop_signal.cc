@@ -1,4 +1,4 @@
-#include "server/trainer/stop_signal.h"
+#include "common/stop_signal.h"
 
 #include <signal.h>
 
@@ -6,7 +6,7 @@
 
 #include "common/check.h"
 
-namespace ubsrl::trainer {
+namespace ubsrl {
 namespace {
 
 std::atomic<bool> stop_requested{false};
@@ -40,4 +40,4 @@ bool StopRequested() { return stop_requested.load(std::memory_order_relaxed); }
 
 void RequestStop() { stop_requested.store(true, std::memory_order_relaxed); }
 
-}  // namespace ubsrl::trainer
+}  // namespace ubsrl

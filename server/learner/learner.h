@@ -1,0 +1,113 @@
+// The learner process's core (DESIGN §3): the learning loop of `ubsrl train --local`
+// (server/trainer/learning_loop.h: the algorithm, U_S and U_D, evaluation, checkpoints, the
+// run folder) fed from actor streams instead of an env in the same thread.
+//
+// Threads: the gRPC reactors (learner_service.h) push accepted batches onto a bounded
+// lock-free MPSC queue (common/concurrency/bounded_mpsc_queue.h). Run() is the one learner
+// thread: the single owner of both stores and the algorithm. Each turn of its loop
+//   - takes one batch when the rate limiter allows (rows into U_S / U_D by the algorithm's
+//     routing rule, with the actor's priorities if it sent any; its episode ends into the
+//     multipliers and episodes.csv) and resumes streams parked on a full queue;
+//   - runs one update round when one is due (rate_limiter.h: the local trainer's ratio);
+//   - every `snapshot_every_rounds` rounds publishes a parameter snapshot (serialized once,
+//     pushed down every stream);
+//   - evaluates and checkpoints on the local trainer's schedule (AfterSteps);
+//   - when there is nothing to do, sleeps on the queue (no spinning).
+// It stops at the step budget, or when StopRequested() (SIGINT/SIGTERM): then it tells the
+// actors (Shutdown), writes its checkpoint and returns.
+// Status (FillStatus) never waits for the learner thread: it reads atomics and a board the
+// learner thread refreshes about every 100 ms.
+#ifndef UBSRL_SERVER_LEARNER_LEARNER_H_
+#define UBSRL_SERVER_LEARNER_LEARNER_H_
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
+#include "common/concurrency/bounded_mpsc_queue.h"
+#include "server/learner/ingest_counters.h"
+#include "server/learner/learner_service.h"
+#include "server/learner/rate_limiter.h"
+#include "server/trainer/learning_loop.h"
+
+namespace ubsrl::learner {
+
+struct LearnerOptions {
+  std::string out_dir;
+  bool resume = false;
+  std::FILE* progress = stderr;
+  int queue_batches = 16;            // ingest queue capacity, in batches
+  int64_t tolerance_rounds = 256;    // rate limiter slack, in update rounds
+  int snapshot_every_rounds = 20;    // P: update rounds between parameter snapshots
+  BatchLimits limits;
+};
+
+class Learner final : public LearnerCore {
+ public:
+  // The learning loop (LearningLoop::Create: validation, run folder, resume) and the
+  // experiment actors will be told. On resume the experiment id and parameter version come
+  // from the checkpoint.
+  static absl::StatusOr<std::unique_ptr<Learner>> Create(const proto::TrainConfig& config,
+                                                         const LearnerOptions& options);
+  ~Learner() override;
+
+  // The service that fronts this learner; set before Run().
+  void set_service(LearnerService* service) { service_ = service; }
+  IngestCounters* counters() { return &counters_; }
+
+  // The learner thread's loop (see above). Publishes the first snapshot, then runs until
+  // the budget or a stop request; writes the final checkpoint.
+  absl::StatusOr<trainer::TrainResult> Run();
+
+  // LearnerCore
+  const v1::Experiment& experiment() const override { return experiment_; }
+  const algo::TransitionLayout& layout() const override { return loop_->layout(); }
+  bool TryEnqueue(std::unique_ptr<IngestItem>& item) override;
+  void FillStatus(v1::LearnerStatus* status) override;
+
+ private:
+  Learner(const LearnerOptions& options, std::unique_ptr<trainer::LearningLoop> loop,
+          std::shared_ptr<std::atomic<uint64_t>> version);
+
+  absl::Status Ingest(const IngestItem& item);
+  void Publish();
+  void RefreshBoard(const char* state);
+
+  LearnerOptions options_;
+  std::unique_ptr<trainer::LearningLoop> loop_;
+  // The published version, as checkpoints record it (read by the loop at a checkpoint).
+  std::shared_ptr<std::atomic<uint64_t>> checkpoint_version_;
+  v1::Experiment experiment_;
+  RateLimiter rate_;
+  concurrency::BoundedMpscQueue<std::unique_ptr<IngestItem>> queue_;
+  IngestCounters counters_;
+  LearnerService* service_ = nullptr;
+  std::chrono::steady_clock::time_point started_;
+
+  // Learner-thread state.
+  uint64_t version_ = 0;
+  bool published_uniform_ = true;
+  int64_t rounds_at_publish_ = 0;
+  double learner_wait_ = 0, actors_wait_ = 0;
+  std::vector<double> robot_costs_;
+  std::chrono::steady_clock::time_point next_board_;
+
+  // What status reads of the learner thread's state, refreshed by RefreshBoard().
+  mutable absl::Mutex board_mu_;
+  v1::LearnerStatus board_ ABSL_GUARDED_BY(board_mu_);
+  struct Rates {
+    double time = 0;
+    int64_t safe_inserted = 0, safe_sampled = 0, unsafe_inserted = 0, unsafe_sampled = 0;
+  } rates_ ABSL_GUARDED_BY(board_mu_);
+};
+
+}  // namespace ubsrl::learner
+
+#endif  // UBSRL_SERVER_LEARNER_LEARNER_H_

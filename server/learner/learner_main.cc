@@ -1,0 +1,152 @@
+// `ubsrl-learner`: the learner service (learner.h) behind a gRPC server with the ubsrl.v1
+// Learner service, the standard grpc.health.v1 health service ("" and "ubsrl.v1.Learner"
+// answer SERVING once the learner is ready, NOT_SERVING while it stops) and server
+// reflection. Loopback by default. SIGINT/SIGTERM: the actors are told, the checkpoint is
+// written, exit 0. Exit 0 also when the step budget is reached; 2 for bad flags or config;
+// 1 for a failure while training.
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_format.h"
+#include "common/cli/cli_app.h"
+#include "common/malloc_tuning.h"
+#include "common/stop_signal.h"
+#include "server/learner/learner.h"
+#include "server/tool/config_flags.h"
+
+namespace ubsrl::learner {
+namespace {
+
+constexpr const char* kProgram = "ubsrl-learner";
+
+struct Flags {
+  tool::ConfigFlags config;
+  std::string out;
+  std::string address = "127.0.0.1:50051";
+  std::string port_file;
+  bool resume = false;
+  int queue_batches = 16;
+  int snapshot_every = 20;
+  int64_t tolerance_rounds = 256;
+  int max_batch_transitions = 4096;
+};
+
+void Log(const std::string& line) {
+  std::fprintf(stderr, "%s: %s\n", kProgram, line.c_str());
+  std::fflush(stderr);
+}
+
+bool IsLoopback(const std::string& address) {
+  return absl::StartsWith(address, "127.") || absl::StartsWith(address, "localhost:") ||
+         absl::StartsWith(address, "[::1]:") || absl::StartsWith(address, "unix:");
+}
+
+int Serve(const Flags& f) {
+  auto config = tool::BuildConfig(f.config, f.resume, f.out);
+  if (!config.ok()) {
+    cli::PrintError(kProgram, std::string(config.status().message()));
+    return cli::kExitUsage;
+  }
+  LearnerOptions options{.out_dir = f.out,
+                         .resume = f.resume,
+                         .progress = stderr,
+                         .queue_batches = f.queue_batches,
+                         .tolerance_rounds = f.tolerance_rounds,
+                         .snapshot_every_rounds = f.snapshot_every,
+                         .limits = {.max_transitions = f.max_batch_transitions}};
+  auto made = Learner::Create(*config, options);
+  if (!made.ok()) {
+    cli::PrintError(kProgram, std::string(made.status().message()));
+    return cli::kExitUsage;
+  }
+  Learner& learner = **made;
+  LearnerService service(&learner, learner.counters(), options.limits);
+  learner.set_service(&service);
+
+  if (!IsLoopback(f.address)) {
+    Log("warning: listening on " + f.address +
+        " without TLS or a token: anyone who can reach this address can send data into the "
+        "run and read its status");
+  }
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(f.address, grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(&service);
+  // A full batch plus room for its episode ends and framing.
+  const int64_t max_message = static_cast<int64_t>(f.max_batch_transitions) *
+                                  learner.layout().width * 4 +
+                              (1 << 20);
+  builder.SetMaxReceiveMessageSize(static_cast<int>(std::min<int64_t>(max_message, INT32_MAX)));
+  builder.SetMaxSendMessageSize(64 << 20);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (server == nullptr || port == 0) {
+    cli::PrintError(kProgram, "cannot listen on " + f.address +
+                                  " (in use, or not an address of this host?)");
+    return cli::kExitUsage;
+  }
+  if (!f.port_file.empty()) std::ofstream(f.port_file) << port << "\n";
+  const proto::TrainConfig& c = learner.experiment().config();
+  Log(absl::StrFormat("%s: %s on %s (%d robot(s)), %d env steps, listening on %s (port %d)%s",
+                      learner.experiment().experiment_id(), c.algorithm().algo(), c.scenario(),
+                      c.robots(), c.steps(), f.address, port, f.resume ? ", resumed" : ""));
+  grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService();
+  health->SetServingStatus(true);
+  health->SetServingStatus("ubsrl.v1.Learner", true);
+
+  StopSignalScope signals;
+  auto result = learner.Run();
+  health->SetServingStatus(false);
+  health->SetServingStatus("ubsrl.v1.Learner", false);
+  // Let the Shutdown messages reach the actors, then close everything.
+  server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
+  if (!result.ok()) {
+    cli::PrintError(kProgram, "training failed: " + std::string(result.status().message()));
+    return cli::kExitFailure;
+  }
+  Log(absl::StrFormat("%s at env step %d: %d episodes, %d + %d updates in %.1f s; checkpoint in %s",
+                      result->stopped ? "stopped" : "done", result->env_steps, result->episodes,
+                      result->safe_updates, result->unsafe_updates, result->seconds, f.out));
+  return cli::kExitOk;
+}
+
+}  // namespace
+}  // namespace ubsrl::learner
+
+int main(int argc, char** argv) {
+  ubsrl::TuneMallocForThroughput();
+  using ubsrl::learner::Flags;
+  CLI::App app("The ubsrl learner service: replay stores, training, parameter snapshots.");
+  ubsrl::cli::ConfigureApp(app, ubsrl::learner::kProgram, /*require_command=*/false);
+  auto f = std::make_shared<Flags>();
+  app.add_option("--out", f->out, "run directory: config, CSV logs, checkpoint.pb, best.pb")
+      ->required();
+  app.add_flag("--resume", f->resume, "continue the run checkpointed in --out");
+  ubsrl::tool::AddConfigFlags(&app, &f->config);
+  app.add_option("--address", f->address,
+                 "where to listen (host:port; port 0 picks a free one); loopback by default");
+  app.add_option("--port-file", f->port_file, "write the port listened on to this file");
+  app.add_option("--queue-batches", f->queue_batches, "ingest queue capacity, in batches")
+      ->check(CLI::Range(2, 1 << 16));
+  app.add_option("--snapshot-every", f->snapshot_every,
+                 "update rounds between parameter snapshots")
+      ->check(CLI::Range(1, 1 << 20));
+  app.add_option("--tolerance-rounds", f->tolerance_rounds,
+                 "rate limiter slack: update rounds data may run ahead of the learner")
+      ->check(CLI::Range(int64_t{0}, int64_t{1} << 30));
+  app.add_option("--max-batch-transitions", f->max_batch_transitions,
+                 "the most transitions one actor batch may carry")
+      ->check(CLI::Range(1, 1 << 16));
+  int exit_code = ubsrl::cli::kExitOk;
+  app.callback([f, &exit_code] { exit_code = ubsrl::learner::Serve(*f); });
+  return ubsrl::cli::ParseAndRun(app, argc, argv, exit_code);
+}

@@ -1,0 +1,95 @@
+// `ubsrl status [--learner ADDR] [--json] [--watch [--interval S]]`: a running learner's
+// status (proto/ubsrl/v1/learner_service.proto LearnerStatus) as a readable table, or as
+// protobuf's JSON of the message (README, "Status").
+#include <grpcpp/grpcpp.h>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "server/tool/commands.h"
+#include "server/tool/episode_report.h"
+#include "server/tool/status_table.h"
+#include "ubsrl/v1/learner_service.grpc.pb.h"
+
+namespace ubsrl::tool {
+namespace {
+
+struct StatusOptions {
+  std::string learner = "127.0.0.1:50051";
+  bool json = false, watch = false;
+  double interval = 1.0;
+  double timeout = 5.0;
+};
+
+void Print(const v1::LearnerStatus& status, bool json) {
+  if (json) {
+    PrintJson(status);
+    std::printf("\n");
+  } else {
+    std::fputs(StatusTable(status).c_str(), stdout);
+  }
+  std::fflush(stdout);
+}
+
+std::string Unreachable(const StatusOptions& o, const grpc::Status& s) {
+  return absl::StrFormat("no learner answered at %s: %s (%s)", o.learner, s.error_message(),
+                         s.error_code() == grpc::StatusCode::UNAVAILABLE
+                             ? "is ubsrl-learner running there? see --learner"
+                             : "code " + std::to_string(s.error_code()));
+}
+
+int RunStatus(const StatusOptions& o) {
+  auto channel = grpc::CreateChannel(o.learner, grpc::InsecureChannelCredentials());
+  auto stub = v1::Learner::NewStub(channel);
+  if (!o.watch) {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() +
+                         std::chrono::milliseconds(static_cast<int64_t>(o.timeout * 1000)));
+    v1::LearnerStatus status;
+    const grpc::Status s = stub->GetStatus(&context, v1::GetStatusRequest(), &status);
+    if (!s.ok()) {
+      PrintError(Unreachable(o, s));
+      return kExitFailure;
+    }
+    Print(status, o.json);
+    return kExitOk;
+  }
+  grpc::ClientContext context;
+  v1::WatchStatusRequest request;
+  request.set_interval_seconds(o.interval);
+  std::unique_ptr<grpc::ClientReader<v1::LearnerStatus>> reader =
+      stub->WatchStatus(&context, request);
+  v1::LearnerStatus status;
+  int seen = 0;
+  while (reader->Read(&status)) {
+    if (seen++ > 0 && !o.json) std::printf("\n");
+    Print(status, o.json);
+  }
+  const grpc::Status s = reader->Finish();
+  if (!s.ok() && seen == 0) {
+    PrintError(Unreachable(o, s));
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddStatusCommand(CLI::App& app, int* exit_code) {
+  auto o = std::make_shared<StatusOptions>();
+  CLI::App* c = app.add_subcommand("status", "a running learner's status (ubsrl.v1 GetStatus)");
+  c->add_option("--learner", o->learner, "the learner's address");
+  c->add_flag("--json", o->json, "print the status message as JSON");
+  c->add_flag("--watch", o->watch, "keep printing it (WatchStatus) until the learner stops");
+  c->add_option("--interval", o->interval, "seconds between --watch updates")
+      ->check(CLI::Range(0.05, 3600.0));
+  c->add_option("--timeout", o->timeout, "seconds to wait for an answer")
+      ->check(CLI::Range(0.1, 600.0));
+  c->callback([o, exit_code] { *exit_code = RunStatus(*o); });
+}
+
+}  // namespace ubsrl::tool
