@@ -170,8 +170,7 @@ Actor::MaybeExit Actor::FirstHandshake() {
       return cli::kExitOk;
     }
     hello_.set_next_sequence(NextSequence());
-    hello_.set_next_sequence(NextSequence());
-  absl::StatusOr<v1::Experiment> e = link_.Open(hello_);
+    absl::StatusOr<v1::Experiment> e = link_.Open(hello_);
     if (e.ok()) {
       opened_at_ = Clock::now();
       return Setup(*e);
@@ -232,6 +231,9 @@ Actor::MaybeExit Actor::Setup(const v1::Experiment& experiment) {
 }
 
 Actor::MaybeExit Actor::Reconnect() {
+  // A learner that restarted does not know this epoch: it starts the sequence space at the
+  // oldest batch still held here, so that the resent batches are accepted.
+  hello_.set_next_sequence(NextSequence());
   absl::StatusOr<v1::Experiment> e = link_.Open(hello_);
   if (!e.ok()) {
     if (!IsRetryable(e.status())) {

@@ -1,5 +1,5 @@
 ubsrl_library(ubsrl_common
-  SOURCES malloc_tuning.cc stop_signal.cc worker_thread.cc
+  SOURCES child_process.cc malloc_tuning.cc stop_signal.cc worker_thread.cc
   DEPS absl::status absl::statusor absl::str_format absl::strings Threads::Threads)
 
 add_subdirectory(concurrency)

@@ -1,6 +1,7 @@
 #include "server/learner/batch_validation.h"
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 #include "absl/strings/match.h"
@@ -25,6 +26,21 @@ float At(const std::string& rows, size_t k) {
   float v;
   std::memcpy(&v, rows.data() + k * sizeof(float), sizeof(float));
   return v;
+}
+
+// Whether every float of `rows` is finite (exponent bits not all ones). Branch-free, so it
+// vectorizes: the per-value search below, which names the first bad value, runs only for a
+// batch that fails this (it cost ~0.2 us per 292-float row, a fifth of the learner's ingest
+// CPU in ubsrl-bench-ingest).
+bool AllFinite(const std::string& rows) {
+  const size_t n = rows.size() / sizeof(float);
+  uint32_t non_finite = 0;
+  for (size_t k = 0; k < n; ++k) {
+    uint32_t bits;
+    std::memcpy(&bits, rows.data() + k * sizeof(float), sizeof(bits));
+    non_finite |= static_cast<uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
+  }
+  return non_finite == 0;
 }
 
 }  // namespace
@@ -92,9 +108,10 @@ absl::Status ValidateBatch(const v1::TransitionBatch& b, const std::string& expe
   }
   const algo::EnvDims& d = layout.dims;
   const std::string& rows = b.rows();
+  const bool all_finite = AllFinite(rows);
   for (int r = 0; r < b.count(); ++r) {
     const size_t base = static_cast<size_t>(r) * layout.width;
-    for (int c = 0; c < layout.width; ++c) {
+    for (int c = 0; c < layout.width && !all_finite; ++c) {
       if (!std::isfinite(At(rows, base + c))) {
         return Refuse(StatusCode::kInvalidArgument, "non_finite",
                       absl::StrFormat("batch %d row %d column %d is %g", b.sequence(), r, c,

@@ -28,7 +28,9 @@ class IngestCounters {
   void Stored(int64_t transitions) {
     transitions_stored_.fetch_add(transitions, std::memory_order_relaxed);
   }
-  // Accepted (acked) but still queued when the learner stopped.
+  // Accepted but not stored: still queued, or accepted after, when the learner stopped
+  // (acked); or waiting for room in the queue when its stream ended (not acked: the actor
+  // resends it).
   void Discarded(int64_t transitions) {
     discarded_.fetch_add(transitions, std::memory_order_relaxed);
   }

@@ -86,7 +86,12 @@ Learner::~Learner() {
 }
 
 bool Learner::TryEnqueue(std::unique_ptr<IngestItem>& item) {
-  return queue_.TryPush(std::move(item));
+  if (queue_.TryPush(std::move(item))) return true;
+  if (!queue_.closed()) return false;  // full: the stream parks until ResumeParked()
+  // The learner has stopped taking items (Run's end): accepted, never stored, counted.
+  counters_.Discarded(item->batch.count());
+  item.reset();
+  return true;
 }
 
 absl::Status Learner::Ingest(const IngestItem& item) {
@@ -161,6 +166,10 @@ absl::StatusOr<trainer::TrainResult> Learner::Run() {
           failed = true;
           break;
         }
+      } else if (service_ != nullptr) {
+        // A stream that found the queue full may have parked after the last take's
+        // ResumeParked(): with the queue empty nothing else would resume it.
+        service_->ResumeParked();
       }
     } else if (queue_.SizeApprox() > 0) {
       worked = false;  // data waits for the learner: counted below
@@ -201,9 +210,17 @@ absl::StatusOr<trainer::TrainResult> Learner::Run() {
       failed = true;
     }
   }
-  // What was accepted but not stored when the learner stops is discarded, and counted.
-  while (std::optional<std::unique_ptr<IngestItem>> item = queue_.TryPop()) {
-    counters_.Discarded((*item)->batch.count());
+  // What was accepted but not stored when the learner stops is discarded, and counted: the
+  // queue is closed first, so that what the reactors accept from now on (TryEnqueue, also
+  // the batches of streams parked on the full queue, which BeginShutdown resumes) is counted
+  // there and nothing lands in the queue after this drain.
+  queue_.Close();
+  while (!queue_.Drained()) {
+    if (std::optional<std::unique_ptr<IngestItem>> item = queue_.TryPop()) {
+      counters_.Discarded((*item)->batch.count());
+    } else {
+      queue_.WaitForItem(std::chrono::milliseconds(1));  // a push in flight
+    }
   }
   RefreshBoard("stopping");
   if (service_ != nullptr) {
@@ -252,6 +269,10 @@ void Learner::RefreshBoard(const char* state) {
     v->set_value(m.value);
   }
   if (!loop_->resumed_from().empty()) b.set_resumed_from(loop_->resumed_from());
+  if (service_ != nullptr) {
+    loop_->set_progress_context(
+        absl::StrFormat("%d actor(s) v%d", service_->open_streams(), version_));
+  }
   const double now = Seconds(Clock::now() - started_);
   absl::MutexLock lock(&board_mu_);
   const double dt = now - rates_.time;

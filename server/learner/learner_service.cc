@@ -103,6 +103,9 @@ class LearnerService::ConnectReactor final
       absl::MutexLock lock(&mu_);
       if (pending_ == nullptr) return false;
       if (finish_requested_) {
+        // The stream went away while its batch waited: not acked (a reconnecting actor
+        // resends it), not stored; counted, so that received = stored + the rest.
+        service_->counters_->Discarded(pending_->batch.count());
         pending_.reset();
         return false;
       }
@@ -201,11 +204,10 @@ class LearnerService::ConnectReactor final
       pending_->batch.Swap(&b);
       pending_->actor = record_;
     }
-    if (Enqueue()) {
-      StartRead(&in_);
-    } else {
-      service_->Park(this);
+    while (!Enqueue()) {
+      if (service_->Park(this)) return;  // ResumeParked() retries
     }
+    StartRead(&in_);
   }
 
   // Moves pending_ into the core's queue; on success the batch is the actor's newest accepted
@@ -477,11 +479,13 @@ uint64_t LearnerService::snapshot_version() const {
   return cell > 0 ? cell - 1 : 0;
 }
 
-void LearnerService::Park(ConnectReactor* reactor) {
+bool LearnerService::Park(ConnectReactor* reactor) {
   absl::MutexLock lock(&streams_mu_);
+  if (shutting_down_) return false;
   reactor->Ref();
   parked_.push_back(reactor);
   any_parked_.store(true, std::memory_order_release);
+  return true;
 }
 
 void LearnerService::ResumeParked() {
@@ -515,6 +519,7 @@ void LearnerService::BeginShutdown(const std::string& reason) {
     streams = streams_;
     for (ConnectReactor* r : streams) r->Ref();
   }
+  ResumeParked();  // the core takes every pending batch now (see the header)
   for (ConnectReactor* r : streams) {
     r->Shutdown(reason);
     r->Unref();

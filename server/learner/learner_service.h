@@ -51,7 +51,8 @@ class LearnerCore {
   // Fixed before the service starts.
   virtual const v1::Experiment& experiment() const = 0;
   virtual const algo::TransitionLayout& layout() const = 0;
-  // Takes `item` (moving from it) when the queue has room; false leaves it untouched. Never
+  // Takes `item` (moving from it) when the queue has room; false leaves it untouched. Once
+  // the learner has stopped taking items it takes every item, counted as discarded. Never
   // blocks. Called from reactor threads.
   virtual bool TryEnqueue(std::unique_ptr<IngestItem>& item) = 0;
   // The learner's status now, without waiting for the learner thread.
@@ -81,7 +82,9 @@ class LearnerService final : public v1::Learner::CallbackService {
   void ResumeParked();
 
   // Sends Shutdown down every stream and ends them; new streams are refused (UNAVAILABLE).
-  // Status calls keep working. Called once, by the thread stopping the learner.
+  // Status calls keep working. Called once, by the thread stopping the learner, after the
+  // core stopped refusing items (its TryEnqueue takes, and counts, everything from then on):
+  // the streams parked on the full queue are resumed, and none parks again.
   void BeginShutdown(const std::string& reason);
 
   ActorRegistry& actors() { return actors_; }
@@ -94,7 +97,9 @@ class LearnerService final : public v1::Learner::CallbackService {
   friend class ConnectReactor;
   friend class StatusWatcher;
 
-  void Park(ConnectReactor* reactor);
+  // Holds `reactor` (its pending batch did not fit) for ResumeParked(); false, holding
+  // nothing, once BeginShutdown() has begun: the reactor enqueues again, and succeeds.
+  bool Park(ConnectReactor* reactor);
   void Register(ConnectReactor* reactor);
   void Unregister(ConnectReactor* reactor);
   void RegisterWatcher(StatusWatcher* watcher);

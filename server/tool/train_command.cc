@@ -1,20 +1,28 @@
-// `ubsrl train --local`: one-process training (server/trainer/local_trainer.h). The run's
+// `ubsrl train`: the learner service and actor processes on loopback (RunDistributed), or
+// with --local one-process training (server/trainer/local_trainer.h). The run's
 // config is the --config file (else, with --resume, the checkpoint's; else the TrainConfig
 // defaults) with the flags given on the command line applied on top. Exit codes as in
 // commands.h: 2 for bad flags, a bad config or an unusable --out, 1 for a failure while
 // training, 3 for a run stopped by SIGINT/SIGTERM (its checkpoint written), 0 when done.
 #include <algorithm>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "absl/strings/str_format.h"
 #include "common/algo/config_validation.h"
+#include "common/child_process.h"
 #include "common/nn/bf16_gemm.h"
 #include "common/status.h"
+#include "common/stop_signal.h"
 #include "server/tool/commands.h"
 #include "server/tool/config_flags.h"
 #include "server/trainer/local_trainer.h"
@@ -28,7 +36,15 @@ struct TrainOptions {
   std::string out;
   bool resume = false;
   ConfigFlags config;
+  std::optional<int> actors;  // default: the cores available less one, at least 1
+  std::optional<int> envs;    // default 1
 };
+
+// The default actor count: one core for the learner, the others for actors.
+int DefaultActors() {
+  const int cores = static_cast<int>(std::thread::hardware_concurrency());
+  return std::max(cores - 1, 1);
+}
 
 std::string Percent(double share) { return absl::StrFormat("%.0f%%", 100 * share); }
 
@@ -67,10 +83,155 @@ void PrintResult(const trainer::TrainResult& result, bool has_recovery_tier,
   if (result.stopped) std::printf("continue with the same command and --resume\n");
 }
 
+// The config flags as ubsrl-learner takes them (the config path made absolute).
+std::vector<std::string> ConfigArgs(const ConfigFlags& f) {
+  std::vector<std::string> args;
+  if (!f.config.empty()) {
+    std::error_code error;
+    args.insert(args.end(), {"--config", std::filesystem::absolute(f.config, error).string()});
+  }
+  if (f.scenario) args.insert(args.end(), {"--scenario", *f.scenario});
+  if (f.algo) args.insert(args.end(), {"--algo", *f.algo});
+  if (f.steps) args.insert(args.end(), {"--steps", std::to_string(*f.steps)});
+  if (f.seed) args.insert(args.end(), {"--seed", std::to_string(*f.seed)});
+  if (f.robots) args.insert(args.end(), {"--robots", std::to_string(*f.robots)});
+  return args;
+}
+
+// `ubsrl train` without --local: ubsrl-learner and --actors ubsrl-actor processes on loopback.
+// The learner's progress line shows on this terminal; each actor logs to DIR/actor-<i>.log.
+// A Ctrl-C reaches the whole process group: the learner writes its checkpoint and tells the
+// actors, which flush and exit; a SIGTERM to this process alone is passed to the learner.
+int RunDistributed(const TrainOptions& o) {
+  auto config = BuildConfig(o.config, o.resume, o.out);
+  if (!config.ok()) {
+    PrintError(std::string(config.status().message()));
+    return kExitUsage;
+  }
+  if (absl::Status s = algo::ValidateTrainConfig(*config); !s.ok()) {
+    PrintError(std::string(s.message()));
+    return kExitUsage;
+  }
+  std::error_code error;
+  std::filesystem::create_directories(o.out, error);
+  if (error) {
+    PrintError("cannot create output directory '" + o.out + "': " + error.message());
+    return kExitUsage;
+  }
+  const std::string bin = ExecutableDir();
+  const std::string port_file = o.out + "/.learner.port";
+  std::filesystem::remove(port_file, error);
+  std::vector<std::string> learner_args = {bin + "/ubsrl-learner", "--out", o.out, "--address",
+                                           "127.0.0.1:0", "--port-file", port_file};
+  if (o.resume) learner_args.push_back("--resume");
+  for (std::string& a : ConfigArgs(o.config)) learner_args.push_back(std::move(a));
+
+  StopSignalScope signals;
+  auto learner = ChildProcess::Spawn(learner_args, /*log=*/"");
+  if (!learner.ok()) {
+    PrintError(std::string(learner.status().message()));
+    return kExitFailure;
+  }
+  // The learner writes its port once it listens; it exits 2 on a bad config or run folder
+  // (its own one-line error is on the terminal then).
+  int port = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (port == 0) {
+    if (std::optional<int> code = learner->Poll()) return *code == 0 ? kExitFailure : *code;
+    std::ifstream(port_file) >> port;
+    if (std::chrono::steady_clock::now() > deadline || StopRequested()) {
+      PrintError("the learner did not start listening; stopping it");
+      learner->Stop(std::chrono::seconds(15));
+      return kExitFailure;
+    }
+    if (port == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const std::string address = absl::StrFormat("127.0.0.1:%d", port);
+  const int count = o.actors.value_or(DefaultActors());
+  const int envs = o.envs.value_or(1);
+  std::vector<ChildProcess> actors;
+  for (int i = 0; i < count; ++i) {
+    const std::string id = absl::StrFormat("actor-%d", i + 1);
+    auto actor = ChildProcess::Spawn({bin + "/ubsrl-actor", "--learner", address, "--envs",
+                                      std::to_string(envs), "--id", id},
+                                     absl::StrFormat("%s/%s.log", o.out, id));
+    if (!actor.ok()) {
+      PrintError(std::string(actor.status().message()));
+      learner->Stop(std::chrono::seconds(15));
+      return kExitFailure;
+    }
+    actors.push_back(*std::move(actor));
+  }
+  std::printf(
+      "%s with %d actor process(es) of %d env(s) each; learner on %s (ubsrl status --learner "
+      "%s); actor logs in %s/actor-*.log\n",
+      o.resume ? "resuming" : "training", count, envs, address.c_str(), address.c_str(),
+      o.out.c_str());
+  std::fflush(stdout);
+
+  bool forwarded = false;
+  std::vector<bool> reported(actors.size(), false);
+  std::optional<int> learner_code;
+  while (!(learner_code = learner->Poll()).has_value()) {
+    if (StopRequested() && !forwarded) {
+      learner->Signal(SIGTERM);  // a no-op when the terminal's SIGINT already reached it
+      forwarded = true;
+    }
+    int alive = 0, clean = 0;  // clean: exited 0, i.e. told to stop by the learner
+    for (size_t i = 0; i < actors.size(); ++i) {
+      const std::optional<int> code = actors[i].Poll();
+      if (!code.has_value()) {
+        ++alive;
+      } else if (*code == 0) {
+        ++clean;
+      }
+      if (code.has_value() && !reported[i]) {
+        reported[i] = true;
+        if (*code != 0) {
+          PrintError(absl::StrFormat("actor-%d exited with code %d (see %s/actor-%d.log)", i + 1,
+                                     *code, o.out, i + 1));
+        }
+      }
+    }
+    if (alive == 0 && clean == 0 && !forwarded) {
+      PrintError("every actor has exited; stopping the learner (it writes its checkpoint)");
+      learner->Signal(SIGTERM);
+      forwarded = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  // The learner told the actors to stop; give them a moment to flush, then make sure.
+  for (ChildProcess& a : actors) {
+    if (!a.Wait(std::chrono::seconds(10)).has_value()) a.Stop(std::chrono::seconds(5));
+  }
+  if (*learner_code != 0) return *learner_code;
+  auto checkpoint = trainer::ReadCheckpoint(trainer::RunDir(o.out).checkpoint());
+  if (!checkpoint.ok()) {
+    PrintError(std::string(checkpoint.status().message()));
+    return kExitFailure;
+  }
+  const bool stopped = checkpoint->env_steps() < checkpoint->config().steps();
+  std::printf("%s at env step %lld: %lld episodes; checkpoint %s\n",
+              stopped ? "stopped" : "done", static_cast<long long>(checkpoint->env_steps()),
+              static_cast<long long>(checkpoint->episodes()),
+              trainer::RunDir(o.out).checkpoint().c_str());
+  auto best = trainer::ReadCheckpoint(trainer::RunDir(o.out).best());
+  if (best.ok()) {
+    std::printf(
+        "best safe evaluation: env step %lld, return %.3f, cost %.2f; its policy is %s "
+        "(ubsrl eval --run %s --best)\n",
+        static_cast<long long>(best->env_steps()), best->eval_return(), best->eval_cost(),
+        trainer::RunDir(o.out).best().c_str(), o.out.c_str());
+  }
+  if (stopped) std::printf("continue with the same command and --resume\n");
+  return stopped ? kExitStopped : kExitOk;
+}
+
 int RunTrain(const TrainOptions& o) {
-  if (!o.local) {
-    PrintError(
-        "the distributed learner is not available yet; pass --local to train in this process");
+  if (!o.local) return RunDistributed(o);
+  if (o.actors || o.envs) {
+    PrintError(std::string(o.actors ? "--actors" : "--envs") +
+               " is for the learner and actor processes; --local trains in this process");
     return kExitUsage;
   }
   auto config = BuildConfig(o.config, o.resume, o.out);
@@ -124,11 +285,17 @@ void AddTrainCommand(CLI::App& app, int* exit_code) {
   CLI::App* c = app.add_subcommand(
       "train",
       "train a policy (flags override --config); Ctrl-C stops with a checkpoint, exit 3");
-  c->add_flag("--local", o->local, "train in this process (the only mode for now)");
+  c->add_flag("--local", o->local,
+              "train in this process, without the learner service and actor processes");
   c->add_option("--out", o->out, "run directory: config, CSV logs, checkpoint.pb, best.pb")
       ->required();
   c->add_flag("--resume", o->resume, "continue the run checkpointed in --out");
   AddConfigFlags(c, &o->config);
+  c->add_option("--actors", o->actors,
+                "actor processes (not with --local; default: the cores less one, at least 1)")
+      ->check(CLI::Range(1, 1024));
+  c->add_option("--envs", o->envs, "environments per actor process (not with --local)")
+      ->check(CLI::Range(1, 4096));
   c->callback([o, exit_code] { *exit_code = RunTrain(*o); });
 }
 

@@ -111,6 +111,10 @@ class LearningLoop {
   void PrintProgress(bool force = false);
   // Ends the progress line (Finish() does).
   void EndProgress();
+  // Progress::set_context: words after the step count on each progress line.
+  void set_progress_context(std::string context) {
+    if (progress_ != nullptr) progress_->set_context(std::move(context));
+  }
 
   TrainResult Result(double seconds, bool stopped) const;
   // A snapshot of the acting networks (version and bookkeeping left for the caller), and a

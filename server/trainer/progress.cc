@@ -93,10 +93,11 @@ void Progress::Print(Clock::time_point now, int64_t env_steps, int64_t updates,
                     absl::StrFormat("%.3g", m.value));
   }
   const double percent = 100.0 * env_steps / std::max<int64_t>(total_steps_, 1);
+  const std::string context = context_.empty() ? "" : " | " + context_;
   const std::string line =
-      absl::StrFormat("step %d/%d (%.1f%%) %.0f steps/s %.1f updates/s | %s%s | ETA %s", env_steps,
-                      total_steps_, percent, steps_per_s, updates_per_s, episodes, figures,
-                      FormatDuration(eta));
+      absl::StrFormat("step %d/%d (%.1f%%) %.0f steps/s %.1f updates/s%s | %s%s | ETA %s",
+                      env_steps, total_steps_, percent, steps_per_s, updates_per_s, context,
+                      episodes, figures, FormatDuration(eta));
   if (tty_) {
     // The same in fewer words, what matters most first: progress, ETA, speed, then the recent
     // episodes and the multipliers.
@@ -106,8 +107,8 @@ void Progress::Print(Clock::time_point now, int64_t env_steps, int64_t updates,
                                100 * recent_success);
     }
     const std::string shorter =
-        absl::StrFormat("step %d/%d %.0f%% ETA %s %.0f/s | %s%s", env_steps, total_steps_, percent,
-                        FormatDuration(eta), steps_per_s, recent, figures);
+        absl::StrFormat("step %d/%d %.0f%% ETA %s %.0f/s%s | %s%s", env_steps, total_steps_,
+                        percent, FormatDuration(eta), steps_per_s, context, recent, figures);
     const int columns = columns_ > 0 ? columns_ : TerminalColumns(out_);
     std::fprintf(out_, "\r%s\033[K", FitToWidth(line, shorter, columns).c_str());
   } else {

@@ -38,6 +38,9 @@ class Progress {
   // Prints the line for the current counters and `metrics`, and schedules the next one.
   void Print(Clock::time_point now, int64_t env_steps, int64_t updates,
              const std::vector<algo::Metric>& metrics);
+  // Words shown after the step count on every later line (the learner service's actors and
+  // parameter version); empty: none.
+  void set_context(std::string context) { context_ = std::move(context); }
   // A full line of its own (an evaluation result), not overwritten by the status line.
   void Note(const std::string& line);
   // Ends the status line on a terminal (so later output starts on a fresh line).
@@ -61,6 +64,7 @@ class Progress {
   std::array<Episode, kWindow> recent_;
   int64_t episodes_ = 0;
   bool printed_ = false;
+  std::string context_;
 };
 
 // The width of the terminal `out` writes to (TIOCGWINSZ), else $COLUMNS, else 80.

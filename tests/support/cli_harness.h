@@ -1,21 +1,34 @@
-// Test harness for the project's binaries (`ubsrl`, and the learner and actor to come), run
-// as real processes from the build tree: UBSRL_BIN (set by ubsrl_test) names build/bin.
-// Each Cli owns a fresh temporary directory, removed with it. Header-only; the helpers use
-// Catch2 assertions, so call them from inside a test case.
+// Test harness for the project's binaries (`ubsrl`, `ubsrl-learner`, `ubsrl-actor`), run as
+// real processes from the build tree: UBSRL_BIN (set by ubsrl_test) names build/bin.
+// Each Cli owns a fresh temporary directory, removed with it. A command runs to its end
+// (Cli::operator(), Shell) or in the background (Cli::Start: a Process, stopped, killed and
+// waited for by its pid; its destructor kills and reaps it, so a failing test leaves nothing
+// running). Header-only; the helpers use Catch2 assertions, so call them from inside a test
+// case.
 #ifndef UBSRL_TESTS_SUPPORT_CLI_HARNESS_H_
 #define UBSRL_TESTS_SUPPORT_CLI_HARNESS_H_
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
+
+extern char** environ;
 
 namespace ubsrl::testing {
 
@@ -53,18 +66,114 @@ inline std::string ReadText(const std::string& path) {
   return s.str();
 }
 
+// Polls `condition` every `poll` until it holds or `timeout` passes; returns whether it held.
+inline bool Eventually(const std::function<bool()>& condition, std::chrono::milliseconds timeout,
+                       std::chrono::milliseconds poll = std::chrono::milliseconds(50)) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (true) {
+    if (condition()) return true;
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(poll);
+  }
+}
+
+// One binary running in the background, stdin from /dev/null, stdout and stderr together in
+// one log file. Everything acts on this child's pid only. Not thread-safe.
+class Process {
+ public:
+  // Starts `binary` with `args` (argv[1..]); REQUIREs that it started.
+  Process(const std::string& binary, const std::vector<std::string>& args, std::string log_path)
+      : log_path_(std::move(log_path)) {
+    std::vector<std::string> argv_text = {binary};
+    argv_text.insert(argv_text.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& a : argv_text) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t files;
+    posix_spawn_file_actions_init(&files);
+    posix_spawn_file_actions_addopen(&files, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&files, 1, log_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0644);
+    posix_spawn_file_actions_adddup2(&files, 1, 2);
+    // The child starts with no blocked signals and default SIGINT/SIGTERM/SIGPIPE handling,
+    // whatever the test process (or gRPC inside it) set.
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    sigset_t none, defaults;
+    sigemptyset(&none);
+    sigemptyset(&defaults);
+    for (int s : {SIGINT, SIGTERM, SIGPIPE}) sigaddset(&defaults, s);
+    posix_spawnattr_setsigmask(&attr, &none);
+    posix_spawnattr_setsigdefault(&attr, &defaults);
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+    const int rc = posix_spawn(&pid_, binary.c_str(), &files, &attr, argv.data(), environ);
+    posix_spawnattr_destroy(&attr);
+    posix_spawn_file_actions_destroy(&files);
+    INFO("starting " << binary);
+    REQUIRE(rc == 0);
+  }
+  // Kills (SIGKILL) and reaps the child if it still runs.
+  ~Process() {
+    if (code_.has_value()) return;
+    ::kill(pid_, SIGKILL);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+  }
+  Process(const Process&) = delete;
+  Process& operator=(const Process&) = delete;
+
+  pid_t pid() const { return pid_; }
+  // Whether the child still runs (reaps it when it has ended).
+  bool Running() { return !Poll().has_value(); }
+  // Sends `signal` to the child (nothing once it has been reaped).
+  void Signal(int signal) {
+    if (!code_.has_value()) ::kill(pid_, signal);
+  }
+  void Stop() { Signal(SIGTERM); }
+  void Kill() { Signal(SIGKILL); }
+  // The exit status once the child has ended (128 + N when killed by signal N), waiting at
+  // most `timeout`; nullopt when it still runs then.
+  std::optional<int> Wait(std::chrono::milliseconds timeout) {
+    Eventually([this] { return Poll().has_value(); }, timeout, std::chrono::milliseconds(10));
+    return code_;
+  }
+  // Kill() and Wait() for it.
+  int KillAndWait() {
+    Kill();
+    return Wait(std::chrono::seconds(30)).value_or(-1);
+  }
+  // What the child printed so far (stdout and stderr).
+  std::string log() const { return ReadText(log_path_); }
+  const std::string& log_path() const { return log_path_; }
+
+ private:
+  std::optional<int> Poll() {
+    if (code_.has_value()) return code_;
+    int status = 0;
+    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+      if (WIFEXITED(status)) code_ = WEXITSTATUS(status);
+      if (WIFSIGNALED(status)) code_ = 128 + WTERMSIG(status);
+    }
+    return code_;
+  }
+
+  std::string log_path_;
+  pid_t pid_ = -1;
+  std::optional<int> code_;
+};
+
 class Cli {
  public:
   Cli() {
+    const char* bin = std::getenv("UBSRL_BIN");
+    REQUIRE(bin != nullptr);  // before the directory, which a throwing constructor would leave
+    bin_ = bin;
     static std::atomic<int> serial{0};
     dir_ = (std::filesystem::temp_directory_path() /
             ("ubsrl_cli_" + std::to_string(::getpid()) + "_" + std::to_string(serial++)))
                .string();
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
-    const char* bin = std::getenv("UBSRL_BIN");
-    REQUIRE(bin != nullptr);
-    bin_ = bin;
   }
   ~Cli() { std::filesystem::remove_all(dir_); }
   Cli(const Cli&) = delete;
@@ -78,6 +187,12 @@ class Cli {
   std::string Write(const std::string& name, const std::string& text) const {
     std::ofstream(path(name), std::ios::binary) << text;
     return path(name);
+  }
+
+  // Starts build/bin/BINARY with `args` in the background, its output in path(log).
+  std::unique_ptr<Process> Start(const std::string& binary, const std::vector<std::string>& args,
+                                 const std::string& log) const {
+    return std::make_unique<Process>(this->binary(binary), args, path(log));
   }
 
   // Runs `build/bin/ubsrl ARGS` (ARGS as a shell would split them), stdin from /dev/null.

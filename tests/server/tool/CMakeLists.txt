@@ -1,6 +1,6 @@
 # The ubsrl tool through its built binary.
 ubsrl_test(tool_cli_test SOURCES cli_test.cc DEPS ubsrl_test_cli)
-add_dependencies(tool_cli_test ubsrl)
+add_dependencies(tool_cli_test ubsrl ubsrl-learner ubsrl-actor)
 # What `ubsrl --version` must say, and where the README is (its command section is checked).
 target_compile_definitions(tool_cli_test PRIVATE
   UBSRL_TEST_VERSION="${PROJECT_VERSION}" UBSRL_TEST_BUILD_TYPE="${CMAKE_BUILD_TYPE}"

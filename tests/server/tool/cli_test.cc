@@ -76,8 +76,8 @@ TEST_CASE("bad input gives one error line naming the problem and exit code 2", "
     std::vector<std::string> says;
   };
   const std::vector<Case> cases = {
-      {"", {"a command is required", "scenarios, sim, train, eval"}},
-      {"frobnicate", {"unknown command 'frobnicate'", "scenarios, sim, train, eval"}},
+      {"", {"a command is required", "scenarios, sim, train, eval, status"}},
+      {"frobnicate", {"unknown command 'frobnicate'", "scenarios, sim, train, eval, status"}},
       {"--frob", {"--frob"}},
       {"sim --scenario nope", {"--scenario", "unknown scenario 'nope'"}},
       {"sim --scenario circle --robots 3",
@@ -123,7 +123,9 @@ TEST_CASE("--help and --version print to stdout and exit 0", "[cli]") {
   CHECK(top.code == 0);
   CHECK(top.err.empty());
   CHECK(Has(top.out, "Usage: ubsrl [OPTIONS] SUBCOMMAND"));
-  for (const char* command : {"scenarios", "sim", "train", "eval"}) CHECK(Has(top.out, command));
+  for (const char* command : {"scenarios", "sim", "train", "eval", "status"}) {
+    CHECK(Has(top.out, command));
+  }
   struct Flags {
     std::string command;
     std::vector<std::string> shows;  // flags with their defaults, as CLI11 prints them
@@ -165,11 +167,17 @@ TEST_CASE("the README's command section matches ubsrl CMD --help", "[cli]") {
   Cli cli;
   const std::string readme = testing::ReadText(std::string(UBSRL_TEST_SOURCE_DIR) + "/README.md");
   REQUIRE_FALSE(readme.empty());
-  for (const char* command : {"scenarios", "sim", "train", "eval"}) {
+  for (const char* command : {"scenarios", "sim", "train", "eval", "status"}) {
     const Run help = cli(std::string(command) + " --help");
     REQUIRE(help.code == 0);
     INFO("ubsrl " << command << " --help printed:\n" << help.out);
-    CHECK(Has(readme, help.out));
+    CHECK(Has(readme, "$ ubsrl " + std::string(command) + " --help\n" + help.out));
+  }
+  for (const char* binary : {"ubsrl-learner", "ubsrl-actor"}) {
+    const Run help = cli.Shell("\"$BINDIR/" + std::string(binary) + "\" --help");
+    REQUIRE(help.code == 0);
+    INFO(binary << " --help printed:\n" << help.out);
+    CHECK(Has(readme, "$ " + std::string(binary) + " --help\n" + help.out));
   }
 }
 

@@ -57,7 +57,9 @@ TEST_CASE("train rejects bad input with exit code 2 and one line naming the caus
     std::vector<std::string> says;
   };
   const std::vector<Case> cases = {
-      {"--scenario circle" + out, {"distributed learner is not available", "--local"}},
+      {"--local --actors 2" + out, {"--actors is for the learner and actor processes"}},
+      {"--local --envs 2" + out, {"--envs is for the learner and actor processes"}},
+      {"--actors 0" + out, {"--actors", "0"}},
       {"--local --scenario circle", {"train", "--out is required"}},
       {"--local extra" + out, {"train", "not expected", "extra"}},
       {"--local --algo ppo" + out, {"--algo", "ppo"}},
@@ -191,6 +193,55 @@ TEST_CASE("SIGINT stops train with a final checkpoint and exit code 3", "[traine
   const size_t at = r.out.find("stopped at env step ");
   REQUIRE(at != std::string::npos);
   CHECK(std::stoll(r.out.substr(at + 20)) == checkpoint->env_steps());
+}
+
+TEST_CASE("train without --local runs a learner and actor processes on loopback",
+          "[trainer][cli][distributed]") {
+  TrainCli t;
+  const RunDir run(t.out());
+  const CliRun r = t.Train("--config '" + t.config() + "' --actors 2 --out '" + t.out() + "'");
+  INFO(r.both());
+  REQUIRE(r.code == 0);
+  CHECK(Has(r.out, "training with 2 actor process(es) of 1 env(s) each; learner on 127.0.0.1:"));
+  const auto checkpoint = ReadCheckpoint(run.checkpoint());
+  REQUIRE(checkpoint.ok());
+  // The learner stops at the first batch that reaches the budget (3000 steps).
+  CHECK(checkpoint->env_steps() >= 3000);
+  CHECK(checkpoint->env_steps() < 3000 + 2 * 256);
+  CHECK(Has(r.out, "done at env step " + std::to_string(checkpoint->env_steps())));
+  CHECK_FALSE(checkpoint->experiment_id().empty());
+  for (const char* log : {"actor-1.log", "actor-2.log"}) {
+    const std::string text = testing::ReadText(t.out() + "/" + log);
+    INFO(log << ": " << text);
+    CHECK(Has(text, "the learner is shutting down (done)"));
+  }
+  // The same run folder as --local: eval loads it.
+  const CliRun eval = t.cli()("eval --run '" + t.out() + "' --episodes 1");
+  INFO(eval.both());
+  CHECK(eval.code == 0);
+}
+
+TEST_CASE("Ctrl-C stops a distributed train with a checkpoint and exit code 3",
+          "[trainer][cli][distributed]") {
+  TrainCli t;
+  const RunDir run(t.out());
+  // setsid: the run gets a process group of its own, which the "Ctrl-C" (SIGINT to the
+  // group) reaches as a terminal's would: the tool, the learner and the actors.
+  const CliRun r = t.Shell("setsid \"$BIN\" train --config '" + t.config() +
+                           "' --steps 100000000 --actors 1 --out '" + t.out() +
+                           "' & pid=$!; "
+                           "until [ \"$(wc -l < '" +
+                           run.episodes() +
+                           "' 2>/dev/null || echo 0)\" -ge 2 ]; do sleep 0.05; done; "
+                           "kill -INT -$pid; wait $pid");
+  INFO(r.both());
+  CHECK(r.code == 3);
+  CHECK(Has(r.out, "stopped at env step"));
+  CHECK(Has(r.out, "--resume"));
+  const auto checkpoint = ReadCheckpoint(run.checkpoint());
+  REQUIRE(checkpoint.ok());
+  CHECK(checkpoint->env_steps() >= 500);
+  CHECK(checkpoint->env_steps() < 100000000);
 }
 
 // On a terminal the progress line is rewritten in place: each rewrite must fit the width,
