@@ -5,7 +5,7 @@
 namespace ubsrl::actor {
 
 void Inbox::Put(v1::LearnerMessage* m) {
-  absl::MutexLock lock(&mu_);
+  MutexLock lock(&mu_);
   switch (m->kind_case()) {
     case v1::LearnerMessage::kPolicySnapshot:
       snapshot_.swap(*m->mutable_policy_snapshot());
@@ -27,13 +27,13 @@ void Inbox::Put(v1::LearnerMessage* m) {
 }
 
 void Inbox::MarkEnded() {
-  absl::MutexLock lock(&mu_);
+  MutexLock lock(&mu_);
   ended_ = true;
   ++generation_;
 }
 
 bool Inbox::TakeSnapshot(std::string* bytes) {
-  absl::MutexLock lock(&mu_);
+  MutexLock lock(&mu_);
   if (!has_snapshot_) return false;
   bytes->swap(snapshot_);
   has_snapshot_ = false;
@@ -41,36 +41,37 @@ bool Inbox::TakeSnapshot(std::string* bytes) {
 }
 
 uint64_t Inbox::acked() const {
-  absl::MutexLock lock(&mu_);
+  MutexLock lock(&mu_);
   return acked_;
 }
 
 bool Inbox::shutdown(std::string* reason) const {
-  absl::MutexLock lock(&mu_);
+  MutexLock lock(&mu_);
   if (shutdown_ && reason != nullptr) *reason = shutdown_reason_;
   return shutdown_;
 }
 
 bool Inbox::ended() const {
-  absl::MutexLock lock(&mu_);
+  MutexLock lock(&mu_);
   return ended_;
 }
 
 uint64_t Inbox::generation() const {
-  absl::MutexLock lock(&mu_);
+  MutexLock lock(&mu_);
   return generation_;
 }
 
 uint64_t Inbox::Wait(uint64_t seen, absl::Duration timeout) const {
-  absl::MutexLock lock(&mu_);
+  MutexLock lock(&mu_);
   auto changed = [this, seen]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return generation_ != seen; };
-  mu_.AwaitWithTimeout(absl::Condition(&changed), timeout);
+  mu_.AwaitWithTimeout(changed, absl::ToChronoNanoseconds(timeout));
   return generation_;
 }
 
 bool Inbox::WaitEnded(absl::Duration timeout) const {
-  absl::MutexLock lock(&mu_);
-  mu_.AwaitWithTimeout(absl::Condition(&ended_), timeout);
+  MutexLock lock(&mu_);
+  mu_.AwaitWithTimeout([this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return ended_; },
+                       absl::ToChronoNanoseconds(timeout));
   return ended_;
 }
 

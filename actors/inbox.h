@@ -10,7 +10,7 @@
 #include <string>
 
 #include "absl/base/thread_annotations.h"
-#include "absl/synchronization/mutex.h"
+#include "common/concurrency/mutex.h"
 #include "absl/time/time.h"
 #include "ubsrl/v1/learner_service.pb.h"
 
@@ -41,7 +41,7 @@ class Inbox {
 
  private:
   const uint64_t stream_epoch_;
-  mutable absl::Mutex mu_;
+  mutable Mutex mu_;
   std::string snapshot_ ABSL_GUARDED_BY(mu_);
   bool has_snapshot_ ABSL_GUARDED_BY(mu_) = false;
   uint64_t acked_ ABSL_GUARDED_BY(mu_) = 0;

@@ -32,7 +32,7 @@ absl::StatusOr<v1::Experiment> LearnerLink::Open(const v1::Hello& hello) {
   inbox_ = std::make_unique<Inbox>(hello.stream_epoch());
   stream_ = stub_->Connect(context_.get());
   {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     cancellable_ = context_.get();
     handshake_deadline_ = std::chrono::steady_clock::now() + options_.handshake_timeout;
     handshake_timed_out_ = false;
@@ -43,7 +43,7 @@ absl::StatusOr<v1::Experiment> LearnerLink::Open(const v1::Hello& hello) {
   const bool answered = stream_->Write(out) && stream_->Read(&first);
   bool timed_out;
   {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     handshake_deadline_.reset();
     timed_out = handshake_timed_out_;
   }
@@ -65,7 +65,7 @@ absl::StatusOr<v1::Experiment> LearnerLink::Open(const v1::Hello& hello) {
   }
   if (!error.ok()) {
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       cancellable_ = nullptr;
     }
     stream_.reset();
@@ -97,7 +97,7 @@ absl::Status LearnerLink::Close() {
   reader_.join();
   const absl::Status status = Finish();
   {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     cancellable_ = nullptr;
   }
   stream_.reset();
@@ -106,7 +106,7 @@ absl::Status LearnerLink::Close() {
 }
 
 void LearnerLink::Cancel() {
-  absl::MutexLock lock(&mu_);
+  MutexLock lock(&mu_);
   if (cancellable_ != nullptr) cancellable_->TryCancel();
 }
 
@@ -131,7 +131,7 @@ void LearnerLink::WatchLoop() {
   while (!stopping_.WaitForNotificationWithTimeout(absl::Milliseconds(50))) {
     const auto now = std::chrono::steady_clock::now();
     if (!stop_seen && StopRequested()) stop_seen = now;
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     bool cancel = stop_seen && now - *stop_seen >= options_.stop_grace;
     if (handshake_deadline_ && now >= *handshake_deadline_) {
       handshake_deadline_.reset();

@@ -25,7 +25,7 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "absl/synchronization/mutex.h"
+#include "common/concurrency/mutex.h"
 #include "absl/synchronization/notification.h"
 #include "actors/inbox.h"
 #include "ubsrl/v1/learner_service.grpc.pb.h"
@@ -77,7 +77,7 @@ class LearnerLink {
   std::unique_ptr<grpc::ClientReaderWriter<v1::ActorMessage, v1::LearnerMessage>> stream_;
   std::thread reader_;
 
-  absl::Mutex mu_;
+  Mutex mu_;
   grpc::ClientContext* cancellable_ ABSL_GUARDED_BY(mu_) = nullptr;  // the open stream's
   // When set: the watchdog cancels the stream at this time (the handshake's deadline).
   std::optional<std::chrono::steady_clock::time_point> handshake_deadline_ ABSL_GUARDED_BY(mu_);

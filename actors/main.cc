@@ -4,10 +4,10 @@
 
 #include "actors/actor.h"
 #include "common/cli/cli_app.h"
-#include "common/malloc_tuning.h"
+#include "common/process_setup.h"
 
 int main(int argc, char** argv) {
-  ubsrl::TuneMallocForThroughput();
+  ubsrl::SetUpProcess();
   using ubsrl::actor::ActorOptions;
   ActorOptions o;
   CLI::App app(

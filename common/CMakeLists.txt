@@ -1,6 +1,7 @@
 ubsrl_library(ubsrl_common
-  SOURCES child_process.cc malloc_tuning.cc stop_signal.cc worker_thread.cc
-  DEPS absl::status absl::statusor absl::str_format absl::strings Threads::Threads)
+  SOURCES child_process.cc malloc_tuning.cc process_setup.cc stop_signal.cc worker_thread.cc
+  DEPS absl::status absl::statusor absl::str_format absl::strings absl::synchronization
+       Threads::Threads)
 
 add_subdirectory(concurrency)
 add_subdirectory(io)

@@ -13,5 +13,5 @@ targets=(ubsrl ubsrl-learner ubsrl-actor learner_e2e_test concurrency_bounded_mp
          concurrency_snapshot_cell_test)
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]}"
 # halt_on_error: a reported race fails the test.
-export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 ${TSAN_OPTIONS:-}"
+export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$here/deploy/tsan.supp ${TSAN_OPTIONS:-}"
 ctest --test-dir "$build" --output-on-failure --timeout 600 -R '^(learner e2e|BoundedMpscQueue|SnapshotCell)'

@@ -11,7 +11,7 @@ if(UBSRL_BUILD_BENCHMARKS)
   # Issue 12's benchmarks (never run by ctest): ingest into the learner's stores against raw
   # gRPC, many streams held, and env steps/s of real actor processes.
   ubsrl_library(ubsrl_learner_bench
-    SOURCES bench/child_process.cc bench/learner_process.cc bench/raw_ingest_service.cc
+    SOURCES bench/bench_support.cc bench/learner_process.cc bench/raw_ingest_service.cc
             bench/synthetic_actor.cc
     DEPS ubsrl_actor ubsrl_proto_v1 ubsrl_transition ubsrl_cli ubsrl_common gRPC::grpc++
          absl::random_random absl::status absl::statusor absl::str_format absl::strings

@@ -34,7 +34,7 @@ SequenceVerdict CheckSequence(uint64_t sequence, uint64_t previous_on_stream,
 }
 
 ActorRegistry::Attached ActorRegistry::Attach(const v1::Hello& hello) {
-  absl::MutexLock lock(&mu_);
+  MutexLock lock(&mu_);
   Entry& e = actors_[hello.actor_id()];
   if (e.record == nullptr) {
     e.record = std::make_shared<ActorRecord>(hello.actor_id(), static_cast<int>(actors_.size()) - 1);
@@ -64,7 +64,7 @@ ActorRegistry::Attached ActorRegistry::Attach(const v1::Hello& hello) {
 }
 
 void ActorRegistry::Detach(const ActorRecord& record, uint64_t stream_serial) {
-  absl::MutexLock lock(&mu_);
+  MutexLock lock(&mu_);
   auto it = actors_.find(record.id);
   if (it == actors_.end()) return;
   // Only the live stream's end disconnects the actor (a superseded one's does not).
@@ -76,7 +76,7 @@ void ActorRegistry::Detach(const ActorRecord& record, uint64_t stream_serial) {
 }
 
 std::vector<v1::ActorStatus> ActorRegistry::Status(uint64_t learner_version, double now) {
-  absl::MutexLock lock(&mu_);
+  MutexLock lock(&mu_);
   std::vector<v1::ActorStatus> out;
   out.reserve(actors_.size());
   for (auto& [id, e] : actors_) {
@@ -114,7 +114,7 @@ std::vector<v1::ActorStatus> ActorRegistry::Status(uint64_t learner_version, dou
 }
 
 int ActorRegistry::size() const {
-  absl::MutexLock lock(&mu_);
+  MutexLock lock(&mu_);
   return static_cast<int>(actors_.size());
 }
 

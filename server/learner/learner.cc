@@ -274,7 +274,7 @@ void Learner::RefreshBoard(const char* state) {
         absl::StrFormat("%d actor(s) v%d", service_->open_streams(), version_));
   }
   const double now = Seconds(Clock::now() - started_);
-  absl::MutexLock lock(&board_mu_);
+  MutexLock lock(&board_mu_);
   const double dt = now - rates_.time;
   const int batch = c.algorithm().batch_size();
   FillStore(loop_->safe_store(), batch, dt, &rates_.safe_inserted, &rates_.safe_sampled,
@@ -289,7 +289,7 @@ void Learner::RefreshBoard(const char* state) {
 
 void Learner::FillStatus(v1::LearnerStatus* status) {
   {
-    absl::MutexLock lock(&board_mu_);
+    MutexLock lock(&board_mu_);
     *status = board_;
   }
   const proto::TrainConfig& c = loop_->config();

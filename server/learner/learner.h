@@ -30,7 +30,7 @@
 
 #include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
-#include "absl/synchronization/mutex.h"
+#include "common/concurrency/mutex.h"
 #include "common/concurrency/bounded_mpsc_queue.h"
 #include "server/learner/ingest_counters.h"
 #include "server/learner/learner_service.h"
@@ -100,7 +100,7 @@ class Learner final : public LearnerCore {
   std::chrono::steady_clock::time_point next_board_;
 
   // What status reads of the learner thread's state, refreshed by RefreshBoard().
-  mutable absl::Mutex board_mu_;
+  mutable Mutex board_mu_;
   v1::LearnerStatus board_ ABSL_GUARDED_BY(board_mu_);
   struct Rates {
     double time = 0;

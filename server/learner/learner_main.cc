@@ -17,7 +17,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_format.h"
 #include "common/cli/cli_app.h"
-#include "common/malloc_tuning.h"
+#include "common/process_setup.h"
 #include "common/stop_signal.h"
 #include "server/learner/learner.h"
 #include "server/tool/config_flags.h"
@@ -123,7 +123,7 @@ int Serve(const Flags& f) {
 }  // namespace ubsrl::learner
 
 int main(int argc, char** argv) {
-  ubsrl::TuneMallocForThroughput();
+  ubsrl::SetUpProcess();
   using ubsrl::learner::Flags;
   CLI::App app("The ubsrl learner service: replay stores, training, parameter snapshots.");
   ubsrl::cli::ConfigureApp(app, ubsrl::learner::kProgram, /*require_command=*/false);

@@ -64,7 +64,7 @@ class LearnerService::ConnectReactor final
   void OnWriteDone(bool ok) override {
     bool start = false, finish = false;
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       writing_ = false;
       if (!ok) finish_requested_ = true;  // the stream is gone
       start = NextWriteLocked();
@@ -88,7 +88,7 @@ class LearnerService::ConnectReactor final
   void Nudge() {
     bool start = false, finish = false;
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       start = NextWriteLocked();
       finish = !start && TakeFinishLocked();
     }
@@ -100,7 +100,7 @@ class LearnerService::ConnectReactor final
   // Returns whether the stream is still parked.
   bool Resume() {
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       if (pending_ == nullptr) return false;
       if (finish_requested_) {
         // The stream went away while its batch waited: not acked (a reconnecting actor
@@ -117,7 +117,7 @@ class LearnerService::ConnectReactor final
 
   void Shutdown(const std::string& reason) {
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       shutdown_reason_ = reason;
       shutdown_pending_ = true;
       finish_status_ = grpc::Status(grpc::StatusCode::UNAVAILABLE,
@@ -155,7 +155,7 @@ class LearnerService::ConnectReactor final
     serial_ = a.stream_serial;
     epoch_ = hello.stream_epoch();
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       experiment_pending_ = true;
       acked_on_hello_ = a.acked_sequence;
     }
@@ -199,7 +199,7 @@ class LearnerService::ConnectReactor final
     }
     previous_sequence_ = b.sequence();
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       pending_ = std::make_unique<IngestItem>();
       pending_->batch.Swap(&b);
       pending_->actor = record_;
@@ -216,7 +216,7 @@ class LearnerService::ConnectReactor final
     uint64_t sequence = 0, version = 0;
     int64_t count = 0;
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       sequence = pending_->batch.sequence();
       version = pending_->batch.policy_version();
       count = pending_->batch.count();
@@ -236,7 +236,7 @@ class LearnerService::ConnectReactor final
 
   void Ack(uint64_t sequence) {
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       ack_pending_ = std::max(ack_pending_, sequence);
     }
     Nudge();
@@ -251,7 +251,7 @@ class LearnerService::ConnectReactor final
   void RequestFinish(grpc::Status status) {
     bool finish = false;
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       if (finish_requested_) return;
       finish_requested_ = true;
       finish_status_ = std::move(status);
@@ -326,7 +326,7 @@ class LearnerService::ConnectReactor final
   std::shared_ptr<ActorRecord> record_;
   uint64_t serial_ = 0, epoch_ = 0, previous_sequence_ = 0;
 
-  absl::Mutex mu_;
+  Mutex mu_;
   std::unique_ptr<IngestItem> pending_ ABSL_GUARDED_BY(mu_);  // accepted, not yet queued
   v1::LearnerMessage out_;  // written under mu_ while !writing_; read by gRPC while writing_
   bool writing_ ABSL_GUARDED_BY(mu_) = false;
@@ -358,7 +358,7 @@ class LearnerService::StatusWatcher final : public grpc::ServerWriteReactor<v1::
   // From the ticker: write if due and idle.
   void Tick(std::chrono::steady_clock::time_point now) {
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       if (writing_ || done_ || now < next_) return;
       next_ = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                         std::chrono::duration<double>(interval_));
@@ -372,7 +372,7 @@ class LearnerService::StatusWatcher final : public grpc::ServerWriteReactor<v1::
   void OnWriteDone(bool ok) override {
     bool finish = false;
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       writing_ = false;
       if (!ok) done_ = true;
       if (done_ && !finished_) finish = finished_ = true;
@@ -383,7 +383,7 @@ class LearnerService::StatusWatcher final : public grpc::ServerWriteReactor<v1::
   void OnCancel() override {
     bool finish = false;
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       done_ = true;
       // With a write in flight, OnWriteDone finishes.
       if (!writing_ && !finished_) finish = finished_ = true;
@@ -402,7 +402,7 @@ class LearnerService::StatusWatcher final : public grpc::ServerWriteReactor<v1::
   LearnerService* service_;
   double interval_;
   std::atomic<int> refs_{1};
-  absl::Mutex mu_;
+  Mutex mu_;
   bool writing_ ABSL_GUARDED_BY(mu_) = false;
   bool done_ ABSL_GUARDED_BY(mu_) = false;
   bool finished_ ABSL_GUARDED_BY(mu_) = false;
@@ -428,7 +428,7 @@ LearnerService::~LearnerService() {
 grpc::ServerBidiReactor<v1::ActorMessage, v1::LearnerMessage>* LearnerService::Connect(
     grpc::CallbackServerContext* context) {
   {
-    absl::MutexLock lock(&streams_mu_);
+    MutexLock lock(&streams_mu_);
     if (shutting_down_) {
       class Refused final : public grpc::ServerBidiReactor<v1::ActorMessage, v1::LearnerMessage> {
        public:
@@ -464,7 +464,7 @@ void LearnerService::PublishSnapshot(std::shared_ptr<const PublishedSnapshot> sn
   snapshot_.Publish(std::move(snapshot), version + 1);
   std::vector<ConnectReactor*> streams;
   {
-    absl::MutexLock lock(&streams_mu_);
+    MutexLock lock(&streams_mu_);
     streams = streams_;
     for (ConnectReactor* r : streams) r->Ref();
   }
@@ -480,7 +480,7 @@ uint64_t LearnerService::snapshot_version() const {
 }
 
 bool LearnerService::Park(ConnectReactor* reactor) {
-  absl::MutexLock lock(&streams_mu_);
+  MutexLock lock(&streams_mu_);
   if (shutting_down_) return false;
   reactor->Ref();
   parked_.push_back(reactor);
@@ -492,7 +492,7 @@ void LearnerService::ResumeParked() {
   if (!any_parked_.load(std::memory_order_acquire)) return;
   std::vector<ConnectReactor*> parked;
   {
-    absl::MutexLock lock(&streams_mu_);
+    MutexLock lock(&streams_mu_);
     parked.swap(parked_);
     any_parked_.store(false, std::memory_order_release);
   }
@@ -505,7 +505,7 @@ void LearnerService::ResumeParked() {
     }
   }
   if (still.empty()) return;
-  absl::MutexLock lock(&streams_mu_);
+  MutexLock lock(&streams_mu_);
   parked_.insert(parked_.end(), still.begin(), still.end());
   any_parked_.store(true, std::memory_order_release);
 }
@@ -513,7 +513,7 @@ void LearnerService::ResumeParked() {
 void LearnerService::BeginShutdown(const std::string& reason) {
   std::vector<ConnectReactor*> streams;
   {
-    absl::MutexLock lock(&streams_mu_);
+    MutexLock lock(&streams_mu_);
     shutting_down_ = true;
     shutdown_reason_ = reason;
     streams = streams_;
@@ -527,27 +527,27 @@ void LearnerService::BeginShutdown(const std::string& reason) {
 }
 
 int LearnerService::open_streams() const {
-  absl::MutexLock lock(&streams_mu_);
+  MutexLock lock(&streams_mu_);
   return static_cast<int>(streams_.size());
 }
 
 void LearnerService::Register(ConnectReactor* reactor) {
-  absl::MutexLock lock(&streams_mu_);
+  MutexLock lock(&streams_mu_);
   streams_.push_back(reactor);
 }
 
 void LearnerService::Unregister(ConnectReactor* reactor) {
-  absl::MutexLock lock(&streams_mu_);
+  MutexLock lock(&streams_mu_);
   streams_.erase(std::remove(streams_.begin(), streams_.end(), reactor), streams_.end());
 }
 
 void LearnerService::RegisterWatcher(StatusWatcher* watcher) {
-  absl::MutexLock lock(&watchers_mu_);
+  MutexLock lock(&watchers_mu_);
   watchers_.push_back(watcher);
 }
 
 void LearnerService::UnregisterWatcher(StatusWatcher* watcher) {
-  absl::MutexLock lock(&watchers_mu_);
+  MutexLock lock(&watchers_mu_);
   watchers_.erase(std::remove(watchers_.begin(), watchers_.end(), watcher), watchers_.end());
 }
 
@@ -555,7 +555,7 @@ void LearnerService::TickWatchers() {
   const auto now = std::chrono::steady_clock::now();
   std::vector<StatusWatcher*> watchers;
   {
-    absl::MutexLock lock(&watchers_mu_);
+    MutexLock lock(&watchers_mu_);
     watchers = watchers_;
     for (StatusWatcher* w : watchers) w->Ref();
   }

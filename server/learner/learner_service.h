@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
-#include "absl/synchronization/mutex.h"
+#include "common/concurrency/mutex.h"
 #include "common/algo/transition.h"
 #include "common/concurrency/snapshot_cell.h"
 #include "server/learner/actor_registry.h"
@@ -115,14 +115,14 @@ class LearnerService final : public v1::Learner::CallbackService {
   // (lock-free, common/concurrency/snapshot_cell.h).
   concurrency::SnapshotCell<PublishedSnapshot> snapshot_;  // cell version = snapshot version + 1
 
-  mutable absl::Mutex streams_mu_;
+  mutable Mutex streams_mu_;
   std::vector<ConnectReactor*> streams_ ABSL_GUARDED_BY(streams_mu_);
   std::vector<ConnectReactor*> parked_ ABSL_GUARDED_BY(streams_mu_);
   std::atomic<bool> any_parked_{false};
   bool shutting_down_ ABSL_GUARDED_BY(streams_mu_) = false;
   std::string shutdown_reason_ ABSL_GUARDED_BY(streams_mu_);
 
-  absl::Mutex watchers_mu_;
+  Mutex watchers_mu_;
   std::vector<StatusWatcher*> watchers_ ABSL_GUARDED_BY(watchers_mu_);
   std::atomic<bool> stop_ticker_{false};
   std::thread ticker_;  // WatchStatus intervals

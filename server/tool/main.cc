@@ -1,11 +1,11 @@
 // `ubsrl`: the command-line tool. Each subcommand takes only its own flags (commands.h);
 // `ubsrl --help`, `ubsrl CMD --help` and `ubsrl --version` print to stdout and exit 0.
 #include "common/cli/cli_app.h"
-#include "common/malloc_tuning.h"
+#include "common/process_setup.h"
 #include "server/tool/commands.h"
 
 int main(int argc, char** argv) {
-  ubsrl::TuneMallocForThroughput();
+  ubsrl::SetUpProcess();
   CLI::App app(
       "Train and evaluate UBSRL (Sun et al., Sci. Rep. 2025) and its baselines on the ODE "
       "scenarios.");

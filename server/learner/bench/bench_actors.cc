@@ -29,8 +29,9 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "common/malloc_tuning.h"
-#include "server/learner/bench/child_process.h"
+#include "common/child_process.h"
+#include "common/process_setup.h"
+#include "server/learner/bench/bench_support.h"
 #include "server/learner/bench/learner_process.h"
 
 ABSL_FLAG(std::string, scenario, "formation_circle", "the scenario the actors step");
@@ -75,9 +76,9 @@ absl::StatusOr<Run> MeasureOnce(int actors, int rep) {
       LearnerProcess::Start(scenario, (*dir)->path());
   if (!started.ok()) return started.status();
   LearnerProcess& learner = **started;
-  std::vector<std::unique_ptr<ChildProcess>> children;
+  std::vector<Child> children;
   for (int i = 0; i < actors; ++i) {
-    absl::StatusOr<std::unique_ptr<ChildProcess>> child = ChildProcess::Spawn(
+    absl::StatusOr<Child> child = Child::Spawn(
         {ExecutableDir() + "/ubsrl-actor", "--learner", learner.address(), "--envs",
          absl::StrCat(absl::GetFlag(FLAGS_envs)), "--id", absl::StrFormat("bench-actor-%d", i)},
         (*dir)->File(absl::StrFormat("actor-%d.log", i)));
@@ -85,13 +86,13 @@ absl::StatusOr<Run> MeasureOnce(int actors, int rep) {
     children.push_back(*std::move(child));
   }
   const auto failed = [&]() -> absl::Status {
-    for (const std::unique_ptr<ChildProcess>& c : children) {
-      if (std::optional<int> code = c->Poll()) {
+    for (Child& c : children) {
+      if (std::optional<int> code = c.process.Poll()) {
         return absl::InternalError(
-            absl::StrFormat("ubsrl-actor exited with %d: %s", *code, c->LogTail()));
+            absl::StrFormat("ubsrl-actor exited with %d: %s", *code, c.LogTail()));
       }
     }
-    if (std::optional<int> code = learner.child().Poll()) {
+    if (std::optional<int> code = learner.child().process.Poll()) {
       return absl::InternalError(
           absl::StrFormat("ubsrl-learner exited with %d: %s", *code, learner.child().LogTail()));
     }
@@ -113,8 +114,8 @@ absl::StatusOr<Run> MeasureOnce(int actors, int rep) {
 
   const auto cpu = [&] {
     std::vector<double> c = {CpuSeconds(learner.pid()).value_or(0)};
-    for (const std::unique_ptr<ChildProcess>& a : children) {
-      c.push_back(CpuSeconds(a->pid()).value_or(0));
+    for (const Child& a : children) {
+      c.push_back(CpuSeconds(a.process.pid()).value_or(0));
     }
     return c;
   };
@@ -138,8 +139,8 @@ absl::StatusOr<Run> MeasureOnce(int actors, int rep) {
   const std::vector<int> codes = StopAll(children, kStopTimeout);
   for (int i = 0; i < actors; ++i) {
     if (codes[i] != 0) {
-      return absl::InternalError(absl::StrFormat("ubsrl-actor %d exited with %d: %s", i, codes[i],
-                                                 children[i]->LogTail()));
+      return absl::InternalError(
+          absl::StrFormat("ubsrl-actor %d exited with %d: %s", i, codes[i], children[i].LogTail()));
     }
   }
   if (const int code = learner.Stop(); code != 0) {
@@ -237,7 +238,7 @@ int Main() {
 }  // namespace ubsrl::learner::bench
 
 int main(int argc, char** argv) {
-  ubsrl::TuneMallocForThroughput();
+  ubsrl::SetUpProcess();
   absl::SetProgramUsageMessage(
       "ubsrl-bench-actors [--scenario S] [--envs K] [--seconds T] [--reps R] [--json]");
   absl::ParseCommandLine(argc, argv);

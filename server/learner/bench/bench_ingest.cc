@@ -44,9 +44,10 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "common/algo/transition.h"
-#include "common/malloc_tuning.h"
+#include "common/child_process.h"
+#include "common/process_setup.h"
 #include "common/stop_signal.h"
-#include "server/learner/bench/child_process.h"
+#include "server/learner/bench/bench_support.h"
 #include "server/learner/bench/learner_process.h"
 #include "server/learner/bench/raw_ingest_service.h"
 #include "server/learner/bench/synthetic_actor.h"
@@ -120,28 +121,28 @@ struct Phase {
 // their reports.
 absl::StatusOr<Phase> RunPhase(const std::string& address, const Probe& probe, int streams,
                                int batch, const TempDir& dir, const std::string& name) {
-  std::vector<std::unique_ptr<ChildProcess>> actors;
+  std::vector<Child> actors;
   for (int k = 0; k < streams; ++k) {
     const std::string id = absl::StrFormat("%s-%d", name, k);
-    absl::StatusOr<std::unique_ptr<ChildProcess>> child = ChildProcess::Spawn(
-        {ExecutableDir() + "/ubsrl-bench-ingest", "--synthetic_actor=" + address,
-         "--actor_id=" + id, absl::StrFormat("--batch=%d", batch),
-         absl::StrFormat("--max_unacked=%d", absl::GetFlag(FLAGS_max_unacked)),
-         "--report=" + dir.File(id + ".report")},
-        dir.File(id + ".log"));
+    absl::StatusOr<Child> child =
+        Child::Spawn({ExecutableDir() + "/ubsrl-bench-ingest", "--synthetic_actor=" + address,
+                      "--actor_id=" + id, absl::StrFormat("--batch=%d", batch),
+                      absl::StrFormat("--max_unacked=%d", absl::GetFlag(FLAGS_max_unacked)),
+                      "--report=" + dir.File(id + ".report")},
+                     dir.File(id + ".log"));
     if (!child.ok()) return child.status();
     actors.push_back(*std::move(child));
   }
   const Clock::time_point deadline = Clock::now() + kConnectTimeout;
   while (probe.streams() < streams) {
     for (int k = 0; k < streams; ++k) {
-      if (std::optional<int> code = actors[k]->Poll()) {
+      if (std::optional<int> code = actors[k].process.Poll()) {
         const std::string id = absl::StrFormat("%s-%d", name, k);
         std::ifstream report(dir.File(id + ".report"));
         std::string line;
         std::getline(report, line);
         return absl::InternalError(absl::StrFormat("synthetic actor %s exited with %d (%s) %s", id,
-                                                   *code, line, actors[k]->LogTail()));
+                                                   *code, line, actors[k].LogTail()));
       }
     }
     if (Clock::now() > deadline) return absl::DeadlineExceededError("streams did not connect");
@@ -191,7 +192,7 @@ absl::StatusOr<Phase> RunPhase(const std::string& address, const Probe& probe, i
     std::string status;
     if (!(report >> sent >> acked >> rows) || !std::getline(report >> std::ws, status)) {
       p.errors.push_back(
-          absl::StrFormat("%s: exit %d without a report: %s", id, codes[k], actors[k]->LogTail()));
+          absl::StrFormat("%s: exit %d without a report: %s", id, codes[k], actors[k].LogTail()));
       continue;
     }
     p.batches_sent += sent;
@@ -474,7 +475,7 @@ int HoldMain(int streams, int batch) {
 }  // namespace ubsrl::learner::bench
 
 int main(int argc, char** argv) {
-  ubsrl::TuneMallocForThroughput();
+  ubsrl::SetUpProcess();
   absl::SetProgramUsageMessage(
       "ubsrl-bench-ingest [--streams S] [--batch B] [--seconds T] [--json] | --hold-streams N");
   // Flag names may be spelled with '-' (--hold-streams), as the other ubsrl tools spell them.

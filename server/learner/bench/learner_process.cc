@@ -26,7 +26,7 @@ proto::TrainConfig IngestOnlyConfig(const std::string& scenario) {
   return c;
 }
 
-LearnerProcess::LearnerProcess(std::unique_ptr<ChildProcess> child, std::string address)
+LearnerProcess::LearnerProcess(Child child, std::string address)
     : child_(std::move(child)),
       address_(std::move(address)),
       stub_(
@@ -49,19 +49,18 @@ absl::StatusOr<std::unique_ptr<LearnerProcess>> LearnerProcess::Start(const std:
                                          "127.0.0.1:0",
                                          "--port-file",
                                          port_path};
-  absl::StatusOr<std::unique_ptr<ChildProcess>> child =
-      ChildProcess::Spawn(argv, dir + "/learner.log");
+  absl::StatusOr<Child> child = Child::Spawn(argv, dir + "/learner.log");
   if (!child.ok()) return child.status();
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   int port = 0;
   while (port == 0) {
-    if (std::optional<int> code = (*child)->Poll()) {
+    if (std::optional<int> code = child->process.Poll()) {
       return absl::InternalError(
-          absl::StrFormat("ubsrl-learner exited with %d: %s", *code, (*child)->LogTail()));
+          absl::StrFormat("ubsrl-learner exited with %d: %s", *code, child->LogTail()));
     }
     if (std::chrono::steady_clock::now() > deadline) {
       return absl::DeadlineExceededError("ubsrl-learner did not listen within 30 s: " +
-                                         (*child)->LogTail());
+                                         child->LogTail());
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     std::ifstream in(port_path);
@@ -83,6 +82,6 @@ absl::StatusOr<v1::LearnerStatus> LearnerProcess::Status() {
   return status;
 }
 
-int LearnerProcess::Stop() { return child_->Stop(std::chrono::seconds(30)); }
+int LearnerProcess::Stop() { return child_.process.Stop(std::chrono::seconds(30)); }
 
 }  // namespace ubsrl::learner::bench

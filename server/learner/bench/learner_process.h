@@ -18,7 +18,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
-#include "server/learner/bench/child_process.h"
+#include "server/learner/bench/bench_support.h"
 #include "ubsrl/config.pb.h"
 #include "ubsrl/v1/learner_service.grpc.pb.h"
 
@@ -35,17 +35,17 @@ class LearnerProcess {
                                                                const std::string& dir);
 
   const std::string& address() const { return address_; }
-  pid_t pid() const { return child_->pid(); }
-  ChildProcess& child() { return *child_; }
+  pid_t pid() const { return child_.process.pid(); }
+  Child& child() { return child_; }
   // GetStatus, with a 5 s deadline.
   absl::StatusOr<v1::LearnerStatus> Status();
   // SIGTERM; returns its exit code (0: a clean stop).
   int Stop();
 
  private:
-  LearnerProcess(std::unique_ptr<ChildProcess> child, std::string address);
+  LearnerProcess(Child child, std::string address);
 
-  std::unique_ptr<ChildProcess> child_;
+  Child child_;
   std::string address_;
   std::unique_ptr<v1::Learner::Stub> stub_;
 };

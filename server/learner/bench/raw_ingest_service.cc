@@ -3,7 +3,7 @@
 #include <algorithm>
 
 #include "absl/base/thread_annotations.h"
-#include "absl/synchronization/mutex.h"
+#include "common/concurrency/mutex.h"
 
 namespace ubsrl::learner::bench {
 
@@ -20,7 +20,7 @@ class RawIngestService::Reactor final
       return;
     }
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       if (in_.has_hello()) {
         epoch_ = in_.hello().stream_epoch();
         experiment_pending_ = true;
@@ -37,7 +37,7 @@ class RawIngestService::Reactor final
 
   void OnWriteDone(bool ok) override {
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       writing_ = false;
       if (!ok) finish_requested_ = true;
     }
@@ -50,7 +50,7 @@ class RawIngestService::Reactor final
  private:
   void RequestFinish() {
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       finish_requested_ = true;
     }
     Nudge();
@@ -60,7 +60,7 @@ class RawIngestService::Reactor final
   void Nudge() {
     bool write = false, finish = false;
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       if (writing_ || finished_) return;
       if (finish_requested_) {
         finish = finished_ = true;
@@ -83,7 +83,7 @@ class RawIngestService::Reactor final
 
   RawIngestService* service_;
   v1::ActorMessage in_;  // the reaction thread's: a read completes before the next starts
-  absl::Mutex mu_;
+  Mutex mu_;
   v1::LearnerMessage out_;  // written under mu_ while !writing_; read by gRPC while writing_
   uint64_t epoch_ ABSL_GUARDED_BY(mu_) = 0;
   bool experiment_pending_ ABSL_GUARDED_BY(mu_) = false;

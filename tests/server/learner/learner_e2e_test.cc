@@ -13,7 +13,7 @@
 #include <thread>
 #include <vector>
 
-#include "absl/synchronization/mutex.h"
+#include "common/concurrency/mutex.h"
 #include "server/learner/rate_limiter.h"
 #include "tests/support/cli_harness.h"
 #include "tests/support/learner_harness.h"
@@ -50,7 +50,7 @@ TEST_CASE("learner e2e: a learner and two actors train formation_circle to the b
   grpc::ClientContext watch;
   // Generous: the run takes ~10 s, but deploy/test-tsan.sh runs this under ThreadSanitizer.
   watch.set_deadline(std::chrono::system_clock::now() + seconds(400));
-  absl::Mutex mu;
+  Mutex mu;
   v1::LearnerStatus last;  // the watcher's newest
   bool watching = true;
   std::thread watcher([&] {
@@ -59,20 +59,20 @@ TEST_CASE("learner e2e: a learner and two actors train formation_circle to the b
     std::unique_ptr<grpc::ClientReader<v1::LearnerStatus>> reader =
         client.stub().WatchStatus(&watch, request);
     for (v1::LearnerStatus s; reader->Read(&s);) {
-      absl::MutexLock lock(&mu);
+      MutexLock lock(&mu);
       last = s;
       if (s.state() == "done" && NoneConnected(s)) break;
     }
     watch.TryCancel();
     reader->Finish();
-    absl::MutexLock lock(&mu);
+    MutexLock lock(&mu);
     watching = false;
   });
   std::vector<v1::LearnerStatus> polls;  // from `ubsrl status --json`, while training
   std::vector<CliRun> failed_polls;
   while (true) {
     {
-      absl::MutexLock lock(&mu);
+      MutexLock lock(&mu);
       if (!watching ||
           (!last.state().empty() && last.state() != "training" && last.state() != "starting")) {
         break;

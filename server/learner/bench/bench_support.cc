@@ -1,35 +1,23 @@
-#include "server/learner/bench/child_process.h"
+#include "server/learner/bench/bench_support.h"
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <stdlib.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstring>
+#include <algorithm>
 #include <deque>
 #include <filesystem>
 #include <fstream>
-#include <thread>
+#include <optional>
 
-#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 
-extern char** environ;
-
 namespace ubsrl::learner::bench {
 namespace {
-
-int ExitCode(int wait_status) {
-  if (WIFEXITED(wait_status)) return WEXITSTATUS(wait_status);
-  if (WIFSIGNALED(wait_status)) return 128 + WTERMSIG(wait_status);
-  return -1;
-}
 
 // The value of the first "<key>: value" line of `path` (blanks around both ignored).
 std::optional<std::string> Field(const std::string& path, const std::string& key) {
@@ -47,70 +35,14 @@ std::optional<std::string> Field(const std::string& path, const std::string& key
 
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<ChildProcess>> ChildProcess::Spawn(
-    const std::vector<std::string>& argv, const std::string& log_path) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, log_path.c_str(),
-                                   O_WRONLY | O_CREAT | O_APPEND, 0644);
-  std::vector<char*> args;
-  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  pid_t pid = 0;
-  const int error = posix_spawn(&pid, argv[0].c_str(), &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (error != 0) {
-    return absl::InternalError(absl::StrFormat("cannot start %s: %s", argv[0], strerror(error)));
-  }
-  return std::unique_ptr<ChildProcess>(new ChildProcess(pid, log_path));
+absl::StatusOr<Child> Child::Spawn(const std::vector<std::string>& argv, const std::string& log) {
+  absl::StatusOr<ChildProcess> process = ChildProcess::Spawn(argv, log);
+  if (!process.ok()) return process.status();
+  return Child{.process = *std::move(process), .log = log};
 }
 
-ChildProcess::~ChildProcess() {
-  if (!Poll()) {
-    kill(pid_, SIGKILL);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-  }
-}
-
-std::optional<int> ChildProcess::Poll() {
-  if (exit_code_) return exit_code_;
-  int status = 0;
-  if (waitpid(pid_, &status, WNOHANG) == pid_) exit_code_ = ExitCode(status);
-  return exit_code_;
-}
-
-void ChildProcess::Terminate() {
-  if (terminated_ || Poll()) return;
-  kill(pid_, SIGTERM);
-  terminated_ = true;
-}
-
-int ChildProcess::Stop(std::chrono::milliseconds timeout) {
-  Terminate();
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!Poll() && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  if (!exit_code_) {
-    kill(pid_, SIGKILL);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    exit_code_ = ExitCode(status);
-  }
-  return *exit_code_;
-}
-
-std::vector<int> StopAll(const std::vector<std::unique_ptr<ChildProcess>>& children,
-                         std::chrono::milliseconds timeout) {
-  for (const std::unique_ptr<ChildProcess>& c : children) c->Terminate();
-  std::vector<int> codes;
-  for (const std::unique_ptr<ChildProcess>& c : children) codes.push_back(c->Stop(timeout));
-  return codes;
-}
-
-std::string ChildProcess::LogTail(int lines) const {
-  std::ifstream in(log_path_);
+std::string Child::LogTail(int lines) const {
+  std::ifstream in(log);
   std::deque<std::string> tail;
   std::string line;
   while (std::getline(in, line)) {
@@ -118,6 +50,23 @@ std::string ChildProcess::LogTail(int lines) const {
     if (static_cast<int>(tail.size()) > lines) tail.pop_front();
   }
   return absl::StrJoin(tail, "\n");
+}
+
+std::vector<int> StopAll(std::vector<Child>& children, std::chrono::milliseconds timeout) {
+  for (Child& c : children) c.process.Signal(SIGTERM);
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  std::vector<int> codes;
+  for (Child& c : children) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
+    std::optional<int> code = c.process.Wait(std::max(left, std::chrono::milliseconds(0)));
+    if (!code) {
+      c.process.Signal(SIGKILL);
+      code = c.process.Wait(std::chrono::seconds(5));
+    }
+    codes.push_back(code.value_or(-1));
+  }
+  return codes;
 }
 
 absl::StatusOr<double> CpuSeconds(pid_t pid) {
@@ -136,9 +85,9 @@ absl::StatusOr<double> CpuSeconds(pid_t pid) {
   return static_cast<double>(utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
 }
 
-double CpuSeconds(const std::vector<std::unique_ptr<ChildProcess>>& children) {
+double CpuSeconds(const std::vector<Child>& children) {
   double sum = 0;
-  for (const std::unique_ptr<ChildProcess>& c : children) sum += CpuSeconds(c->pid()).value_or(0);
+  for (const Child& c : children) sum += CpuSeconds(c.process.pid()).value_or(0);
   return sum;
 }
 
@@ -151,13 +100,9 @@ absl::StatusOr<int64_t> MemoryBytes(pid_t pid, const std::string& field) {
   return kb * 1024;
 }
 
-std::string ExecutableDir() {
-  return std::filesystem::read_symlink("/proc/self/exe").parent_path().string();
-}
-
 std::string CpuModel() {
-  const std::string name = Field("/proc/cpuinfo", "model name").value_or("unknown CPU");
-  return absl::StrFormat("%s (family %s, model %s, %d logical CPUs)", name,
+  return absl::StrFormat("%s (family %s, model %s, %d logical CPUs)",
+                         Field("/proc/cpuinfo", "model name").value_or("unknown CPU"),
                          Field("/proc/cpuinfo", "cpu family").value_or("?"),
                          Field("/proc/cpuinfo", "model").value_or("?"),
                          static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)));
