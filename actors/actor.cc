@@ -306,10 +306,9 @@ Actor::MaybeExit Actor::ApplySnapshot() {
       return cli::kExitFailure;
     }
     policy_ = *std::move(made);
-    log_(
-        "policy version %d (%s, exploration noise %g)%s", policy_->version(),
-        policy::ActionRuleName(policy_->action_rule()), policy_->exploration_noise(),
-        snapshot_.uniform_random() ? ": uniform random actions during the learner's warm-up" : "");
+    log_("policy version %d (%s, exploration noise %g)%s", policy_->version(),
+         policy::ActionRuleName(policy_->action_rule()), policy_->exploration_noise(),
+         snapshot_.uniform_random() ? ": uniform random actions during the learner's warm-up" : "");
   } else if (absl::Status s = policy_->Load(snapshot_); !s.ok()) {
     log_("the learner's policy snapshot version %d is invalid: %s", snapshot_.version(),
          s.message());

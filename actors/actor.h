@@ -1,4 +1,4 @@
-// The actor process (`ubsrl-actor`, DESIGN §2): K environments stepped with the learner's
+// The actor process (`ubsrl-actor`, docs/design.md §2): K environments stepped with the learner's
 // newest policy, their transitions streamed to the learner in batches over one Connect
 // stream, reconnecting whenever the stream fails.
 //

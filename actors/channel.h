@@ -1,6 +1,6 @@
 // The actor's channel to the learner: the one place that chooses credentials and channel
 // arguments. Insecure credentials for now (loopback and trusted networks); TLS and the shared
-// token (DESIGN §6) will be options here.
+// token (the operations work, still to come) will be options here.
 #ifndef UBSRL_ACTORS_CHANNEL_H_
 #define UBSRL_ACTORS_CHANNEL_H_
 

@@ -1,7 +1,7 @@
 // The actor's side of the Connect handshake (learner_service.proto): what it says in its
 // Hello and what it requires of the learner's Experiment before it runs a single step
-// (DESIGN §2: actors learn the scenario and shapes from the handshake and refuse to run on a
-// mismatch). Pure functions; thread-safe.
+// (docs/design.md §2: actors learn the scenario and shapes from the handshake and refuse to run on
+// a mismatch). Pure functions; thread-safe.
 #ifndef UBSRL_ACTORS_HANDSHAKE_H_
 #define UBSRL_ACTORS_HANDSHAKE_H_
 

@@ -1,5 +1,5 @@
 // What the learner sent on one Connect stream, as the stepping thread needs it: the newest
-// policy snapshot not yet taken (older ones are skipped, DESIGN §3 publisher), the highest
+// policy snapshot not yet taken (older ones are skipped, docs/design.md §2), the highest
 // cumulative ack, whether a Shutdown came, and whether the stream has ended. The reader
 // thread puts, the stepping thread takes. Thread-safe (one mutex); Put swaps the snapshot
 // bytes instead of copying them.
@@ -10,8 +10,8 @@
 #include <string>
 
 #include "absl/base/thread_annotations.h"
-#include "common/concurrency/mutex.h"
 #include "absl/time/time.h"
+#include "common/concurrency/mutex.h"
 #include "ubsrl/v1/learner_service.pb.h"
 
 namespace ubsrl::actor {

@@ -1,7 +1,7 @@
 // One Connect stream to the learner (gRPC sync client API): the stepping thread opens it,
 // writes (Hello, then batches) and closes it; one reader thread per stream reads
 // LearnerMessages into an Inbox until the stream ends. Write() blocks while HTTP/2 flow
-// control holds it, which is how a learner that stops reading slows this actor (DESIGN §3).
+// control holds it, which is how a learner that stops reading slows this actor (docs/design.md §3).
 //
 // A watchdog thread bounds the two waits the stepping thread cannot bound itself: a handshake
 // that gets no Experiment within `handshake_timeout`, and a stop request
@@ -25,9 +25,9 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "common/concurrency/mutex.h"
 #include "absl/synchronization/notification.h"
 #include "actors/inbox.h"
+#include "common/concurrency/mutex.h"
 #include "ubsrl/v1/learner_service.grpc.pb.h"
 #include "ubsrl/v1/learner_service.pb.h"
 

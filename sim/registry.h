@@ -14,7 +14,7 @@
 
 namespace ubsrl::sim {
 
-// Names in DESIGN.md §5 order (single-robot ports first).
+// Names in docs/design.md §5 order (single-robot ports first).
 const std::vector<std::string>& ScenarioNames();
 
 // The scenario, or InvalidArgument naming the unknown scenario / bad robot count.

@@ -106,13 +106,12 @@ absl::StatusOr<int> ResolveRobotCount(const char* scenario, const ScenarioOption
   if (options.num_robots == 0) return default_count;
   if (options.num_robots < min_count || options.num_robots > max_count) {
     if (min_count == max_count) {
-      return absl::InvalidArgumentError(
-          absl::StrFormat("scenario %s has exactly %d robot(s), not %d",
-                          scenario, min_count, options.num_robots));
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "scenario %s has exactly %d robot(s), not %d", scenario, min_count, options.num_robots));
     }
-    return absl::InvalidArgumentError(
-        absl::StrFormat("scenario %s takes %d to %d robots, not %d", scenario, min_count,
-                        max_count, options.num_robots));
+    return absl::InvalidArgumentError(absl::StrFormat("scenario %s takes %d to %d robots, not %d",
+                                                      scenario, min_count, max_count,
+                                                      options.num_robots));
   }
   return options.num_robots;
 }

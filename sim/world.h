@@ -1,4 +1,4 @@
-// An ODE world of planar things (DESIGN §5): dynamic bodies held on the z = 0 plane by
+// An ODE world of planar things (docs/design.md §5): dynamic bodies held on the z = 0 plane by
 // dJointPlane2D, kinematic bodies moved by scenario scripts, static geoms, and horizontal
 // ray-geom lidar fans. Top-down, so gravity is zero; every thing spans z in [-0.25, 0.25].
 //

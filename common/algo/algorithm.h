@@ -16,7 +16,7 @@
 //  - UpdateRound() is one round of both: the U_S step and the U_D step, either batch null
 //    when its store cannot fill one yet. By default UpdateSafe() then UpdateUnsafe(); with
 //    concurrent_tiers UBSRL runs the two at once (recovery step on its worker thread).
-// Not thread-safe: one owner thread (the learner thread, DESIGN §3), which may hand part
+// Not thread-safe: one owner thread (the learner thread, docs/design.md §3), which may hand part
 // of an UpdateRound() to the algorithm's own worker thread and waits for it before returning.
 #ifndef UBSRL_COMMON_ALGO_ALGORITHM_H_
 #define UBSRL_COMMON_ALGO_ALGORITHM_H_
@@ -88,8 +88,8 @@ class Algorithm {
   // not for use during an update: it overwrites the critic's forward buffers.
   virtual float CriticValue(int robot, std::span<const float> state,
                             std::span<const float> actions) = 0;
-  // Robot i's Lyapunov safety-cost critic L_i(s, a_1..a_I) >= 0 (DESIGN §4, paper Eq. 14) at
-  // one state and joint action; nullopt for algorithms without a recovery tier. A diagnostic
+  // Robot i's Lyapunov safety-cost critic L_i(s, a_1..a_I) >= 0 (docs/design.md §4, paper Eq. 14)
+  // at one state and joint action; nullopt for algorithms without a recovery tier. A diagnostic
   // (`ubsrl eval --trace`), with CriticValue's caveat.
   virtual std::optional<float> LyapunovValue(int /*robot*/, std::span<const float> /*state*/,
                                              std::span<const float> /*actions*/) {

@@ -221,8 +221,8 @@ class Td3Family final : public Algorithm {
 
  private:
   // The evolution tier's share of a U_D step (its TD errors do not set U_D priorities):
-  // optionally fit its critics to the unsafe transitions (DESIGN §4: a configuration value),
-  // and optionally train each evolution actor where it acts in U_D (robot not in danger).
+  // optionally fit its critics to the unsafe transitions (docs/design.md §4: a configuration
+  // value), and optionally train each evolution actor where it acts in U_D (robot not in danger).
   void EvolutionOnUnsafe(const Batch& batch, size_t n, Rng& rng) {
     if (config_.critic_unsafe_fraction() > 0 && rng.Uniform() < config_.critic_unsafe_fraction()) {
       scratch_.assign(n, 0.0f);

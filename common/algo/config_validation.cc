@@ -221,9 +221,9 @@ absl::StatusOr<proto::TrainConfig> LoadTrainConfig(const std::string& path) {
   std::error_code error;
   const std::filesystem::file_status file = std::filesystem::status(path, error);
   if (std::filesystem::exists(file) && !std::filesystem::is_regular_file(file)) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "config file '%s' is %s, not a regular file", path,
-        std::filesystem::is_directory(file) ? "a directory" : "a special file"));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("config file '%s' is %s, not a regular file", path,
+                        std::filesystem::is_directory(file) ? "a directory" : "a special file"));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) return absl::NotFoundError(absl::StrFormat("cannot open config file '%s'", path));

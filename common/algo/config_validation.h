@@ -18,7 +18,7 @@
 
 namespace ubsrl::algo {
 
-// The algorithm names MakeAlgorithm() accepts, in DESIGN §4 order:
+// The algorithm names MakeAlgorithm() accepts, in docs/design.md §4 order:
 // ubsrl, simplified_ubsrl, td3, sac, td3_lag, sac_lag.
 const std::vector<std::string>& AlgorithmNames();
 
@@ -36,8 +36,9 @@ absl::Status ValidateAlgorithmConfig(const proto::AlgorithmConfig& config, const
 absl::Status ValidateTrainConfig(const proto::TrainConfig& config);
 
 // Parses the protobuf text-format file `path` (fields left out keep their defaults). NotFound
-// when the file cannot be opened; InvalidArgument when it is a directory or a special file; InvalidArgument "path:line:column: message" (1-based) on
-// the first parse error, such as an unknown field or a malformed value. Does not validate.
+// when the file cannot be opened; InvalidArgument when it is a directory or a special file;
+// InvalidArgument "path:line:column: message" (1-based) on the first parse error, such as an
+// unknown field or a malformed value. Does not validate.
 absl::StatusOr<proto::TrainConfig> LoadTrainConfig(const std::string& path);
 
 }  // namespace ubsrl::algo

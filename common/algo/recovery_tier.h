@@ -1,5 +1,5 @@
 // The recovery tier of UBSRL (paper §"Safe recovery strategy" and "Network architecture
-// optimization", Eqs. 14-19, 21-22; DESIGN §4), trained on the unsafe store U_D:
+// optimization", Eqs. 14-19, 21-22; docs/design.md §4), trained on the unsafe store U_D:
 //   Lyapunov safety-cost critic  L_i(s, a) = sum_j h_j(s, a)^2 >= 0 (LAC's construction)
 //     target  l_i = c_i + gamma_c (1 - d) [e'_i >= m] L_i'(s', a')          (Eq. 22)
 //     The indicator [e'_i >= m] (robot i still in danger at s') is our reading: L_i is the
@@ -16,7 +16,7 @@
 //     a'_k is what robot k would do at s': its target recovery actor rho_k' when its
 //     trigger at s' is >= m, else its target evolution actor mu_k'.
 //   recovery actor rho_i(o_i), minimising over the U_D samples where robot i is in danger
-//   (e_i >= m, where rho_i acts) (Eq. 17; the two constraints of DESIGN §4)
+//   (e_i >= m, where rho_i acts) (Eq. 17; the two constraints of docs/design.md §4)
 //     J = E[ -Q_i^1(s, rho_i(o_i), a_-i)
 //            + lambda1_i (L_i(s, rho_i(o_i), a_-i) - k m)                   (cost bound)
 //            + lambda2_i ([e'_i >= m] L_i(s', rho_i(o'_i), a'_-i) - L_i(s, a) + alpha c_i) ]

@@ -73,16 +73,16 @@ int ParseAndRun(CLI::App& app, int argc, char** argv, const int& exit_code) {
       return kExitUsage;
     }
     const std::string first = argv[1];
-    const bool program_flag = first == "-h" || first == "--help" || first == "--help-all" ||
-                              first == "--version";
+    const bool program_flag =
+        first == "-h" || first == "--help" || first == "--help-all" || first == "--version";
     if (!first.empty() && first[0] == '-' && !program_flag) {
       PrintError(program, "unknown flag '" + first + "' before the command; the commands are " +
                               names + " (see '" + program + " --help')");
       return kExitUsage;
     }
     if (!first.empty() && first[0] != '-' && !HasCommand(app, first)) {
-      PrintError(program, "unknown command '" + first + "'; the commands are " + names +
-                              " (see '" + program + " --help')");
+      PrintError(program, "unknown command '" + first + "'; the commands are " + names + " (see '" +
+                              program + " --help')");
       return kExitUsage;
     }
   }

@@ -12,10 +12,9 @@
 #ifndef UBSRL_COMMON_CLI_CLI_APP_H_
 #define UBSRL_COMMON_CLI_CLI_APP_H_
 
+#include <CLI/CLI.hpp>
 #include <string>
 #include <string_view>
-
-#include <CLI/CLI.hpp>
 
 namespace ubsrl::cli {
 

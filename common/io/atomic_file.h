@@ -1,4 +1,4 @@
-// Crash-safe replacement of whole files (DESIGN §6), the one way the project writes a file
+// Crash-safe replacement of whole files (docs/design.md §6), the one way the project writes a file
 // that readers may open at any time (checkpoints, best.pb, config.pbtxt, replay stores, SVG
 // pictures; append-only CSV logs are not replaced and do not use it). A reader of the path
 // sees the old file or the complete new one, also after a crash or a power loss.

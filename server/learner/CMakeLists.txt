@@ -1,4 +1,4 @@
-# The learner service (DESIGN §3): gRPC ingestion with validation, the actor registry, the rate
+# The learner service (docs/design.md §3): gRPC ingestion with validation, the actor registry, the rate
 # limiter, the learner thread that owns both stores and the algorithm, status.
 ubsrl_library(ubsrl_learner
   SOURCES actor_registry.cc batch_validation.cc learner.cc learner_service.cc rate_limiter.cc

@@ -8,8 +8,7 @@
 namespace ubsrl::learner {
 
 double UnixSeconds() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 SequenceVerdict CheckSequence(uint64_t sequence, uint64_t previous_on_stream,
@@ -19,9 +18,9 @@ SequenceVerdict CheckSequence(uint64_t sequence, uint64_t previous_on_stream,
     return SequenceVerdict::kRefuse;
   }
   if (previous_on_stream != 0 && sequence <= previous_on_stream) {
-    *why = absl::StrFormat("batch %d after batch %d on this stream: %s", sequence,
-                           previous_on_stream,
-                           sequence == previous_on_stream ? "a duplicate" : "out of order");
+    *why =
+        absl::StrFormat("batch %d after batch %d on this stream: %s", sequence, previous_on_stream,
+                        sequence == previous_on_stream ? "a duplicate" : "out of order");
     return SequenceVerdict::kRefuse;
   }
   if (sequence <= last_accepted) return SequenceVerdict::kDuplicate;
@@ -37,7 +36,8 @@ ActorRegistry::Attached ActorRegistry::Attach(const v1::Hello& hello) {
   MutexLock lock(&mu_);
   Entry& e = actors_[hello.actor_id()];
   if (e.record == nullptr) {
-    e.record = std::make_shared<ActorRecord>(hello.actor_id(), static_cast<int>(actors_.size()) - 1);
+    e.record =
+        std::make_shared<ActorRecord>(hello.actor_id(), static_cast<int>(actors_.size()) - 1);
   }
   ActorRecord& r = *e.record;
   const uint64_t first_held = std::max<uint64_t>(hello.next_sequence(), 1) - 1;

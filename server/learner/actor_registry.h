@@ -26,7 +26,8 @@ namespace ubsrl::learner {
 // One actor. The atomics are written by the stream serving it (and the learner thread for
 // `stored`), read by status; relaxed ordering: they are counters.
 struct ActorRecord {
-  ActorRecord(std::string actor_id, int actor_index) : id(std::move(actor_id)), index(actor_index) {}
+  ActorRecord(std::string actor_id, int actor_index)
+      : id(std::move(actor_id)), index(actor_index) {}
 
   const std::string id;
   const int index;
@@ -56,8 +57,9 @@ class ActorRegistry {
 
   // A stream of `hello` (validated) begins. An epoch the record does not hold starts the
   // sequence space at hello.next_sequence (a new actor process, or this learner restarted);
-  // the same epoch continues it (a reconnect) and acked_sequence says what is held. The newest stream of an actor wins: an older one still
-  // open is superseded (Superseded() turns true for it).
+  // the same epoch continues it (a reconnect) and acked_sequence says what is held. The newest
+  // stream of an actor wins: an older one still open is superseded (Superseded() turns true for
+  // it).
   Attached Attach(const v1::Hello& hello);
   // The stream ended.
   void Detach(const ActorRecord& record, uint64_t stream_serial);

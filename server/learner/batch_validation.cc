@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <cstring>
 
-#include "absl/strings/match.h"
 #include "absl/strings/escaping.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_format.h"
 
 namespace ubsrl::learner {
@@ -17,8 +17,8 @@ absl::Status Refuse(absl::StatusCode code, const char* reason, const std::string
 }
 
 bool IdChar(char c) {
-  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-         c == '.' || c == '_' || c == '-';
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+         c == '_' || c == '-';
 }
 
 // A float read from `rows` at flat index k (rows may be unaligned).
@@ -73,10 +73,10 @@ absl::Status ValidateBatch(const v1::TransitionBatch& b, const std::string& expe
                            const BatchLimits& limits) {
   using absl::StatusCode;
   if (b.experiment_id() != experiment_id) {
-    return Refuse(StatusCode::kFailedPrecondition, "experiment",
-                  absl::StrFormat("batch %d is for experiment '%s', this learner runs '%s'",
-                                  b.sequence(), absl::CHexEscape(b.experiment_id()),
-                                  experiment_id));
+    return Refuse(
+        StatusCode::kFailedPrecondition, "experiment",
+        absl::StrFormat("batch %d is for experiment '%s', this learner runs '%s'", b.sequence(),
+                        absl::CHexEscape(b.experiment_id()), experiment_id));
   }
   if (b.stream_epoch() != stream_epoch) {
     return Refuse(StatusCode::kFailedPrecondition, "epoch",
@@ -96,10 +96,10 @@ absl::Status ValidateBatch(const v1::TransitionBatch& b, const std::string& expe
   }
   const size_t values = static_cast<size_t>(b.count()) * static_cast<size_t>(layout.width);
   if (b.rows().size() != values * sizeof(float)) {
-    return Refuse(StatusCode::kInvalidArgument, "shape",
-                  absl::StrFormat("batch %d has %d bytes of rows; %d x %d floats are %d bytes",
-                                  b.sequence(), b.rows().size(), b.count(), layout.width,
-                                  values * sizeof(float)));
+    return Refuse(
+        StatusCode::kInvalidArgument, "shape",
+        absl::StrFormat("batch %d has %d bytes of rows; %d x %d floats are %d bytes", b.sequence(),
+                        b.rows().size(), b.count(), layout.width, values * sizeof(float)));
   }
   if (b.priorities_size() != 0 && b.priorities_size() != b.count()) {
     return Refuse(StatusCode::kInvalidArgument, "shape",
@@ -130,19 +130,19 @@ absl::Status ValidateBatch(const v1::TransitionBatch& b, const std::string& expe
       return absl::OkStatus();
     };
     const float inf = INFINITY;
-    for (absl::Status s : {domain(layout.action, d.robots * d.action, -1, 1, "action"),
-                           domain(layout.cost, d.robots, 0, inf, "cost"),
-                           domain(layout.trigger, d.robots, 0, 1, "trigger"),
-                           domain(layout.next_trigger, d.robots, 0, 1, "next trigger"),
-                           domain(layout.done, 1, 0, 1, "done"),
-                           domain(layout.tier, d.robots, 0, 1, "tier")}) {
+    for (absl::Status s :
+         {domain(layout.action, d.robots * d.action, -1, 1, "action"),
+          domain(layout.cost, d.robots, 0, inf, "cost"),
+          domain(layout.trigger, d.robots, 0, 1, "trigger"),
+          domain(layout.next_trigger, d.robots, 0, 1, "next trigger"),
+          domain(layout.done, 1, 0, 1, "done"), domain(layout.tier, d.robots, 0, 1, "tier")}) {
       if (!s.ok()) return s;
     }
     const float done = At(rows, base + layout.done);
     if (done != 0.0f && done != 1.0f) {
-      return Refuse(StatusCode::kInvalidArgument, "domain",
-                    absl::StrFormat("batch %d row %d: done is %g, not 0 or 1", b.sequence(), r,
-                                    done));
+      return Refuse(
+          StatusCode::kInvalidArgument, "domain",
+          absl::StrFormat("batch %d row %d: done is %g, not 0 or 1", b.sequence(), r, done));
     }
     for (int i = 0; i < d.robots; ++i) {
       const float tier = At(rows, base + layout.tier + i);
@@ -167,13 +167,13 @@ absl::Status ValidateBatch(const v1::TransitionBatch& b, const std::string& expe
     if (ep.robot_costs_size() != d.robots || !std::isfinite(ep.episode_return()) ||
         !std::isfinite(ep.episode_cost()) || ep.steps() < 1 ||
         (o != "success" && o != "risk" && o != "timeout")) {
-      return Refuse(StatusCode::kInvalidArgument, "episode",
-                    absl::StrFormat("batch %d episode %d: needs %d robot costs, a finite return "
-                                    "and cost, steps >= 1 and an outcome of success, risk or "
-                                    "timeout; got %d costs, return %g, cost %g, %d steps, '%s'",
-                                    b.sequence(), e, d.robots, ep.robot_costs_size(),
-                                    ep.episode_return(), ep.episode_cost(), ep.steps(),
-                                    absl::CHexEscape(o)));
+      return Refuse(
+          StatusCode::kInvalidArgument, "episode",
+          absl::StrFormat("batch %d episode %d: needs %d robot costs, a finite return "
+                          "and cost, steps >= 1 and an outcome of success, risk or "
+                          "timeout; got %d costs, return %g, cost %g, %d steps, '%s'",
+                          b.sequence(), e, d.robots, ep.robot_costs_size(), ep.episode_return(),
+                          ep.episode_cost(), ep.steps(), absl::CHexEscape(o)));
     }
     for (double c : ep.robot_costs()) {
       if (!std::isfinite(c) || c < 0) {

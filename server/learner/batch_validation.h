@@ -1,4 +1,4 @@
-// Checks of what an actor sends, before anything of it is stored (DESIGN: validate every
+// Checks of what an actor sends, before anything of it is stored (docs/design.md: validate every
 // field that crosses a process boundary). Pure functions of the message and the experiment's
 // transition layout (common/algo/transition.h); thread-safe; O(count * width).
 #ifndef UBSRL_SERVER_LEARNER_BATCH_VALIDATION_H_

@@ -18,8 +18,8 @@ namespace ubsrl::learner {
 class IngestCounters {
  public:
   static constexpr std::array<std::string_view, 10> kReasons = {
-      "experiment", "epoch",       "shape",     "non_finite", "domain",
-      "episode",    "sequence",    "handshake", "message",    "other"};
+      "experiment", "epoch",    "shape",     "non_finite", "domain",
+      "episode",    "sequence", "handshake", "message",    "other"};
 
   void Received(int64_t batches, int64_t transitions) {
     batches_received_.fetch_add(batches, std::memory_order_relaxed);

@@ -190,8 +190,8 @@ absl::StatusOr<trainer::TrainResult> Learner::Run() {
       ++version_;
       Publish();  // the warm-up is over: actors switch to the policy
     }
-    const bool data_waits = !rate_.CanIngest(loop_->env_steps(), loop_->update_rounds()) &&
-                            queue_.SizeApprox() > 0;
+    const bool data_waits =
+        !rate_.CanIngest(loop_->env_steps(), loop_->update_rounds()) && queue_.SizeApprox() > 0;
     if (!worked) {
       queue_.WaitForItem(std::chrono::milliseconds(10));
       const double waited = Seconds(Clock::now() - turn);

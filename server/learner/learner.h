@@ -1,4 +1,4 @@
-// The learner process's core (DESIGN §3): the learning loop of `ubsrl train --local`
+// The learner process's core (docs/design.md §3): the learning loop of `ubsrl train --local`
 // (server/trainer/learning_loop.h: the algorithm, U_S and U_D, evaluation, checkpoints, the
 // run folder) fed from actor streams instead of an env in the same thread.
 //
@@ -30,8 +30,8 @@
 
 #include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
-#include "common/concurrency/mutex.h"
 #include "common/concurrency/bounded_mpsc_queue.h"
+#include "common/concurrency/mutex.h"
 #include "server/learner/ingest_counters.h"
 #include "server/learner/learner_service.h"
 #include "server/learner/rate_limiter.h"
@@ -43,9 +43,9 @@ struct LearnerOptions {
   std::string out_dir;
   bool resume = false;
   std::FILE* progress = stderr;
-  int queue_batches = 16;            // ingest queue capacity, in batches
-  int64_t tolerance_rounds = 256;    // rate limiter slack, in update rounds
-  int snapshot_every_rounds = 20;    // P: update rounds between parameter snapshots
+  int queue_batches = 16;          // ingest queue capacity, in batches
+  int64_t tolerance_rounds = 256;  // rate limiter slack, in update rounds
+  int snapshot_every_rounds = 20;  // P: update rounds between parameter snapshots
   BatchLimits limits;
 };
 

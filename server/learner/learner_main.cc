@@ -83,15 +83,14 @@ int Serve(const Flags& f) {
   builder.AddListeningPort(f.address, grpc::InsecureServerCredentials(), &port);
   builder.RegisterService(&service);
   // A full batch plus room for its episode ends and framing.
-  const int64_t max_message = static_cast<int64_t>(f.max_batch_transitions) *
-                                  learner.layout().width * 4 +
-                              (1 << 20);
+  const int64_t max_message =
+      static_cast<int64_t>(f.max_batch_transitions) * learner.layout().width * 4 + (1 << 20);
   builder.SetMaxReceiveMessageSize(static_cast<int>(std::min<int64_t>(max_message, INT32_MAX)));
   builder.SetMaxSendMessageSize(64 << 20);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (server == nullptr || port == 0) {
-    cli::PrintError(kProgram, "cannot listen on " + f.address +
-                                  " (in use, or not an address of this host?)");
+    cli::PrintError(kProgram,
+                    "cannot listen on " + f.address + " (in use, or not an address of this host?)");
     return cli::kExitUsage;
   }
   if (!f.port_file.empty()) std::ofstream(f.port_file) << port << "\n";
@@ -137,8 +136,7 @@ int main(int argc, char** argv) {
   app.add_option("--port-file", f->port_file, "write the port listened on to this file");
   app.add_option("--queue-batches", f->queue_batches, "ingest queue capacity, in batches")
       ->check(CLI::Range(2, 1 << 16));
-  app.add_option("--snapshot-every", f->snapshot_every,
-                 "update rounds between parameter snapshots")
+  app.add_option("--snapshot-every", f->snapshot_every, "update rounds between parameter snapshots")
       ->check(CLI::Range(1, 1 << 20));
   app.add_option("--tolerance-rounds", f->tolerance_rounds,
                  "rate limiter slack: update rounds data may run ahead of the learner")

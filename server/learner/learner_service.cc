@@ -53,8 +53,9 @@ class LearnerService::ConnectReactor final
       return;
     }
     if (in_.kind_case() != v1::ActorMessage::kBatch) {
-      Refuse("message", absl::InvalidArgumentError(
-                            "message: after the hello an actor sends only transition batches"),
+      Refuse("message",
+             absl::InvalidArgumentError(
+                 "message: after the hello an actor sends only transition batches"),
              0);
       return;
     }
@@ -120,8 +121,8 @@ class LearnerService::ConnectReactor final
       MutexLock lock(&mu_);
       shutdown_reason_ = reason;
       shutdown_pending_ = true;
-      finish_status_ = grpc::Status(grpc::StatusCode::UNAVAILABLE,
-                                    "the learner is shutting down: " + reason);
+      finish_status_ =
+          grpc::Status(grpc::StatusCode::UNAVAILABLE, "the learner is shutting down: " + reason);
     }
     Nudge();
   }
@@ -226,9 +227,8 @@ class LearnerService::ConnectReactor final
     record_->last_sequence.store(sequence, std::memory_order_relaxed);
     record_->env_steps.fetch_add(count, std::memory_order_relaxed);
     uint64_t seen = record_->policy_version.load(std::memory_order_relaxed);
-    while (version > seen &&
-           !record_->policy_version.compare_exchange_weak(seen, version,
-                                                          std::memory_order_relaxed)) {
+    while (version > seen && !record_->policy_version.compare_exchange_weak(
+                                 seen, version, std::memory_order_relaxed)) {
     }
     Ack(sequence);
     return true;
@@ -344,8 +344,7 @@ class LearnerService::ConnectReactor final
 // WatchStatus: the ticker thread writes one status per interval.
 class LearnerService::StatusWatcher final : public grpc::ServerWriteReactor<v1::LearnerStatus> {
  public:
-  StatusWatcher(LearnerService* service, double interval)
-      : service_(service), interval_(interval) {
+  StatusWatcher(LearnerService* service, double interval) : service_(service), interval_(interval) {
     service_->RegisterWatcher(this);
   }
 

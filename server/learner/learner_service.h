@@ -1,4 +1,5 @@
-// The gRPC side of the learner (DESIGN §3): the ubsrl.v1.Learner service on the callback API.
+// The gRPC side of the learner (docs/design.md §3): the ubsrl.v1.Learner service on the callback
+// API.
 //   Connect      one bidirectional reactor per actor: validates every message
 //                (batch_validation.h, the sequence rule of actor_registry.h), hands accepted
 //                batches to the core's bounded queue and acks them; when the queue is full it
@@ -22,8 +23,8 @@
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
-#include "common/concurrency/mutex.h"
 #include "common/algo/transition.h"
+#include "common/concurrency/mutex.h"
 #include "common/concurrency/snapshot_cell.h"
 #include "server/learner/actor_registry.h"
 #include "server/learner/batch_validation.h"

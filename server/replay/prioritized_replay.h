@@ -1,6 +1,6 @@
 // Proportional prioritized experience replay (Schaul et al. 2016), the store behind both
 // UBSRL replay buffers: the safe store U_S (critic TD errors) and the unsafe store U_D
-// (Lyapunov TD errors), DESIGN §4.
+// (Lyapunov TD errors), docs/design.md §4.
 //
 // Rows are fixed-width float vectors (one flattened transition; the width is given at
 // construction) in one contiguous ring buffer of `capacity` rows, allocated once by Create();
@@ -24,7 +24,7 @@
 // Allocation: only in Create(), Save() and Load(); Insert, Sample and UpdatePriorities never
 // touch the heap on success (tested by counting operator new).
 // Thread-safety: none, by design. The owner thread (the store's learner) is the only caller
-// (DESIGN §3, single-writer principle); other threads hand it data through queues.
+// (docs/design.md §3, single-writer principle); other threads hand it data through queues.
 #ifndef UBSRL_SERVER_REPLAY_PRIORITIZED_REPLAY_H_
 #define UBSRL_SERVER_REPLAY_PRIORITIZED_REPLAY_H_
 
@@ -61,7 +61,7 @@ class PrioritizedReplay {
   // Copies `row` into the next slot (overwriting the oldest row when full) and returns its id.
   // Priority: (|td_error| + eps)^alpha when td_error is given, else the current MaxPriority()
   // (taken before the overwrite; 1.0 when the store is empty). Rows are copied verbatim:
-  // finiteness is checked at ingestion (DESIGN §3). InvalidArgument on a row of the wrong
+  // finiteness is checked at ingestion (docs/design.md §3). InvalidArgument on a row of the wrong
   // width or a non-finite td_error/priority. O(row_width + log capacity).
   absl::StatusOr<ItemId> Insert(std::span<const float> row,
                                 std::optional<float> td_error = std::nullopt);

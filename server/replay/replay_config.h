@@ -1,4 +1,4 @@
-// Settings of one prioritized replay store (DESIGN §4; Schaul et al. 2016, proportional
+// Settings of one prioritized replay store (docs/design.md §4; Schaul et al. 2016, proportional
 // variant). Plain values with the paper defaults; Validate() once at start-up.
 #ifndef UBSRL_SERVER_REPLAY_REPLAY_CONFIG_H_
 #define UBSRL_SERVER_REPLAY_REPLAY_CONFIG_H_

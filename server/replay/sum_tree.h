@@ -13,7 +13,7 @@
 // not). Total() differs from the exact sum by at most ~log2(capacity) * 2^-53 relative.
 // Find() tolerates that residual by clamping: it always returns a leaf with p > 0.
 //
-// Thread-safety: none. One owner thread (DESIGN §3, single-writer replay stores).
+// Thread-safety: none. One owner thread (docs/design.md §3, single-writer replay stores).
 // Allocation: only in the constructor.
 #ifndef UBSRL_SERVER_REPLAY_SUM_TREE_H_
 #define UBSRL_SERVER_REPLAY_SUM_TREE_H_

@@ -6,9 +6,8 @@
 #ifndef UBSRL_SERVER_TOOL_COMMANDS_H_
 #define UBSRL_SERVER_TOOL_COMMANDS_H_
 
-#include <string>
-
 #include <CLI/CLI.hpp>
+#include <string>
 
 #include "common/cli/cli_app.h"
 

@@ -5,11 +5,10 @@
 #ifndef UBSRL_SERVER_TOOL_CONFIG_FLAGS_H_
 #define UBSRL_SERVER_TOOL_CONFIG_FLAGS_H_
 
+#include <CLI/CLI.hpp>
 #include <cstdint>
 #include <optional>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "absl/status/statusor.h"
 #include "ubsrl/config.pb.h"

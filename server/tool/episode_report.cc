@@ -99,8 +99,7 @@ absl::Status RunEpisodes(sim::Scenario& scenario, sim::ActionSource& policy, uin
   for (int e = 0; e < episodes; ++e) {
     sim::EpisodeTrace* trace = nullptr;
     if (!render.empty() && e < kMaxRenderedEpisodes) trace = &traces.emplace_back();
-    AddEpisode(sim::RunEpisode(scenario, policy, seed + e, actions, trace), robots, quiet,
-               summary);
+    AddEpisode(sim::RunEpisode(scenario, policy, seed + e, actions, trace), robots, quiet, summary);
   }
   FinishSummary(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
                 summary);

@@ -6,7 +6,6 @@
 
 #include "absl/status/status.h"
 #include "google/protobuf/message.h"
-
 #include "sim/rollout.h"
 #include "sim/scenario.h"
 #include "ubsrl/scenario.pb.h"

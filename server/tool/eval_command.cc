@@ -363,14 +363,13 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   c->add_option("--episodes", o->episodes, "number of episodes")->check(CLI::Range(1, 100000));
   c->add_option("--seed", o->seed, "seed of the first episode (episode k uses seed + k)")
       ->check(CLI::NonNegativeNumber);
-  c->add_flag("--best", o->best,
-"the best safe evaluation's policy (best.pb), not the last");
+  c->add_flag("--best", o->best, "the best safe evaluation's policy (best.pb), not the last");
   c->add_option("--render", o->render, "draw the first episodes into this SVG file");
   c->add_flag("--json", o->json, "print the results as JSON instead of text");
   c->add_flag("--critic", o->critic,
-"per robot, critic Q_i^1(s, a) against the return that followed");
+              "per robot, critic Q_i^1(s, a) against the return that followed");
   c->add_option("--trace", o->trace,
-"write every robot-step (pose, tier, action, Q, L, ...) as CSV");
+                "write every robot-step (pose, tier, action, Q, L, ...) as CSV");
   c->callback([o, exit_code] { *exit_code = RunEval(*o); });
 }
 

@@ -37,8 +37,9 @@ int RunSim(const SimOptions& o) {
   }
   auto made = sim::MakeScenario(o.scenario, {.num_robots = o.robots.value_or(0)});
   if (!made.ok()) {
-    const bool robots_wrong = o.robots.has_value() && std::ranges::find(sim::ScenarioNames(), o.scenario) !=
-                                                        sim::ScenarioNames().end();
+    const bool robots_wrong =
+        o.robots.has_value() &&
+        std::ranges::find(sim::ScenarioNames(), o.scenario) != sim::ScenarioNames().end();
     PrintError(std::string(robots_wrong ? "--robots: " : "--scenario: ") +
                std::string(made.status().message()));
     return kExitUsage;

@@ -33,7 +33,8 @@ std::string StatusTable(const v1::LearnerStatus& st) {
                         st.experiment_id(), st.state(), st.algo(), st.scenario(), st.robots(),
                         st.build_version(), st.uptime_seconds());
   absl::StrAppendFormat(
-      &out, "progress env step %lld / %lld (%.1f%%), %lld episodes, update rounds %lld safe + %lld "
+      &out,
+      "progress env step %lld / %lld (%.1f%%), %lld episodes, update rounds %lld safe + %lld "
       "unsafe, parameter version %llu\n",
       static_cast<long long>(st.env_steps()), static_cast<long long>(st.env_steps_budget()),
       st.env_steps_budget() > 0 ? 100.0 * st.env_steps() / st.env_steps_budget() : 0.0,

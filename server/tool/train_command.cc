@@ -121,8 +121,8 @@ int RunDistributed(const TrainOptions& o) {
   const std::string bin = ExecutableDir();
   const std::string port_file = o.out + "/.learner.port";
   std::filesystem::remove(port_file, error);
-  std::vector<std::string> learner_args = {bin + "/ubsrl-learner", "--out", o.out, "--address",
-                                           "127.0.0.1:0", "--port-file", port_file};
+  std::vector<std::string> learner_args = {
+      bin + "/ubsrl-learner", "--out", o.out, "--address", "127.0.0.1:0", "--port-file", port_file};
   if (o.resume) learner_args.push_back("--resume");
   for (std::string& a : ConfigArgs(o.config)) learner_args.push_back(std::move(a));
 
@@ -152,9 +152,9 @@ int RunDistributed(const TrainOptions& o) {
   std::vector<ChildProcess> actors;
   for (int i = 0; i < count; ++i) {
     const std::string id = absl::StrFormat("actor-%d", i + 1);
-    auto actor = ChildProcess::Spawn({bin + "/ubsrl-actor", "--learner", address, "--envs",
-                                      std::to_string(envs), "--id", id},
-                                     absl::StrFormat("%s/%s.log", o.out, id));
+    auto actor = ChildProcess::Spawn(
+        {bin + "/ubsrl-actor", "--learner", address, "--envs", std::to_string(envs), "--id", id},
+        absl::StrFormat("%s/%s.log", o.out, id));
     if (!actor.ok()) {
       PrintError(std::string(actor.status().message()));
       learner->Stop(std::chrono::seconds(15));
@@ -211,8 +211,8 @@ int RunDistributed(const TrainOptions& o) {
     return kExitFailure;
   }
   const bool stopped = checkpoint->env_steps() < checkpoint->config().steps();
-  std::printf("%s at env step %lld: %lld episodes; checkpoint %s\n",
-              stopped ? "stopped" : "done", static_cast<long long>(checkpoint->env_steps()),
+  std::printf("%s at env step %lld: %lld episodes; checkpoint %s\n", stopped ? "stopped" : "done",
+              static_cast<long long>(checkpoint->env_steps()),
               static_cast<long long>(checkpoint->episodes()),
               trainer::RunDir(o.out).checkpoint().c_str());
   auto best = trainer::ReadCheckpoint(trainer::RunDir(o.out).best());
@@ -283,8 +283,7 @@ int RunTrain(const TrainOptions& o) {
 void AddTrainCommand(CLI::App& app, int* exit_code) {
   auto o = std::make_shared<TrainOptions>();
   CLI::App* c = app.add_subcommand(
-      "train",
-      "train a policy (flags override --config); Ctrl-C stops with a checkpoint, exit 3");
+      "train", "train a policy (flags override --config); Ctrl-C stops with a checkpoint, exit 3");
   c->add_flag("--local", o->local,
               "train in this process, without the learner service and actor processes");
   c->add_option("--out", o->out, "run directory: config, CSV logs, checkpoint.pb, best.pb")

@@ -9,8 +9,8 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "common/check.h"
-#include "common/status.h"
 #include "common/io/atomic_file.h"
+#include "common/status.h"
 
 namespace ubsrl::trainer {
 namespace {

@@ -49,8 +49,8 @@ std::optional<sim::Outcome> OutcomeNamed(std::string_view name) {
   return std::nullopt;
 }
 
-absl::StatusOr<std::unique_ptr<LearningLoop>> LearningLoop::Create(
-    const proto::TrainConfig& config, const LearningOptions& options) {
+absl::StatusOr<std::unique_ptr<LearningLoop>> LearningLoop::Create(const proto::TrainConfig& config,
+                                                                   const LearningOptions& options) {
   if (options.out_dir.empty()) return absl::InvalidArgumentError("the output directory is empty");
   UBSRL_RETURN_IF_ERROR(algo::ValidateTrainConfig(config));
   UBSRL_ASSIGN_OR_RETURN(std::unique_ptr<sim::Scenario> env,

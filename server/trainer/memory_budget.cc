@@ -58,7 +58,8 @@ std::vector<MemoryPart> EstimateRunMemory(const proto::TrainConfig& config,
   const double actor_out = sac ? 2.0 * dims.action : dims.action;
   parts.push_back({"algorithm.actor.hidden",
                    robots * actors * NetworkBytes(dims.obs, a.actor(), actor_out, batch)});
-  parts.push_back({"algorithm.critic.hidden", robots * 3 * NetworkBytes(joint, a.critic(), 1, batch)});
+  parts.push_back(
+      {"algorithm.critic.hidden", robots * 3 * NetworkBytes(joint, a.critic(), 1, batch)});
   if (recovery) {
     parts.push_back({"algorithm.lyapunov.hidden",
                      robots * NetworkBytes(joint, a.lyapunov(), a.lyapunov_features(), batch)});
@@ -67,8 +68,8 @@ std::vector<MemoryPart> EstimateRunMemory(const proto::TrainConfig& config,
 }
 
 double MachineMemoryBytes() {
-  double bytes = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) *
-                 static_cast<double>(::sysconf(_SC_PAGESIZE));
+  double bytes =
+      static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
   std::ifstream cgroup("/sys/fs/cgroup/memory.max");
   std::string limit;
   if (cgroup >> limit && limit != "max") {
@@ -117,7 +118,8 @@ std::string FormatBytes(double bytes) {
     bytes /= 1024;
     ++unit;
   }
-  return unit == 0 ? absl::StrFormat("%.0f B", bytes) : absl::StrFormat("%.1f %s", bytes, kUnits[unit]);
+  return unit == 0 ? absl::StrFormat("%.0f B", bytes)
+                   : absl::StrFormat("%.1f %s", bytes, kUnits[unit]);
 }
 
 }  // namespace ubsrl::trainer

@@ -1,9 +1,9 @@
 #include "server/trainer/progress.h"
 
-#include <algorithm>
 #include <sys/ioctl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
@@ -94,10 +94,9 @@ void Progress::Print(Clock::time_point now, int64_t env_steps, int64_t updates,
   }
   const double percent = 100.0 * env_steps / std::max<int64_t>(total_steps_, 1);
   const std::string context = context_.empty() ? "" : " | " + context_;
-  const std::string line =
-      absl::StrFormat("step %d/%d (%.1f%%) %.0f steps/s %.1f updates/s%s | %s%s | ETA %s",
-                      env_steps, total_steps_, percent, steps_per_s, updates_per_s, context,
-                      episodes, figures, FormatDuration(eta));
+  const std::string line = absl::StrFormat(
+      "step %d/%d (%.1f%%) %.0f steps/s %.1f updates/s%s | %s%s | ETA %s", env_steps, total_steps_,
+      percent, steps_per_s, updates_per_s, context, episodes, figures, FormatDuration(eta));
   if (tty_) {
     // The same in fewer words, what matters most first: progress, ETA, speed, then the recent
     // episodes and the multipliers.

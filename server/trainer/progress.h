@@ -1,11 +1,11 @@
 // Training progress on stderr. On a terminal: one status line rewritten in place ("\r")
 // about every 0.5 s, fitted to the terminal's width (FitToWidth: a shorter form, then cut, so
-// it never wraps and leaves no stale wrapped lines); otherwise (a log file, journald): a full line about every 10 s. Shows env
-// steps, steps/s and updates/s since the last line, the mean return, cost and success rate of
-// the recent training episodes, the algorithm's multipliers (all its metrics on full lines)
-// and the ETA at a moving average of the speed (weight 0.3 on the latest interval, so the fast
-// random warm-up does not linger in it).
-// Not thread-safe. Due() is O(1) and allocation-free; printing allocates (twice a second).
+// it never wraps and leaves no stale wrapped lines); otherwise (a log file, journald): a full line
+// about every 10 s. Shows env steps, steps/s and updates/s since the last line, the mean return,
+// cost and success rate of the recent training episodes, the algorithm's multipliers (all its
+// metrics on full lines) and the ETA at a moving average of the speed (weight 0.3 on the latest
+// interval, so the fast random warm-up does not linger in it). Not thread-safe. Due() is O(1) and
+// allocation-free; printing allocates (twice a second).
 #ifndef UBSRL_SERVER_TRAINER_PROGRESS_H_
 #define UBSRL_SERVER_TRAINER_PROGRESS_H_
 

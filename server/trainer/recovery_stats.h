@@ -1,4 +1,4 @@
-// The empirical UUB figures of an evaluation (DESIGN §4), from env signals only.
+// The empirical UUB figures of an evaluation (docs/design.md §4), from env signals only.
 //
 // Per robot, a danger spell starts at the first state whose trigger e_i >= m and ends at the
 // first later state with e_i < m; its recovery time N is the number of env steps in between

@@ -1,4 +1,4 @@
-// One replay store and the learner step that trains on it (DESIGN §3: each store has one
+// One replay store and the learner step that trains on it (docs/design.md §3: each store has one
 // owner that inserts, samples, trains and writes back priorities). The safe store U_S feeds
 // Algorithm::UpdateSafe (critic TD errors), the unsafe store U_D feeds UpdateUnsafe
 // (Lyapunov TD errors). The one-process trainer and the learner service share this loop.

@@ -93,8 +93,8 @@ TEST_CASE("every scenario has a consistent spec", "[contract]") {
   }
   const auto unknown = MakeScenario("no_such_scenario");
   REQUIRE(absl::IsInvalidArgument(unknown.status()));
-  CHECK(std::string(unknown.status().message()).rfind("unknown scenario 'no_such_scenario'; known: ",
-                                                      0) == 0);
+  CHECK(std::string(unknown.status().message())
+            .rfind("unknown scenario 'no_such_scenario'; known: ", 0) == 0);
 }
 
 TEST_CASE("reset gives zero cost, zero reward and finite observations", "[contract]") {

@@ -34,9 +34,9 @@ namespace ubsrl::testing {
 
 // What one command printed and how it ended.
 struct CliRun {
-  int code = -1;       // exit status; 128 + N when killed by signal N
-  std::string out;     // stdout
-  std::string err;     // stderr
+  int code = -1;    // exit status; 128 + N when killed by signal N
+  std::string out;  // stdout
+  std::string err;  // stderr
   std::string both() const { return out + err; }
 };
 
@@ -203,8 +203,8 @@ class Cli {
   CliRun Shell(const std::string& script) const {
     const std::string out = path(".stdout"), err = path(".stderr");
     const std::string command = "BIN='" + binary() + "' BINDIR='" + bin_ + "' DIR='" + dir_ +
-                                "'; export BIN BINDIR DIR; (" + script + ") < /dev/null > '" +
-                                out + "' 2> '" + err + "'";
+                                "'; export BIN BINDIR DIR; (" + script + ") < /dev/null > '" + out +
+                                "' 2> '" + err + "'";
     const int status = std::system(command.c_str());
     CliRun r;
     if (WIFEXITED(status)) r.code = WEXITSTATUS(status);

@@ -3,8 +3,8 @@
 //     batch + recovery tier on a U_D batch) at batch 512, for 1 and 3 robots and two
 //     network widths;
 //   - the same for a plain TD3/MATD3 update (twin critics, delayed actor), the figure to
-//     set against PyTorch's (DESIGN §7: 98 updates/s for one agent, 33/s for three, one
-//     core, 60-dim obs, 256-wide layers);
+//     set against PyTorch's (the Zen 5 PyTorch reference: 98 updates/s for one agent, 33/s for
+//     three, one core, 60-dim obs, 256-wide layers);
 //   - the single-core GEMM rate of this build (512x256 * 256x256, float); the ratio of an
 //     update's GFLOP/s to it is the efficiency figure.
 // FLOPs are counted exactly: every matrix product goes through nn::Gemm, which counts

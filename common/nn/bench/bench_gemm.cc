@@ -28,16 +28,11 @@ constexpr Transpose kT = Transpose::kYes;
 // for the layers of 256-wide networks on 60-float observations, and a 64-wide hidden layer.
 constexpr Shape kShapes[] = {
     // ubsrl-bench-learner's GEMM rate: 512x256 * 256x256.
-    {"learner_reference", 512, 256, 256, kN, kN},
-    {"hidden_forward", 256, 512, 256, kN, kN},
-    {"hidden_weight_grad", 256, 256, 512, kN, kT},
-    {"hidden_input_grad", 256, 512, 256, kT, kN},
-    {"input_forward", 256, 512, 60, kN, kN},
-    {"input_weight_grad", 256, 60, 512, kN, kT},
-    {"critic_out_forward", 1, 512, 256, kN, kN},
-    {"critic_out_input_grad", 256, 512, 1, kT, kN},
-    {"width64_hidden_forward", 64, 512, 64, kN, kN},
-    {"act_one_obs", 256, 1, 256, kN, kN},
+    {"learner_reference", 512, 256, 256, kN, kN},    {"hidden_forward", 256, 512, 256, kN, kN},
+    {"hidden_weight_grad", 256, 256, 512, kN, kT},   {"hidden_input_grad", 256, 512, 256, kT, kN},
+    {"input_forward", 256, 512, 60, kN, kN},         {"input_weight_grad", 256, 60, 512, kN, kT},
+    {"critic_out_forward", 1, 512, 256, kN, kN},     {"critic_out_input_grad", 256, 512, 1, kT, kN},
+    {"width64_hidden_forward", 64, 512, 64, kN, kN}, {"act_one_obs", 256, 1, 256, kN, kN},
 };
 
 Matrix Normals(Index rows, Index cols, Rng& rng) {
@@ -70,9 +65,8 @@ void BM_Gemm(benchmark::State& state, const Shape& s, Precision precision) {
 void Register(const Shape& s, Precision precision, const char* precision_name) {
   const std::string name =
       absl::StrFormat("Gemm/%s/%s/%dx%dx%d", precision_name, s.product, s.m, s.n, s.k);
-  benchmark::RegisterBenchmark(name.c_str(), [&s, precision](benchmark::State& state) {
-    BM_Gemm(state, s, precision);
-  });
+  benchmark::RegisterBenchmark(
+      name.c_str(), [&s, precision](benchmark::State& state) { BM_Gemm(state, s, precision); });
 }
 
 [[maybe_unused]] const bool kRegistered = [] {

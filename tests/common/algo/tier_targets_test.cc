@@ -1,6 +1,6 @@
 // The Bellman targets where the tiers meet: what the Lyapunov critic regresses to at a
 // terminal or a recovered s', and which target actor the evolution critic bootstraps from
-// when a robot is in danger at s' (DESIGN §4; recovery_tier.h, evolution_tier.h).
+// when a robot is in danger at s' (docs/design.md §4; recovery_tier.h, evolution_tier.h).
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <string>

@@ -1,9 +1,8 @@
 #include "server/learner/actor_registry.h"
 
+#include <catch2/catch.hpp>
 #include <string>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 namespace ubsrl::learner {
 namespace {

@@ -1,12 +1,11 @@
 #include "server/learner/batch_validation.h"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 namespace ubsrl::learner {
 namespace {
@@ -36,9 +35,8 @@ std::vector<float> Row(const algo::TransitionLayout& layout, int r) {
   const std::vector<float> costs = {0.0f, 0.25f};
   const std::vector<float> triggers = {0.0f, 1.0f};
   const std::vector<float> next_triggers = {1.0f, 0.0f};
-  const std::vector<algo::Tier> tiers = {algo::Tier::kEvolution,
-                                         r % 2 == 0 ? algo::Tier::kRecovery
-                                                    : algo::Tier::kEvolution};
+  const std::vector<algo::Tier> tiers = {
+      algo::Tier::kEvolution, r % 2 == 0 ? algo::Tier::kRecovery : algo::Tier::kEvolution};
   std::vector<float> row(layout.width);
   algo::PackTransition(layout,
                        {.state = state,
@@ -299,8 +297,7 @@ TEST_CASE("ValidateBatch refuses an episode end with a non-finite return",
                "inf, cost 0.25, 40 steps, 'risk'");
 }
 
-TEST_CASE("ValidateBatch refuses an episode end with an unknown outcome",
-          "[learner][validation]") {
+TEST_CASE("ValidateBatch refuses an episode end with an unknown outcome", "[learner][validation]") {
   v1::TransitionBatch b = Good();
   b.mutable_episodes(0)->set_outcome("crash");
   CheckRefused(Validate(b), absl::StatusCode::kInvalidArgument, "episode",
@@ -331,8 +328,7 @@ TEST_CASE("ValidateHello accepts a good hello and the edges of its ranges",
   CHECK(ValidateHello(edges).ok());
 }
 
-TEST_CASE("ValidateHello refuses an actor id that is empty or too long",
-          "[learner][validation]") {
+TEST_CASE("ValidateHello refuses an actor id that is empty or too long", "[learner][validation]") {
   v1::Hello h = GoodHello();
   h.set_actor_id("");
   CheckRefused(ValidateHello(h), absl::StatusCode::kInvalidArgument, "handshake",
@@ -342,8 +338,7 @@ TEST_CASE("ValidateHello refuses an actor id that is empty or too long",
                "handshake: actor_id must be 1 to 64 characters, got 65");
 }
 
-TEST_CASE("ValidateHello refuses an actor id with a space or a slash",
-          "[learner][validation]") {
+TEST_CASE("ValidateHello refuses an actor id with a space or a slash", "[learner][validation]") {
   v1::Hello h = GoodHello();
   h.set_actor_id("actor 1");
   CheckRefused(ValidateHello(h), absl::StatusCode::kInvalidArgument, "handshake",

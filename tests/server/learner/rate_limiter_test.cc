@@ -1,8 +1,7 @@
 #include "server/learner/rate_limiter.h"
 
-#include <cstdint>
-
 #include <catch2/catch.hpp>
+#include <cstdint>
 
 namespace ubsrl::learner {
 namespace {
@@ -81,7 +80,7 @@ TEST_CASE("CanUpdate while rounds done are fewer than due", "[learner][rate_limi
   CHECK_FALSE(limiter.CanUpdate(999, 0));
   CHECK(limiter.CanUpdate(1000, 0));
   CHECK_FALSE(limiter.CanUpdate(1000, 1));
-  CHECK(limiter.CanUpdate(1006, 3));   // 4 due
+  CHECK(limiter.CanUpdate(1006, 3));  // 4 due
   CHECK_FALSE(limiter.CanUpdate(1006, 4));
 }
 

@@ -1,4 +1,4 @@
-// Insert, Sample and UpdatePriorities must not touch the heap (DESIGN: no allocation in hot
+// Insert, Sample and UpdatePriorities must not touch the heap (docs/design.md: no allocation in hot
 // loops). The allocation counter (tests/support) counts operator new and malloc.
 #include <algorithm>
 #include <catch2/catch.hpp>

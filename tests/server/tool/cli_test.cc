@@ -100,13 +100,15 @@ TEST_CASE("bad input gives one error line naming the problem and exit code 2", "
       {"sim --scenario goal --run x", {"sim", "not expected", "--run"}},
       {"scenarios --scenario goal", {"scenarios", "not expected", "--scenario"}},
       {"eval", {"eval", "--run is required"}},
-      {"eval --run /nonexistent-run-dir", {"--run", "'/nonexistent-run-dir' is not a run directory"}},
+      {"eval --run /nonexistent-run-dir",
+       {"--run", "'/nonexistent-run-dir' is not a run directory"}},
       {"eval --run /nonexistent-run-dir --robots 3 --policy scripted",
        {"eval", "not expected", "--robots"}},
       {"eval --run /nonexistent-run-dir --episodes 0", {"--episodes", "0"}},
       {"eval --run /nonexistent-run-dir --trace /nonexistent-dir/trace.csv",
        {"--trace", "cannot write '/nonexistent-dir/trace.csv'"}},
-      {"train --local --out " + cli.path("r") + " --render f.svg", {"train", "not expected", "--render"}},
+      {"train --local --out " + cli.path("r") + " --render f.svg",
+       {"train", "not expected", "--render"}},
   };
   for (const Case& c : cases) {
     INFO("ubsrl " << c.args);
@@ -136,11 +138,11 @@ TEST_CASE("--help and --version print to stdout and exit 0", "[cli]") {
        {"--scenario TEXT REQUIRED", "--robots", "--seed UINT:NONNEGATIVE=1", "--episodes", "=10",
         "--policy", "=random", "--render", "--json"}},
       {"train",
-       {"--local", "--out TEXT REQUIRED", "--config", "--resume", "--scenario", "--algo",
-        "--steps", "--seed", "--robots", "exit 3"}},
+       {"--local", "--out TEXT REQUIRED", "--config", "--resume", "--scenario", "--algo", "--steps",
+        "--seed", "--robots", "exit 3"}},
       {"eval",
-       {"--run TEXT REQUIRED", "--episodes", "=10", "--seed UINT:NONNEGATIVE=1", "--best", "--render",
-        "--json", "--critic", "--trace"}},
+       {"--run TEXT REQUIRED", "--episodes", "=10", "--seed UINT:NONNEGATIVE=1", "--best",
+        "--render", "--json", "--critic", "--trace"}},
   };
   for (const Flags& f : commands) {
     INFO(f.command);
@@ -209,7 +211,7 @@ TEST_CASE("eval runs a trained checkpoint deterministically", "[cli]") {
   INFO(critic_json.out);
   CHECK(critic_json.code == 0);
   CHECK(Count(critic_json.out, "\"meanQ\": ") == 1);  // one robot
-  CHECK(Has(critic_json.out, "\"steps\": \"602\""));   // as in the text report below
+  CHECK(Has(critic_json.out, "\"steps\": \"602\""));  // as in the text report below
   CHECK(Has(critic_json.out, "\"criticGamma\": 0.99"));
   const Run text =
       cli("eval --run " + cli.path("run") + " --episodes 1 --render " + cli.path("eval.svg"));

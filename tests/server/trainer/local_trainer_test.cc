@@ -18,11 +18,11 @@
 #include "absl/strings/str_split.h"
 #include "common/algo/config_validation.h"
 #include "common/policy/policy.h"
+#include "common/stop_signal.h"
 #include "server/trainer/checkpoint_policy.h"
 #include "server/trainer/evaluator.h"
 #include "server/trainer/run_config.h"
 #include "server/trainer/run_dir.h"
-#include "common/stop_signal.h"
 
 namespace ubsrl::trainer {
 namespace {
@@ -282,7 +282,7 @@ TEST_CASE("best.pb holds the policy of the best evaluation within the cost budge
   // Which evaluation qualifies is ImprovesBest's (best_eval_test.cc); here, that the trainer
   // applies it to every evaluation and that best.pb is that evaluation's policy.
   proto::TrainConfig c = SmallConfig();
-  c.set_seed(10);  // evaluations with costs 0, 27.5, 28, 158 and 170.5: budgets matter
+  c.set_seed(10);         // evaluations with costs 0, 27.5, 28, 158 and 170.5: budgets matter
   c.set_eval_every(500);  // 6 evaluations
   c.mutable_algorithm()->set_cost_limit(1e9);
   TempDir all("best_all");

@@ -80,13 +80,14 @@ TEST_CASE("train rejects bad input with exit code 2 and one line naming the caus
     RequireUsageError(t.Train(c.flags), c.says);
   }
   t.cli().Write("tiny.pbtxt", "scenario: \"circle\"\nsteps: many\n");
-  RequireUsageError(t.Train("--local --config '" + t.config() + "'" + out),
-                    {"--config: " + t.config() + ":2:8: Expected integer, got: many (in 'steps: many')"});
+  RequireUsageError(
+      t.Train("--local --config '" + t.config() + "'" + out),
+      {"--config: " + t.config() + ":2:8: Expected integer, got: many (in 'steps: many')"});
   // A field set in the config file is named as such, not as a flag.
   t.cli().Write("robots.pbtxt", "scenario: \"circle\"\nrobots: 3\n");
   const CliRun robots = t.Train("--local --config '" + t.cli().path("robots.pbtxt") + "'" + out);
   RequireUsageError(robots, {"robots (set in the config file '" + t.cli().path("robots.pbtxt") +
-                                 "'): scenario circle has exactly 1 robot(s), not 3"});
+                             "'): scenario circle has exactly 1 robot(s), not 3"});
   CHECK_FALSE(Has(robots.err, "--robots"));
   t.cli().Write("algo.pbtxt", "algorithm { algo: \"ppo\" }\n");
   RequireUsageError(t.Train("--local --config '" + t.cli().path("algo.pbtxt") + "'" + out),
@@ -94,8 +95,7 @@ TEST_CASE("train rejects bad input with exit code 2 and one line naming the caus
   CHECK_FALSE(std::filesystem::exists(t.out()));
 }
 
-TEST_CASE("train refuses a config too large for the machine before allocating",
-          "[trainer][cli]") {
+TEST_CASE("train refuses a config too large for the machine before allocating", "[trainer][cli]") {
   TrainCli t;
   const std::string out = " --out '" + t.out() + "'";
   // 1e10 rows of circle transitions: hundreds of GiB. Refused by name, with the bytes, and
@@ -138,10 +138,10 @@ TEST_CASE("train runs, refuses to overwrite, and resumes", "[trainer][cli]") {
   // A budget at or below the checkpoint's step is refused, not shown as 100% or more.
   for (const char* steps : {"3000", "2000"}) {
     INFO(steps);
-    RequireUsageError(t.Train("--local --resume --steps " + std::string(steps) + " --out '" +
-                              t.out() + "'"),
-                      {"the checkpoint is at env step 3000", "steps must be above that",
-                       std::string("got ") + steps});
+    RequireUsageError(
+        t.Train("--local --resume --steps " + std::string(steps) + " --out '" + t.out() + "'"),
+        {"the checkpoint is at env step 3000", "steps must be above that",
+         std::string("got ") + steps});
   }
 
   // Without --config, --resume starts from the checkpoint's config.
@@ -157,12 +157,13 @@ TEST_CASE("train runs, refuses to overwrite, and resumes", "[trainer][cli]") {
 
 TEST_CASE("train warns when update_after leaves no update round", "[trainer][cli]") {
   TrainCli t;
-  const CliRun r = t.Train("--local --config '" + t.config() + "' --steps 800 --out '" +
-                           t.out() + "'");
+  const CliRun r =
+      t.Train("--local --config '" + t.config() + "' --steps 800 --out '" + t.out() + "'");
   INFO(r.both());
   REQUIRE(r.code == 0);
-  CHECK(Has(r.err, "ubsrl: warning: update_after (1000) is not below steps (800): this run "
-                   "takes no update round and will not learn"));
+  CHECK(Has(r.err,
+            "ubsrl: warning: update_after (1000) is not below steps (800): this run "
+            "takes no update round and will not learn"));
   CHECK(Has(r.out, "done at env step 800: 1 episodes, 0 updates in "));
   const CliRun learns = t.Train("--local --config '" + t.config() + "' --steps 1200 --out '" +
                                 t.cli().path("learns") + "'");
@@ -249,9 +250,9 @@ TEST_CASE("Ctrl-C stops a distributed train with a checkpoint and exit code 3",
 TEST_CASE("the progress line fits an 80-column terminal", "[trainer][cli]") {
   TrainCli t;
   // script(1) gives the run a pseudo-terminal of 80 columns and records what it wrote.
-  const CliRun r = t.Shell("script -qefc \"stty cols 80 rows 24; '$BIN' train --local --config '" +
-                           t.config() + "' --out '" + t.out() + "'\" '" +
-                           t.cli().path("tty.log") + "' > /dev/null");
+  const CliRun r =
+      t.Shell("script -qefc \"stty cols 80 rows 24; '$BIN' train --local --config '" + t.config() +
+              "' --out '" + t.out() + "'\" '" + t.cli().path("tty.log") + "' > /dev/null");
   INFO(r.both());
   REQUIRE(r.code == 0);
   const std::string tty = testing::ReadText(t.cli().path("tty.log"));
