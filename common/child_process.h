@@ -1,6 +1,7 @@
 // Child processes (the learner and actors `ubsrl train` starts on loopback, the processes
 // benchmarks start): spawned with posix_spawn in the caller's process group (so a Ctrl-C at
-// the terminal reaches them too), stdout/stderr to a file or inherited, stopped by pid only.
+// the terminal reaches them too), stdout/stderr to a file or inherited, stopped by pid only;
+// a child starts with no blocked signals and default SIGINT/SIGTERM/SIGPIPE handling.
 // Not thread-safe.
 #ifndef UBSRL_COMMON_CHILD_PROCESS_H_
 #define UBSRL_COMMON_CHILD_PROCESS_H_

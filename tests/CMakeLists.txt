@@ -4,6 +4,7 @@ target_include_directories(ubsrl_test_alloc_counter PUBLIC ${PROJECT_SOURCE_DIR}
 # Runs the project's binaries as processes (tests/support/cli_harness.h, header-only).
 add_library(ubsrl_test_cli INTERFACE)
 target_include_directories(ubsrl_test_cli INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(ubsrl_test_cli INTERFACE ubsrl_common)
 
 
 add_subdirectory(sim)

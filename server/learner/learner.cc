@@ -81,10 +81,6 @@ Learner::Learner(const LearnerOptions& options, std::unique_ptr<trainer::Learnin
   RefreshBoard("starting");
 }
 
-Learner::~Learner() {
-  // Items left in the queue are freed with it.
-}
-
 bool Learner::TryEnqueue(std::unique_ptr<IngestItem>& item) {
   if (queue_.TryPush(std::move(item))) return true;
   if (!queue_.closed()) return false;  // full: the stream parks until ResumeParked()
@@ -101,11 +97,10 @@ absl::Status Learner::Ingest(const IngestItem& item) {
   std::span<const float> rows(reinterpret_cast<const float*>(b.rows().data()),
                               static_cast<size_t>(b.count()) * width);
   // The rows of a protobuf bytes field are not necessarily 4-byte aligned; copy then.
-  std::vector<float> aligned;
   if (reinterpret_cast<uintptr_t>(b.rows().data()) % alignof(float) != 0) {
-    aligned.resize(rows.size());
-    std::memcpy(aligned.data(), b.rows().data(), b.rows().size());
-    rows = aligned;
+    aligned_.resize(rows.size());  // reused: grows to the largest batch once
+    std::memcpy(aligned_.data(), b.rows().data(), b.rows().size());
+    rows = aligned_;
   }
   for (int r = 0; r < b.count(); ++r) {
     std::optional<float> td;
@@ -171,8 +166,6 @@ absl::StatusOr<trainer::TrainResult> Learner::Run() {
         // ResumeParked(): with the queue empty nothing else would resume it.
         service_->ResumeParked();
       }
-    } else if (queue_.SizeApprox() > 0) {
-      worked = false;  // data waits for the learner: counted below
     }
     if (rate_.CanUpdate(loop_->env_steps(), loop_->update_rounds())) {
       if (absl::Status s = loop_->UpdateRound(); !s.ok()) {

@@ -56,7 +56,6 @@ class Learner final : public LearnerCore {
   // from the checkpoint.
   static absl::StatusOr<std::unique_ptr<Learner>> Create(const proto::TrainConfig& config,
                                                          const LearnerOptions& options);
-  ~Learner() override;
 
   // The service that fronts this learner; set before Run().
   void set_service(LearnerService* service) { service_ = service; }
@@ -97,6 +96,7 @@ class Learner final : public LearnerCore {
   int64_t rounds_at_publish_ = 0;
   double learner_wait_ = 0, actors_wait_ = 0;
   std::vector<double> robot_costs_;
+  std::vector<float> aligned_;  // a batch's rows when its bytes are not float-aligned
   std::chrono::steady_clock::time_point next_board_;
 
   // What status reads of the learner thread's state, refreshed by RefreshBoard().

@@ -28,6 +28,8 @@
 #include <thread>
 #include <vector>
 
+#include "common/child_process.h"
+
 extern char** environ;
 
 namespace ubsrl::testing {
@@ -81,62 +83,23 @@ inline bool Eventually(const std::function<bool()>& condition, std::chrono::mill
 // one log file. Everything acts on this child's pid only. Not thread-safe.
 class Process {
  public:
-  // Starts `binary` with `args` (argv[1..]); REQUIREs that it started.
+  // Starts `binary` with `args` (argv[1..]); REQUIREs that it started. (ChildProcess:
+  // default signal handling, stdin from /dev/null.)
   Process(const std::string& binary, const std::vector<std::string>& args, std::string log_path)
-      : log_path_(std::move(log_path)) {
-    std::vector<std::string> argv_text = {binary};
-    argv_text.insert(argv_text.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : argv_text) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t files;
-    posix_spawn_file_actions_init(&files);
-    posix_spawn_file_actions_addopen(&files, 0, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&files, 1, log_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    posix_spawn_file_actions_adddup2(&files, 1, 2);
-    // The child starts with no blocked signals and default SIGINT/SIGTERM/SIGPIPE handling,
-    // whatever the test process (or gRPC inside it) set.
-    posix_spawnattr_t attr;
-    posix_spawnattr_init(&attr);
-    sigset_t none, defaults;
-    sigemptyset(&none);
-    sigemptyset(&defaults);
-    for (int s : {SIGINT, SIGTERM, SIGPIPE}) sigaddset(&defaults, s);
-    posix_spawnattr_setsigmask(&attr, &none);
-    posix_spawnattr_setsigdefault(&attr, &defaults);
-    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
-    const int rc = posix_spawn(&pid_, binary.c_str(), &files, &attr, argv.data(), environ);
-    posix_spawnattr_destroy(&attr);
-    posix_spawn_file_actions_destroy(&files);
-    INFO("starting " << binary);
-    REQUIRE(rc == 0);
-  }
-  // Kills (SIGKILL) and reaps the child if it still runs.
-  ~Process() {
-    if (code_.has_value()) return;
-    ::kill(pid_, SIGKILL);
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
-  }
+      : log_path_(std::move(log_path)), child_(Start(binary, args, log_path_)) {}
   Process(const Process&) = delete;
   Process& operator=(const Process&) = delete;
 
-  pid_t pid() const { return pid_; }
+  pid_t pid() const { return child_.pid(); }
   // Whether the child still runs (reaps it when it has ended).
-  bool Running() { return !Poll().has_value(); }
+  bool Running() { return !child_.Poll().has_value(); }
   // Sends `signal` to the child (nothing once it has been reaped).
-  void Signal(int signal) {
-    if (!code_.has_value()) ::kill(pid_, signal);
-  }
+  void Signal(int signal) { child_.Signal(signal); }
   void Stop() { Signal(SIGTERM); }
   void Kill() { Signal(SIGKILL); }
   // The exit status once the child has ended (128 + N when killed by signal N), waiting at
   // most `timeout`; nullopt when it still runs then.
-  std::optional<int> Wait(std::chrono::milliseconds timeout) {
-    Eventually([this] { return Poll().has_value(); }, timeout, std::chrono::milliseconds(10));
-    return code_;
-  }
+  std::optional<int> Wait(std::chrono::milliseconds timeout) { return child_.Wait(timeout); }
   // Kill() and Wait() for it.
   int KillAndWait() {
     Kill();
@@ -147,19 +110,18 @@ class Process {
   const std::string& log_path() const { return log_path_; }
 
  private:
-  std::optional<int> Poll() {
-    if (code_.has_value()) return code_;
-    int status = 0;
-    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-      if (WIFEXITED(status)) code_ = WEXITSTATUS(status);
-      if (WIFSIGNALED(status)) code_ = 128 + WTERMSIG(status);
-    }
-    return code_;
+  static ChildProcess Start(const std::string& binary, const std::vector<std::string>& args,
+                            const std::string& log_path) {
+    std::vector<std::string> argv = {binary};
+    argv.insert(argv.end(), args.begin(), args.end());
+    absl::StatusOr<ChildProcess> child = ChildProcess::Spawn(argv, log_path);
+    INFO("starting " << binary << ": " << child.status());
+    REQUIRE(child.ok());
+    return *std::move(child);
   }
 
   std::string log_path_;
-  pid_t pid_ = -1;
-  std::optional<int> code_;
+  ChildProcess child_;  // killed (SIGKILL) and reaped on destruction if it still runs
 };
 
 class Cli {
