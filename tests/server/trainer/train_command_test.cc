@@ -43,6 +43,13 @@ class TrainCli {
   testing::Cli& cli() { return cli_; }
   CliRun Train(const std::string& flags) const { return cli_("train " + flags); }
   CliRun Shell(const std::string& script) const { return cli_.Shell(script); }
+  // Runs `command` in the background as $pid, waits for its first logged episode (the run is
+  // training), then runs `signal` (e.g. "kill -INT $pid") and waits for it to end.
+  CliRun InterruptAfterFirstEpisode(const std::string& command, const std::string& signal) const {
+    return Shell(command + " & pid=$!; until [ \"$(wc -l < '" + RunDir(out()).episodes() +
+                 "' 2>/dev/null || echo 0)\" -ge 2 ]; do sleep 0.05; done; " + signal +
+                 "; wait $pid");
+  }
 
  private:
   testing::Cli cli_;
@@ -174,14 +181,9 @@ TEST_CASE("train warns when update_after leaves no update round", "[trainer][cli
 TEST_CASE("SIGINT stops train with a final checkpoint and exit code 3", "[trainer][cli]") {
   TrainCli t;
   const RunDir run(t.out());
-  // Waits for the first logged episode (the loop is running) before the signal.
-  const CliRun r = t.Shell("\"$BIN\" train --local --config '" + t.config() +
-                           "' --steps 100000000 --out '" + t.out() +
-                           "' & pid=$!; "
-                           "until [ \"$(wc -l < '" +
-                           run.episodes() +
-                           "' 2>/dev/null || echo 0)\" -ge 2 ]; do sleep 0.05; done; "
-                           "kill -INT $pid; wait $pid");
+  const CliRun r = t.InterruptAfterFirstEpisode("\"$BIN\" train --local --config '" + t.config() +
+                                                    "' --steps 100000000 --out '" + t.out() + "'",
+                                                "kill -INT $pid");
   INFO(r.both());
   CHECK(r.code == 3);
   CHECK(Has(r.out, "stopped at env step"));
@@ -228,13 +230,10 @@ TEST_CASE("Ctrl-C stops a distributed train with a checkpoint and exit code 3",
   const RunDir run(t.out());
   // setsid: the run gets a process group of its own, which the "Ctrl-C" (SIGINT to the
   // group) reaches as a terminal's would: the tool, the learner and the actors.
-  const CliRun r = t.Shell("setsid \"$BIN\" train --config '" + t.config() +
-                           "' --steps 100000000 --actors 1 --out '" + t.out() +
-                           "' & pid=$!; "
-                           "until [ \"$(wc -l < '" +
-                           run.episodes() +
-                           "' 2>/dev/null || echo 0)\" -ge 2 ]; do sleep 0.05; done; "
-                           "kill -INT -$pid; wait $pid");
+  const CliRun r =
+      t.InterruptAfterFirstEpisode("setsid \"$BIN\" train --config '" + t.config() +
+                                       "' --steps 100000000 --actors 1 --out '" + t.out() + "'",
+                                   "kill -INT -$pid");
   INFO(r.both());
   CHECK(r.code == 3);
   CHECK(Has(r.out, "stopped at env step"));
