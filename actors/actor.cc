@@ -137,7 +137,7 @@ class Actor {
 };
 
 int Actor::Run() {
-  StopSignalScope signals;
+  StopSignalScope signals(LaterSignals::kRequestStopUntilExit);
   log_("learner %s, %d env(s), stream epoch %016x, %s", options_.learner, options_.envs, epoch_,
        hello_.build_version());
   if (MaybeExit e = FirstHandshake()) return *e;

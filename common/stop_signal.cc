@@ -19,20 +19,22 @@ void OnSignal(int) { stop_requested.store(true, std::memory_order_relaxed); }
 
 }  // namespace
 
-StopSignalScope::StopSignalScope() {
+StopSignalScope::StopSignalScope(LaterSignals later) : later_(later) {
   UBSRL_CHECK(!scope_active.exchange(true), "only one StopSignalScope at a time");
   stop_requested.store(false, std::memory_order_relaxed);
   struct sigaction action = {};
   action.sa_handler = OnSignal;
   sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESETHAND;  // a second signal takes the default action
+  action.sa_flags = later == LaterSignals::kKill ? SA_RESETHAND : 0;
   UBSRL_CHECK(sigaction(SIGINT, &action, &previous_int) == 0, "sigaction(SIGINT)");
   UBSRL_CHECK(sigaction(SIGTERM, &action, &previous_term) == 0, "sigaction(SIGTERM)");
 }
 
 StopSignalScope::~StopSignalScope() {
-  sigaction(SIGINT, &previous_int, nullptr);
-  sigaction(SIGTERM, &previous_term, nullptr);
+  if (later_ == LaterSignals::kKill) {
+    sigaction(SIGINT, &previous_int, nullptr);
+    sigaction(SIGTERM, &previous_term, nullptr);
+  }
   scope_active.store(false);
 }
 

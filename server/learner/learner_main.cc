@@ -50,6 +50,9 @@ bool IsLoopback(const std::string& address) {
 }
 
 int Serve(const Flags& f) {
+  // From the start to the end, so a SIGTERM while the learner loads its checkpoint, or after
+  // it has written its last one, only asks for (or repeats) the stop.
+  StopSignalScope signals(LaterSignals::kRequestStopUntilExit);
   auto config = tool::BuildConfig(f.config, f.resume, f.out);
   if (!config.ok()) {
     cli::PrintError(kProgram, std::string(config.status().message()));
@@ -102,7 +105,6 @@ int Serve(const Flags& f) {
   health->SetServingStatus(true);
   health->SetServingStatus("ubsrl.v1.Learner", true);
 
-  StopSignalScope signals;
   auto result = learner.Run();
   health->SetServingStatus(false);
   health->SetServingStatus("ubsrl.v1.Learner", false);
