@@ -60,17 +60,22 @@ uint64_t DrawStreamEpoch() {
   return epoch;
 }
 
+// First-handshake failures in a row with the same uncertain TLS sign before the actor stops.
+constexpr int kTlsSignsToGiveUp = 3;
+
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
 class Actor {
  public:
-  explicit Actor(const ActorOptions& options)
+  Actor(const ActorOptions& options, const net::ClientSecurity& security)
       : options_(options),
         log_(options.id),
         epoch_(DrawStreamEpoch()),
         jitter_(epoch_),
-        link_(MakeLearnerChannel(options.learner),
-              {.stop_grace = kStopAckWait + kCloseWait + milliseconds(500)}) {
+        tls_(security.tls),
+        link_(MakeLearnerChannel(options.learner, security),
+              {.stop_grace = kStopAckWait + kCloseWait + milliseconds(500),
+               .authorization = security.bearer}) {
     hello_.set_actor_id(options.id);
     hello_.set_host(HostName());
     hello_.set_envs(options.envs);
@@ -111,6 +116,8 @@ class Actor {
   const ActorLog log_;
   const uint64_t epoch_;
   Rng jitter_;
+  const bool tls_;
+  int tls_signs_ = 0;  // first handshakes in a row that failed with a TLS hint
   Backoff backoff_;
   LearnerLink link_;
   v1::Hello hello_;
@@ -177,6 +184,15 @@ Actor::MaybeExit Actor::FirstHandshake() {
     }
     if (!IsRetryable(e.status())) {
       log_("the learner refused the handshake: %s", e.status().ToString());
+      return cli::kExitUsage;
+    }
+    // A TLS mismatch is not a learner that is not up yet: say so and stop, at once when the
+    // cause is certain, else when the same sign repeats.
+    const net::ConnectHint hint = net::TlsHint(std::string(e.status().message()), tls_);
+    tls_signs_ = hint.text.empty() ? 0 : tls_signs_ + 1;
+    if (hint.settled || tls_signs_ >= kTlsSignsToGiveUp) {
+      log_("cannot connect to the learner %s: %s; %s", options_.learner, e.status().ToString(),
+           hint.text);
       return cli::kExitUsage;
     }
     ScheduleRetry(e.status());
@@ -456,7 +472,13 @@ bool ValidActorId(const std::string& id) {
 int RunActor(const ActorOptions& options) {
   ActorOptions o = options;
   if (o.id.empty()) o.id = DefaultActorId();
-  return Actor(o).Run();
+  absl::StatusOr<net::ClientSecurity> security = net::MakeClientSecurity(o.security);
+  if (!security.ok()) {
+    cli::PrintError("ubsrl-actor", std::string(security.status().message()));
+    return cli::kExitUsage;
+  }
+  if (!security->warning.empty()) cli::PrintError("ubsrl-actor", "warning: " + security->warning);
+  return Actor(o, *security).Run();
 }
 
 }  // namespace ubsrl::actor

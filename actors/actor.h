@@ -40,6 +40,8 @@
 #include <optional>
 #include <string>
 
+#include "common/net/security.h"
+
 namespace ubsrl::actor {
 
 struct ActorOptions {
@@ -51,6 +53,7 @@ struct ActorOptions {
   int batch_transitions = 256;
   int batch_age_ms = 50;
   int max_unacked_batches = 64;
+  net::ClientSecurityFlags security;  // TLS and the token (common/net/security.h)
 };
 
 // "<hostname>-<pid>", with characters outside [A-Za-z0-9._-] replaced by '-', at most 64.

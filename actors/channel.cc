@@ -8,14 +8,16 @@
 
 namespace ubsrl::actor {
 
-std::shared_ptr<grpc::Channel> MakeLearnerChannel(const std::string& address) {
+std::shared_ptr<grpc::Channel> MakeLearnerChannel(const std::string& address,
+                                                 const net::ClientSecurity& security) {
   grpc::ChannelArguments args;
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 100);
   args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 100);
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 5000);
   // Snapshots of large networks exceed gRPC's 4 MB default; the learner bounds what it sends.
   args.SetMaxReceiveMessageSize(std::numeric_limits<int>::max());
-  return grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+  security.Apply(&args);
+  return grpc::CreateCustomChannel(address, security.credentials, args);
 }
 
 }  // namespace ubsrl::actor

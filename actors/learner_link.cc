@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_format.h"
 #include "common/check.h"
+#include "common/net/token.h"
 #include "common/stop_signal.h"
 
 namespace ubsrl::actor {
@@ -29,6 +30,9 @@ LearnerLink::~LearnerLink() {
 absl::StatusOr<v1::Experiment> LearnerLink::Open(const v1::Hello& hello) {
   UBSRL_CHECK(!is_open(), "a stream is already open");
   context_ = std::make_unique<grpc::ClientContext>();
+  if (!options_.authorization.empty()) {
+    context_->AddMetadata(net::kAuthorizationKey, options_.authorization);
+  }
   inbox_ = std::make_unique<Inbox>(hello.stream_epoch());
   stream_ = stub_->Connect(context_.get());
   {

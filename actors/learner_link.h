@@ -20,6 +20,7 @@
 #include <chrono>
 #include <memory>
 #include <optional>
+#include <string>
 #include <thread>
 
 #include "absl/base/thread_annotations.h"
@@ -36,6 +37,9 @@ namespace ubsrl::actor {
 struct LearnerLinkOptions {
   std::chrono::milliseconds handshake_timeout{10000};
   std::chrono::milliseconds stop_grace{2500};
+  // The "authorization" metadata value sent with every Connect ("Bearer <token>",
+  // common/net/token.h); empty: none.
+  std::string authorization;
 };
 
 class LearnerLink {

@@ -4,6 +4,7 @@
 
 #include "actors/actor.h"
 #include "common/cli/cli_app.h"
+#include "common/net/security.h"
 #include "common/process_setup.h"
 
 int main(int argc, char** argv) {
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
   app.add_option("--max-unacked-batches", o.max_unacked_batches,
                  "batches sent but not acked before stepping pauses")
       ->check(CLI::Range(1, 65536));
+  ubsrl::net::AddClientSecurityFlags(&app, &o.security);
   int exit_code = ubsrl::cli::kExitOk;
   app.callback([&] { exit_code = ubsrl::actor::RunActor(o); });
   return ubsrl::cli::ParseAndRun(app, argc, argv, exit_code);

@@ -14,7 +14,7 @@ packages=(
   libeigen3-dev libode-dev libboost-dev libprotobuf-dev protobuf-compiler
   libgrpc++-dev protobuf-compiler-grpc libabsl-dev catch2 libdnnl-dev ocl-icd-opencl-dev
   libcli11-dev libbenchmark-dev zlib1g-dev
-  python3-grpcio python3-protobuf
+  python3-grpcio python3-protobuf openssl
 )
 
 missing=()

@@ -8,7 +8,7 @@ target_link_libraries(ubsrl_test_cli INTERFACE ubsrl_common)
 
 
 add_subdirectory(sim)
-foreach(dir common common/concurrency common/io common/nn common/policy common/algo server/replay server/trainer server/tool server/learner actors clients)
+foreach(dir common common/concurrency common/io common/net common/nn common/policy common/algo server/replay server/trainer server/tool server/learner actors clients)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST UBSRL_SKIP_DIRS)
     add_subdirectory(${dir})
   endif()

@@ -296,6 +296,9 @@ void Learner::FillStatus(v1::LearnerStatus* status) {
   counters_.Fill(status->mutable_ingest());
   status->mutable_ingest()->set_queued_batches(static_cast<int64_t>(queue_.SizeApprox()));
   if (service_ != nullptr) {
+    status->mutable_ingest()->set_unauthenticated_calls(service_->unauthenticated_calls());
+  }
+  if (service_ != nullptr) {
     for (v1::ActorStatus& a :
          service_->actors().Status(status->parameter_version(), UnixSeconds())) {
       *status->add_actors() = std::move(a);

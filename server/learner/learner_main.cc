@@ -1,7 +1,9 @@
 // `ubsrl-learner`: the learner service (learner.h) behind a gRPC server with the ubsrl.v1
 // Learner service, the standard grpc.health.v1 health service ("" and "ubsrl.v1.Learner"
-// answer SERVING once the learner is ready, NOT_SERVING while it stops) and server
-// reflection. Loopback by default. SIGINT/SIGTERM: the actors are told, the checkpoint is
+// answer SERVING once the learner is ready, NOT_SERVING while it stops; no token needed) and
+// server reflection (only without a token). Loopback by default; TLS and a shared token by
+// flags (common/net/security.h), with a warning naming the risk when a non-loopback address
+// lacks either. SIGINT/SIGTERM: the actors are told, the checkpoint is
 // written, exit 0. Exit 0 also when the step budget is reached; 2 for bad flags or config;
 // 1 for a failure while training.
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
@@ -10,17 +12,19 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
 
-#include "absl/strings/match.h"
 #include "absl/strings/str_format.h"
 #include "common/cli/cli_app.h"
+#include "common/net/security.h"
 #include "common/process_setup.h"
 #include "common/stop_signal.h"
 #include "server/learner/learner.h"
 #include "server/tool/config_flags.h"
+#include "server/trainer/run_dir.h"
 
 namespace ubsrl::learner {
 namespace {
@@ -33,10 +37,12 @@ struct Flags {
   std::string address = "127.0.0.1:50051";
   std::string port_file;
   bool resume = false;
+  bool resume_if_present = false;
   int queue_batches = 16;
   int snapshot_every = 20;
   int64_t tolerance_rounds = 256;
   int max_batch_transitions = 4096;
+  net::ServerSecurityFlags security;
 };
 
 void Log(const std::string& line) {
@@ -44,12 +50,12 @@ void Log(const std::string& line) {
   std::fflush(stderr);
 }
 
-bool IsLoopback(const std::string& address) {
-  return absl::StartsWith(address, "127.") || absl::StartsWith(address, "localhost:") ||
-         absl::StartsWith(address, "[::1]:") || absl::StartsWith(address, "unix:");
-}
 
-int Serve(const Flags& f) {
+int Serve(Flags f) {
+  if (f.resume_if_present) {
+    std::error_code error;
+    f.resume = std::filesystem::exists(trainer::RunDir(f.out).checkpoint(), error);
+  }
   // From the start to the end, so a SIGTERM while the learner loads its checkpoint, or after
   // it has written its last one, only asks for (or repeats) the stop.
   StopSignalScope signals(LaterSignals::kRequestStopUntilExit);
@@ -57,6 +63,15 @@ int Serve(const Flags& f) {
   if (!config.ok()) {
     cli::PrintError(kProgram, std::string(config.status().message()));
     return cli::kExitUsage;
+  }
+  if (f.resume_if_present) {
+    // A service manager starts a finished run again (a reboot): nothing to do is success.
+    auto checkpoint = trainer::ReadCheckpoint(trainer::RunDir(f.out).checkpoint());
+    if (checkpoint.ok() && checkpoint->env_steps() >= config->steps()) {
+      Log(absl::StrFormat("the run in %s is complete (env step %d of %d); nothing to do", f.out,
+                          checkpoint->env_steps(), config->steps()));
+      return cli::kExitOk;
+    }
   }
   LearnerOptions options{.out_dir = f.out,
                          .resume = f.resume,
@@ -74,16 +89,24 @@ int Serve(const Flags& f) {
   LearnerService service(&learner, learner.counters(), options.limits);
   learner.set_service(&service);
 
-  if (!IsLoopback(f.address)) {
-    Log("warning: listening on " + f.address +
-        " without TLS or a token: anyone who can reach this address can send data into the "
-        "run and read its status");
+  auto security = net::MakeServerSecurity(f.security);
+  if (!security.ok()) {
+    cli::PrintError(kProgram, std::string(security.status().message()));
+    return cli::kExitUsage;
   }
+  if (!security->warning.empty()) Log("warning: " + security->warning);
+  if (std::string w = net::ExposureWarning(f.address, *security); !w.empty()) {
+    Log("warning: " + w);
+  }
+  service.RequireToken(security->token);
   grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  // The health service answers without the token (a load balancer's probe has none; it tells
+  // only SERVING or NOT_SERVING). Reflection would describe the API to anyone, so it is on
+  // only when no token is required.
+  if (security->token.empty()) grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(f.address, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(f.address, security->credentials, &port);
   builder.RegisterService(&service);
   // A full batch plus room for its episode ends and framing.
   const int64_t max_message =
@@ -93,7 +116,10 @@ int Serve(const Flags& f) {
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (server == nullptr || port == 0) {
     cli::PrintError(kProgram,
-                    "cannot listen on " + f.address + " (in use, or not an address of this host?)");
+                    "cannot listen on " + f.address +
+                        (security->tls ? " (in use, not an address of this host, or the TLS "
+                                         "certificate and key do not load or do not match?)"
+                                       : " (in use, or not an address of this host?)"));
     return cli::kExitUsage;
   }
   if (!f.port_file.empty()) std::ofstream(f.port_file) << port << "\n";
@@ -131,7 +157,12 @@ int main(int argc, char** argv) {
   auto f = std::make_shared<Flags>();
   app.add_option("--out", f->out, "run directory: config, CSV logs, checkpoint.pb, best.pb")
       ->required();
-  app.add_flag("--resume", f->resume, "continue the run checkpointed in --out");
+  CLI::Option* resume =
+      app.add_flag("--resume", f->resume, "continue the run checkpointed in --out");
+  app.add_flag("--resume-if-present", f->resume_if_present,
+               "continue the run in --out if it holds a checkpoint, else start it (for a service "
+               "manager that restarts the learner)")
+      ->excludes(resume);
   ubsrl::tool::AddConfigFlags(&app, &f->config);
   app.add_option("--address", f->address,
                  "where to listen (host:port; port 0 picks a free one); loopback by default");
@@ -146,6 +177,7 @@ int main(int argc, char** argv) {
   app.add_option("--max-batch-transitions", f->max_batch_transitions,
                  "the most transitions one actor batch may carry")
       ->check(CLI::Range(1, 1 << 16));
+  ubsrl::net::AddServerSecurityFlags(&app, &f->security);
   int exit_code = ubsrl::cli::kExitOk;
   app.callback([f, &exit_code] { exit_code = ubsrl::learner::Serve(*f); });
   return ubsrl::cli::ParseAndRun(app, argc, argv, exit_code);

@@ -7,6 +7,7 @@
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_format.h"
 #include "common/cli/cli_app.h"
+#include "common/net/security.h"
 
 namespace ubsrl::learner {
 namespace {
@@ -424,19 +425,38 @@ LearnerService::~LearnerService() {
   ticker_.join();
 }
 
+namespace {
+
+// A Connect call refused before it began: ends at once with `status`.
+class RefusedStream final : public grpc::ServerBidiReactor<v1::ActorMessage, v1::LearnerMessage> {
+ public:
+  explicit RefusedStream(const grpc::Status& status) { Finish(status); }
+  void OnDone() override { delete this; }
+};
+
+// A WatchStatus call refused before it began.
+class RefusedWatch final : public grpc::ServerWriteReactor<v1::LearnerStatus> {
+ public:
+  explicit RefusedWatch(const grpc::Status& status) { Finish(status); }
+  void OnDone() override { delete this; }
+};
+
+}  // namespace
+
+grpc::Status LearnerService::Authenticate(const grpc::CallbackServerContext& context) {
+  grpc::Status s = net::CheckBearer(context, token_);
+  if (!s.ok()) unauthenticated_.fetch_add(1, std::memory_order_relaxed);
+  return s;
+}
+
 grpc::ServerBidiReactor<v1::ActorMessage, v1::LearnerMessage>* LearnerService::Connect(
     grpc::CallbackServerContext* context) {
+  if (grpc::Status s = Authenticate(*context); !s.ok()) return new RefusedStream(s);
   {
     MutexLock lock(&streams_mu_);
     if (shutting_down_) {
-      class Refused final : public grpc::ServerBidiReactor<v1::ActorMessage, v1::LearnerMessage> {
-       public:
-        Refused() {
-          Finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the learner is shutting down"));
-        }
-        void OnDone() override { delete this; }
-      };
-      return new Refused();
+      return new RefusedStream(
+          grpc::Status(grpc::StatusCode::UNAVAILABLE, "the learner is shutting down"));
     }
   }
   return new ConnectReactor(this, context);
@@ -445,14 +465,16 @@ grpc::ServerBidiReactor<v1::ActorMessage, v1::LearnerMessage>* LearnerService::C
 grpc::ServerUnaryReactor* LearnerService::GetStatus(grpc::CallbackServerContext* context,
                                                     const v1::GetStatusRequest* /*request*/,
                                                     v1::LearnerStatus* response) {
-  core_->FillStatus(response);
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
-  reactor->Finish(grpc::Status::OK);
+  grpc::Status s = Authenticate(*context);
+  if (s.ok()) core_->FillStatus(response);
+  reactor->Finish(s);
   return reactor;
 }
 
 grpc::ServerWriteReactor<v1::LearnerStatus>* LearnerService::WatchStatus(
-    grpc::CallbackServerContext* /*context*/, const v1::WatchStatusRequest* request) {
+    grpc::CallbackServerContext* context, const v1::WatchStatusRequest* request) {
+  if (grpc::Status s = Authenticate(*context); !s.ok()) return new RefusedWatch(s);
   double interval = request->interval_seconds();
   if (!(interval > 0)) interval = 1.0;
   return new StatusWatcher(this, std::max(interval, 0.05));

@@ -9,6 +9,8 @@
 //                published (a lagging actor gets the newest, never a queue of old ones), acks,
 //                and Shutdown when the learner stops.
 //   GetStatus    the core's status now; WatchStatus: one per interval, until cancelled.
+// With a token required (RequireToken), every call of the three without the right
+// "authorization: Bearer <token>" metadata ends at once with UNAUTHENTICATED (counted).
 // Refusals end the stream with a status whose message names the problem; their transitions
 // are counted by reason and nothing of them is stored.
 // Thread-safety: every public method may be called from any thread.
@@ -88,6 +90,14 @@ class LearnerService final : public v1::Learner::CallbackService {
   // the streams parked on the full queue are resumed, and none parks again.
   void BeginShutdown(const std::string& reason);
 
+  // Every call from now on must carry `token` (common/net/token.h); empty: none required.
+  // Called before the server starts.
+  void RequireToken(std::string token) { token_ = std::move(token); }
+  // Calls refused for a missing or wrong token.
+  int64_t unauthenticated_calls() const {
+    return unauthenticated_.load(std::memory_order_relaxed);
+  }
+
   ActorRegistry& actors() { return actors_; }
   int open_streams() const;
 
@@ -106,11 +116,15 @@ class LearnerService final : public v1::Learner::CallbackService {
   void RegisterWatcher(StatusWatcher* watcher);
   void UnregisterWatcher(StatusWatcher* watcher);
   void TickWatchers();
+  // OK, or the UNAUTHENTICATED status to end the call with (counted).
+  grpc::Status Authenticate(const grpc::CallbackServerContext& context);
 
   LearnerCore* core_;
   IngestCounters* counters_;
   const BatchLimits limits_;
   ActorRegistry actors_;
+  std::string token_;
+  std::atomic<int64_t> unauthenticated_{0};
 
   // The newest serialized snapshot: published by the learner thread, read by every reactor
   // (lock-free, common/concurrency/snapshot_cell.h).

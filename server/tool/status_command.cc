@@ -10,6 +10,7 @@
 
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "common/net/security.h"
 #include "server/tool/commands.h"
 #include "server/tool/episode_report.h"
 #include "server/tool/status_table.h"
@@ -23,6 +24,7 @@ struct StatusOptions {
   bool json = false, watch = false;
   double interval = 1.0;
   double timeout = 5.0;
+  net::ClientSecurityFlags security;
 };
 
 void Print(const v1::LearnerStatus& status, bool json) {
@@ -35,30 +37,45 @@ void Print(const v1::LearnerStatus& status, bool json) {
   std::fflush(stdout);
 }
 
-std::string Unreachable(const StatusOptions& o, const grpc::Status& s) {
+std::string Unreachable(const StatusOptions& o, const grpc::Status& s, bool tls) {
+  if (s.error_code() == grpc::StatusCode::UNAUTHENTICATED) {
+    return absl::StrFormat("the learner at %s refused the call: %s", o.learner, s.error_message());
+  }
+  const net::ConnectHint hint = net::TlsHint(s.error_message(), tls);
   return absl::StrFormat("no learner answered at %s: %s (%s)", o.learner, s.error_message(),
-                         s.error_code() == grpc::StatusCode::UNAVAILABLE
+                         !hint.text.empty() ? hint.text
+                         : s.error_code() == grpc::StatusCode::UNAVAILABLE
                              ? "is ubsrl-learner running there? see --learner"
                              : "code " + std::to_string(s.error_code()));
 }
 
 int RunStatus(const StatusOptions& o) {
-  auto channel = grpc::CreateChannel(o.learner, grpc::InsecureChannelCredentials());
+  absl::StatusOr<net::ClientSecurity> security = net::MakeClientSecurity(o.security);
+  if (!security.ok()) {
+    PrintError(std::string(security.status().message()));
+    return kExitUsage;
+  }
+  if (!security->warning.empty()) PrintError("warning: " + security->warning);
+  grpc::ChannelArguments args;
+  security->Apply(&args);
+  auto channel = grpc::CreateCustomChannel(o.learner, security->credentials, args);
   auto stub = v1::Learner::NewStub(channel);
   if (!o.watch) {
     grpc::ClientContext context;
+    security->Apply(&context);
     context.set_deadline(std::chrono::system_clock::now() +
                          std::chrono::milliseconds(static_cast<int64_t>(o.timeout * 1000)));
     v1::LearnerStatus status;
     const grpc::Status s = stub->GetStatus(&context, v1::GetStatusRequest(), &status);
     if (!s.ok()) {
-      PrintError(Unreachable(o, s));
+      PrintError(Unreachable(o, s, security->tls));
       return kExitFailure;
     }
     Print(status, o.json);
     return kExitOk;
   }
   grpc::ClientContext context;
+  security->Apply(&context);
   v1::WatchStatusRequest request;
   request.set_interval_seconds(o.interval);
   std::unique_ptr<grpc::ClientReader<v1::LearnerStatus>> reader =
@@ -71,7 +88,7 @@ int RunStatus(const StatusOptions& o) {
   }
   const grpc::Status s = reader->Finish();
   if (!s.ok() && seen == 0) {
-    PrintError(Unreachable(o, s));
+    PrintError(Unreachable(o, s, security->tls));
     return kExitFailure;
   }
   return kExitOk;
@@ -89,6 +106,7 @@ void AddStatusCommand(CLI::App& app, int* exit_code) {
       ->check(CLI::Range(0.05, 3600.0));
   c->add_option("--timeout", o->timeout, "seconds to wait for an answer")
       ->check(CLI::Range(0.1, 600.0));
+  net::AddClientSecurityFlags(c, &o->security);
   c->callback([o, exit_code] { *exit_code = RunStatus(*o); });
 }
 

@@ -181,14 +181,16 @@ class Cli {
 };
 
 // The house format for refused input: exit 2, and stderr is exactly one line
-// "ubsrl: ..." that contains each of `words`. Nothing is asserted about stdout.
-inline void RequireUsageError(const CliRun& r, const std::vector<std::string>& words) {
+// "<prefix>..." (default "ubsrl: ") that contains each of `words`. Nothing is asserted about
+// stdout.
+inline void RequireUsageError(const CliRun& r, const std::vector<std::string>& words,
+                              const std::string& prefix = "ubsrl: ") {
   INFO("stdout: " << r.out);
   INFO("stderr: " << r.err);
   CHECK(r.code == 2);
   const std::vector<std::string> lines = Lines(r.err);
   REQUIRE(lines.size() == 1);
-  CHECK(lines[0].rfind("ubsrl: ", 0) == 0);
+  CHECK(lines[0].rfind(prefix, 0) == 0);
   for (const std::string& w : words) {
     INFO("expected words: " << w);
     CHECK(Has(lines[0], w));

@@ -19,6 +19,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tests/support/cli_harness.h"
@@ -130,23 +131,38 @@ inline void CheckIngestIdentity(const v1::LearnerStatus& status) {
 // The learner's stub over its own channel.
 class LearnerClient {
  public:
-  explicit LearnerClient(const std::string& address) {
+  explicit LearnerClient(const std::string& address)
+      : LearnerClient(address, grpc::InsecureChannelCredentials()) {}
+  // With these credentials (TLS or not), "authorization: <authorization>" on every call when
+  // not empty, and a TLS name override when `server_name` is not empty.
+  LearnerClient(const std::string& address, std::shared_ptr<grpc::ChannelCredentials> credentials,
+                std::string authorization = "", const std::string& server_name = "")
+      : authorization_(std::move(authorization)) {
     grpc::ChannelArguments args;
     args.SetMaxReceiveMessageSize(64 << 20);  // snapshots
-    channel_ = grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+    if (!server_name.empty()) args.SetSslTargetNameOverride(server_name);
+    channel_ = grpc::CreateCustomChannel(address, std::move(credentials), args);
     stub_ = v1::Learner::NewStub(channel_);
   }
 
   v1::Learner::Stub& stub() { return *stub_; }
+  // Adds this client's authorization to a context of its own (streams).
+  void Authorize(grpc::ClientContext* context) const {
+    if (!authorization_.empty()) context->AddMetadata("authorization", authorization_);
+  }
 
-  // GetStatus, or nullopt when the learner does not answer within `timeout`.
+  // GetStatus, or nullopt when the learner does not answer within `timeout` (the status the
+  // call ended with is last_error() then).
   std::optional<v1::LearnerStatus> Status(milliseconds timeout = seconds(5)) {
     grpc::ClientContext context;
+    Authorize(&context);
     context.set_deadline(std::chrono::system_clock::now() + timeout);
     v1::LearnerStatus status;
-    if (!stub_->GetStatus(&context, v1::GetStatusRequest(), &status).ok()) return std::nullopt;
+    last_error_ = stub_->GetStatus(&context, v1::GetStatusRequest(), &status);
+    if (!last_error_.ok()) return std::nullopt;
     return status;
   }
+  const grpc::Status& last_error() const { return last_error_; }
 
   // GetStatus, REQUIRE'd to answer.
   v1::LearnerStatus RequireStatus() {
@@ -176,8 +192,10 @@ class LearnerClient {
   }
 
  private:
+  std::string authorization_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::Learner::Stub> stub_;
+  grpc::Status last_error_;
 };
 
 // One Connect stream driven by the test, as an actor would (or would not) drive it. Every
@@ -185,6 +203,7 @@ class LearnerClient {
 class ActorStream {
  public:
   explicit ActorStream(LearnerClient& client, seconds deadline = seconds(60)) {
+    client.Authorize(&context_);
     context_.set_deadline(std::chrono::system_clock::now() + deadline);
     stream_ = client.stub().Connect(&context_);
   }

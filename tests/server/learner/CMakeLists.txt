@@ -4,11 +4,11 @@
 ubsrl_test(learner_batch_validation_test SOURCES batch_validation_test.cc DEPS ubsrl_learner)
 ubsrl_test(learner_actor_registry_test SOURCES actor_registry_test.cc DEPS ubsrl_learner)
 ubsrl_test(learner_rate_limiter_test SOURCES rate_limiter_test.cc DEPS ubsrl_learner)
-# Issue 12's acceptance tests: real ubsrl-learner, ubsrl-actor and ubsrl processes on loopback
+# Issue 12's and 13's acceptance tests: real ubsrl-learner, ubsrl-actor and ubsrl processes on loopback
 # (tests/support/learner_harness.h), the test speaking the wire API through the generated stub.
 # Every wait in them is bounded (and each stops the processes it started, by pid), so they
 # need no ctest timeout of their own.
-foreach(name e2e bad_input faults)
+foreach(name e2e bad_input faults auth)
   ubsrl_test(learner_${name}_test SOURCES learner_${name}_test.cc
              DEPS ubsrl_learner ubsrl_proto_v1 ubsrl_test_cli gRPC::grpc++)
   add_dependencies(learner_${name}_test ubsrl-learner ubsrl-actor ubsrl)

@@ -163,23 +163,23 @@ TEST_CASE("--help and --version print to stdout and exit 0", "[cli]") {
                            UBSRL_TEST_SANITIZER + ")\n");
 }
 
-// The README's command section is the tool's own help: each `ubsrl CMD --help` appears in it
-// verbatim, so the two cannot drift apart.
-TEST_CASE("the README's command section matches ubsrl CMD --help", "[cli]") {
+// docs/cli.md is the tools' own help: each `ubsrl CMD --help`, `ubsrl-learner --help` and
+// `ubsrl-actor --help` appears in it verbatim, so the two cannot drift apart.
+TEST_CASE("docs/cli.md matches ubsrl CMD --help", "[cli]") {
   Cli cli;
-  const std::string readme = testing::ReadText(std::string(UBSRL_TEST_SOURCE_DIR) + "/README.md");
-  REQUIRE_FALSE(readme.empty());
+  const std::string doc = testing::ReadText(std::string(UBSRL_TEST_SOURCE_DIR) + "/docs/cli.md");
+  REQUIRE_FALSE(doc.empty());
   for (const char* command : {"scenarios", "sim", "train", "eval", "status"}) {
     const Run help = cli(std::string(command) + " --help");
     REQUIRE(help.code == 0);
     INFO("ubsrl " << command << " --help printed:\n" << help.out);
-    CHECK(Has(readme, "$ ubsrl " + std::string(command) + " --help\n" + help.out));
+    CHECK(Has(doc, "$ ubsrl " + std::string(command) + " --help\n" + help.out));
   }
   for (const char* binary : {"ubsrl-learner", "ubsrl-actor"}) {
     const Run help = cli.Shell("\"$BINDIR/" + std::string(binary) + "\" --help");
     REQUIRE(help.code == 0);
     INFO(binary << " --help printed:\n" << help.out);
-    CHECK(Has(readme, "$ " + std::string(binary) + " --help\n" + help.out));
+    CHECK(Has(doc, "$ " + std::string(binary) + " --help\n" + help.out));
   }
 }
 
