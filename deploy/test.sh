@@ -4,4 +4,11 @@
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 "$here/deploy/setup.sh"
+# promtool (from Debian's prometheus package) checks the metrics endpoint in the tests. Only the
+# binary is unpacked into build/tools: installing the package would start a Prometheus server.
+if [ ! -x "$here/build/tools/usr/bin/promtool" ]; then
+  tmp=$(mktemp -d)
+  (cd "$tmp" && apt-get download -qq prometheus && dpkg-deb -x prometheus_*.deb "$here/build/tools")
+  rm -rf "$tmp"
+fi
 ctest --test-dir "$here/build" --output-on-failure -j "$(nproc)" --timeout 300 "$@"

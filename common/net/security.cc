@@ -163,14 +163,16 @@ ClientSecurity PlaintextClientSecurity() {
 
 ConnectHint TlsHint(const std::string& message, bool tls) {
   if (message.find("wrong version number") != std::string::npos) {
-    return {"the learner does not serve TLS; connect without --tls/--tls-ca, or start the "
-            "learner with --tls-cert and --tls-key",
-            true};
+    return {
+        "the learner does not serve TLS; connect without --tls/--tls-ca, or start the "
+        "learner with --tls-cert and --tls-key",
+        true};
   }
   if (message.find("certificate verify failed") != std::string::npos) {
-    return {"the learner's TLS certificate did not verify: it is not signed by the CA given with "
-            "--tls-ca, or it does not hold the name connected to (see --tls-server-name)",
-            true};
+    return {
+        "the learner's TLS certificate did not verify: it is not signed by the CA given with "
+        "--tls-ca, or it does not hold the name connected to (see --tls-server-name)",
+        true};
   }
   if (message.find("Socket closed") != std::string::npos) {
     return {tls ? "the learner closed the connection during the TLS handshake: it may require a "

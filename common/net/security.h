@@ -62,7 +62,7 @@ void AddClientSecurityFlags(CLI::App* app, ClientSecurityFlags* flags);
 struct ClientSecurity {
   std::shared_ptr<grpc::ChannelCredentials> credentials;  // TLS or insecure
   std::string server_name;                                // the TLS name override, if any
-  std::string bearer;  // "Bearer <token>", empty without a token
+  std::string bearer;                                     // "Bearer <token>", empty without a token
   bool tls = false;
   std::string warning;  // about the token file; empty if none
 

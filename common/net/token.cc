@@ -35,8 +35,8 @@ absl::StatusOr<Token> LoadToken(const std::string& token_file) {
     t.source = "--token-file " + token_file;
     std::ifstream in(token_file, std::ios::binary);
     if (!in) {
-      return absl::ErrnoToStatus(errno, absl::StrCat("--token-file: cannot read '", token_file,
-                                                     "'"));
+      return absl::ErrnoToStatus(errno,
+                                 absl::StrCat("--token-file: cannot read '", token_file, "'"));
     }
     std::ostringstream text;
     text << in.rdbuf();
@@ -48,8 +48,8 @@ absl::StatusOr<Token> LoadToken(const std::string& token_file) {
     struct stat st = {};
     if (stat(token_file.c_str(), &st) == 0 && (st.st_mode & (S_IRWXG | S_IRWXO)) != 0) {
       t.warning = absl::StrFormat(
-          "the token file '%s' can be read by other users (mode %04o); chmod 600 it",
-          token_file, st.st_mode & 07777);
+          "the token file '%s' can be read by other users (mode %04o); chmod 600 it", token_file,
+          st.st_mode & 07777);
     }
   } else if (const char* env = std::getenv(kTokenEnv); env != nullptr) {
     t.source = kTokenEnv;
@@ -71,9 +71,9 @@ bool BearerMatches(std::string_view expected_token, std::string_view got) {
   // Every byte of `got` is looked at whatever matched so far; the length check is folded in.
   unsigned diff = got.size() == want ? 0u : 1u;
   for (size_t i = 0; i < got.size(); ++i) {
-    const char expected = i < kPrefix.size()          ? kPrefix[i]
-                          : i < want                  ? expected_token[i - kPrefix.size()]
-                                                      : '\0';
+    const char expected = i < kPrefix.size() ? kPrefix[i]
+                          : i < want         ? expected_token[i - kPrefix.size()]
+                                             : '\0';
     diff |= static_cast<unsigned char>(got[i] ^ expected);
   }
   return diff == 0 && !expected_token.empty();

@@ -20,9 +20,9 @@ inline constexpr size_t kMinTokenChars = 16;
 inline constexpr size_t kMaxTokenChars = 4096;
 
 struct Token {
-  std::string value;   // empty: no token configured
-  std::string source;  // "--token-file F", "UBSRL_TOKEN" or empty
-  std::string warning; // e.g. a token file other users can read; empty if none
+  std::string value;    // empty: no token configured
+  std::string source;   // "--token-file F", "UBSRL_TOKEN" or empty
+  std::string warning;  // e.g. a token file other users can read; empty if none
 };
 
 // The token from `token_file` (when not empty: its content, trailing whitespace and newlines

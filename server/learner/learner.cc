@@ -216,6 +216,7 @@ absl::StatusOr<trainer::TrainResult> Learner::Run() {
     }
   }
   RefreshBoard("stopping");
+  if (options_.on_stopping) options_.on_stopping();
   if (service_ != nullptr) {
     service_->BeginShutdown(failed ? "training failed" : stopped ? "stop requested" : "done");
   }
@@ -261,7 +262,10 @@ void Learner::RefreshBoard(const char* state) {
     v->set_name(m.name);
     v->set_value(m.value);
   }
-  if (!loop_->resumed_from().empty()) b.set_resumed_from(loop_->resumed_from());
+  if (!loop_->resumed_from().empty()) {
+    b.set_resumed_from(loop_->resumed_from());
+    b.set_env_steps_lost(loop_->resumed_env_steps_lost());
+  }
   if (service_ != nullptr) {
     loop_->set_progress_context(
         absl::StrFormat("%d actor(s) v%d", service_->open_streams(), version_));

@@ -24,6 +24,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -47,6 +48,9 @@ struct LearnerOptions {
   int64_t tolerance_rounds = 256;  // rate limiter slack, in update rounds
   int snapshot_every_rounds = 20;  // P: update rounds between parameter snapshots
   BatchLimits limits;
+  // Called on the learner thread when training ends (budget, stop request or failure),
+  // before the actors are told and the checkpoint is written: e.g. health to NOT_SERVING.
+  std::function<void()> on_stopping;
 };
 
 class Learner final : public LearnerCore {

@@ -21,8 +21,9 @@
 #include "common/cli/cli_app.h"
 #include "common/net/security.h"
 #include "common/process_setup.h"
-#include "common/stop_signal.h"
 #include "server/learner/learner.h"
+#include "server/learner/prometheus_text.h"
+#include "server/learner/service_io.h"
 #include "server/tool/config_flags.h"
 #include "server/trainer/run_dir.h"
 
@@ -36,6 +37,7 @@ struct Flags {
   std::string out;
   std::string address = "127.0.0.1:50051";
   std::string port_file;
+  std::string metrics_address;  // empty: no metrics endpoint
   bool resume = false;
   bool resume_if_present = false;
   int queue_batches = 16;
@@ -50,15 +52,14 @@ void Log(const std::string& line) {
   std::fflush(stderr);
 }
 
-
 int Serve(Flags f) {
   if (f.resume_if_present) {
     std::error_code error;
     f.resume = std::filesystem::exists(trainer::RunDir(f.out).checkpoint(), error);
   }
-  // From the start to the end, so a SIGTERM while the learner loads its checkpoint, or after
-  // it has written its last one, only asks for (or repeats) the stop.
-  StopSignalScope signals(LaterSignals::kRequestStopUntilExit);
+  // From the start to the end (service_io.h), so a SIGTERM while the learner loads its
+  // checkpoint, or after it has written its last one, only asks for (or repeats) the stop.
+  ServiceIo io(&Log);
   auto config = tool::BuildConfig(f.config, f.resume, f.out);
   if (!config.ok()) {
     cli::PrintError(kProgram, std::string(config.status().message()));
@@ -73,13 +74,21 @@ int Serve(Flags f) {
       return cli::kExitOk;
     }
   }
+  // NOT_SERVING as soon as training ends, while the actors are told and the checkpoint is
+  // written; set once the server runs.
+  grpc::HealthCheckServiceInterface* health = nullptr;
   LearnerOptions options{.out_dir = f.out,
                          .resume = f.resume,
                          .progress = stderr,
                          .queue_batches = f.queue_batches,
                          .tolerance_rounds = f.tolerance_rounds,
                          .snapshot_every_rounds = f.snapshot_every,
-                         .limits = {.max_transitions = f.max_batch_transitions}};
+                         .limits = {.max_transitions = f.max_batch_transitions},
+                         .on_stopping = [&health] {
+                           if (health == nullptr) return;
+                           health->SetServingStatus(false);
+                           health->SetServingStatus("ubsrl.v1.Learner", false);
+                         }};
   auto made = Learner::Create(*config, options);
   if (!made.ok()) {
     cli::PrintError(kProgram, std::string(made.status().message()));
@@ -127,13 +136,25 @@ int Serve(Flags f) {
   Log(absl::StrFormat("%s: %s on %s (%d robot(s)), %d env steps, listening on %s (port %d)%s",
                       learner.experiment().experiment_id(), c.algorithm().algo(), c.scenario(),
                       c.robots(), c.steps(), f.address, port, f.resume ? ", resumed" : ""));
-  grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService();
+  health = server->GetHealthCheckService();
+  if (!f.metrics_address.empty()) {
+    absl::StatusOr<int> metrics_port = io.ServeMetrics(f.metrics_address, [&learner] {
+      v1::LearnerStatus status;
+      learner.FillStatus(&status);
+      return PrometheusText(status);
+    });
+    if (!metrics_port.ok()) {
+      cli::PrintError(kProgram, std::string(metrics_port.status().message()));
+      server->Shutdown(std::chrono::system_clock::now());
+      return cli::kExitUsage;
+    }
+    Log(absl::StrFormat("metrics on http://%s:%d/metrics",
+                        f.metrics_address.substr(0, f.metrics_address.rfind(':')), *metrics_port));
+  }
   health->SetServingStatus(true);
   health->SetServingStatus("ubsrl.v1.Learner", true);
 
   auto result = learner.Run();
-  health->SetServingStatus(false);
-  health->SetServingStatus("ubsrl.v1.Learner", false);
   // Let the Shutdown messages reach the actors, then close everything.
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   if (!result.ok()) {
@@ -167,6 +188,9 @@ int main(int argc, char** argv) {
   app.add_option("--address", f->address,
                  "where to listen (host:port; port 0 picks a free one); loopback by default");
   app.add_option("--port-file", f->port_file, "write the port listened on to this file");
+  app.add_option("--metrics-address", f->metrics_address,
+                 "serve Prometheus metrics at http://HOST:PORT/metrics (off by default; "
+                 "loopback unless told otherwise)");
   app.add_option("--queue-batches", f->queue_batches, "ingest queue capacity, in batches")
       ->check(CLI::Range(2, 1 << 16));
   app.add_option("--snapshot-every", f->snapshot_every, "update rounds between parameter snapshots")

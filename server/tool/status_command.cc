@@ -1,16 +1,21 @@
 // `ubsrl status [--learner ADDR] [--json] [--watch [--interval S]]`: a running learner's
 // status (proto/ubsrl/v1/learner_service.proto LearnerStatus) as a readable table, or as
-// protobuf's JSON of the message (README, "Status").
+// protobuf's JSON of the message (docs/distributed.md, "Status").
+// `ubsrl status --health [--watch]`: the standard grpc.health.v1 check of the learner service
+// (proto/health/health_probe.proto): prints SERVING or NOT_SERVING, exit 0 only for SERVING;
+// with --watch, every change until the learner goes away (exit 0 once it was seen serving).
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "common/net/security.h"
+#include "health/health_probe.grpc.pb.h"
 #include "server/tool/commands.h"
 #include "server/tool/episode_report.h"
 #include "server/tool/status_table.h"
@@ -19,9 +24,12 @@
 namespace ubsrl::tool {
 namespace {
 
+// The name ubsrl-learner registers with the health service, beside "" for the server.
+constexpr char kLearnerService[] = "ubsrl.v1.Learner";
+
 struct StatusOptions {
   std::string learner = "127.0.0.1:50051";
-  bool json = false, watch = false;
+  bool json = false, watch = false, health = false;
   double interval = 1.0;
   double timeout = 5.0;
   net::ClientSecurityFlags security;
@@ -49,6 +57,49 @@ std::string Unreachable(const StatusOptions& o, const grpc::Status& s, bool tls)
                              : "code " + std::to_string(s.error_code()));
 }
 
+const char* ServingName(grpc::health::v1::HealthCheckResponse::ServingStatus s) {
+  return grpc::health::v1::HealthCheckResponse::ServingStatus_Name(s).c_str();
+}
+
+int RunHealth(const StatusOptions& o, const std::shared_ptr<grpc::Channel>& channel,
+              const net::ClientSecurity& security) {
+  auto stub = grpc::health::v1::Health::NewStub(channel);
+  grpc::health::v1::HealthCheckRequest request;
+  request.set_service(kLearnerService);
+  grpc::health::v1::HealthCheckResponse response;
+  grpc::ClientContext context;
+  security.Apply(&context);
+  if (!o.watch) {
+    context.set_deadline(std::chrono::system_clock::now() +
+                         std::chrono::milliseconds(static_cast<int64_t>(o.timeout * 1000)));
+    const grpc::Status s = stub->Check(&context, request, &response);
+    if (!s.ok()) {
+      PrintError(Unreachable(o, s, security.tls));
+      return kExitFailure;
+    }
+    std::printf("%s\n", ServingName(response.status()));
+    return response.status() == grpc::health::v1::HealthCheckResponse::SERVING ? kExitOk
+                                                                               : kExitFailure;
+  }
+  std::unique_ptr<grpc::ClientReader<grpc::health::v1::HealthCheckResponse>> reader =
+      stub->Watch(&context, request);
+  bool served = false;
+  std::optional<grpc::health::v1::HealthCheckResponse::ServingStatus> last;
+  while (reader->Read(&response)) {
+    served |= response.status() == grpc::health::v1::HealthCheckResponse::SERVING;
+    if (last == response.status()) continue;  // the server may repeat itself
+    last = response.status();
+    std::printf("%s\n", ServingName(response.status()));
+    std::fflush(stdout);
+  }
+  const grpc::Status s = reader->Finish();
+  if (!served) {
+    if (!s.ok()) PrintError(Unreachable(o, s, security.tls));
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
 int RunStatus(const StatusOptions& o) {
   absl::StatusOr<net::ClientSecurity> security = net::MakeClientSecurity(o.security);
   if (!security.ok()) {
@@ -59,6 +110,7 @@ int RunStatus(const StatusOptions& o) {
   grpc::ChannelArguments args;
   security->Apply(&args);
   auto channel = grpc::CreateCustomChannel(o.learner, security->credentials, args);
+  if (o.health) return RunHealth(o, channel, *security);
   auto stub = v1::Learner::NewStub(channel);
   if (!o.watch) {
     grpc::ClientContext context;
@@ -100,7 +152,11 @@ void AddStatusCommand(CLI::App& app, int* exit_code) {
   auto o = std::make_shared<StatusOptions>();
   CLI::App* c = app.add_subcommand("status", "a running learner's status (ubsrl.v1 GetStatus)");
   c->add_option("--learner", o->learner, "the learner's address");
-  c->add_flag("--json", o->json, "print the status message as JSON");
+  CLI::Option* json = c->add_flag("--json", o->json, "print the status message as JSON");
+  c->add_flag("--health", o->health,
+              "only the grpc.health.v1 check: SERVING (exit 0) or NOT_SERVING (exit 1); with "
+              "--watch, each change")
+      ->excludes(json);
   c->add_flag("--watch", o->watch, "keep printing it (WatchStatus) until the learner stops");
   c->add_option("--interval", o->interval, "seconds between --watch updates")
       ->check(CLI::Range(0.05, 3600.0));

@@ -1,5 +1,6 @@
 #include "server/trainer/csv_log.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cinttypes>
 #include <cmath>
@@ -16,10 +17,12 @@ namespace ubsrl::trainer {
 namespace {
 
 // Rewrites `path` keeping the header and the rows at or before `step`; checks the header.
-// Sets `*last_step` to the step of the last row kept (-1 if none).
+// Sets `*last_step` to the step of the last row kept and `*dropped_step` to the largest step
+// of the rows dropped (-1 if none).
 absl::Status KeepThroughStep(const std::string& path, const std::string& header, int64_t step,
-                             int64_t* last_step) {
+                             int64_t* last_step, int64_t* dropped_step) {
   *last_step = -1;
+  *dropped_step = -1;
   auto text = io::ReadFile(path);
   if (absl::IsNotFound(text.status())) return absl::OkStatus();
   if (!text.ok()) return text.status();
@@ -36,7 +39,11 @@ absl::Status KeepThroughStep(const std::string& path, const std::string& header,
     } else {
       int64_t row_step = 0;
       const absl::string_view head = line.substr(0, line.find(','));
-      if (!absl::SimpleAtoi(head, &row_step) || row_step > step) continue;
+      if (!absl::SimpleAtoi(head, &row_step)) continue;
+      if (row_step > step) {
+        *dropped_step = std::max(*dropped_step, row_step);
+        continue;
+      }
       *last_step = row_step;
     }
     absl::StrAppend(&kept, line, "\n");
@@ -50,11 +57,13 @@ absl::StatusOr<std::unique_ptr<CsvLog>> CsvLog::Open(const std::string& path,
                                                      const std::vector<std::string>& columns,
                                                      bool resume, int64_t resume_step) {
   const std::string header = absl::StrJoin(columns, ",");
-  int64_t last_step = -1;
-  if (resume) UBSRL_RETURN_IF_ERROR(KeepThroughStep(path, header, resume_step, &last_step));
+  int64_t last_step = -1, dropped_step = -1;
+  if (resume) {
+    UBSRL_RETURN_IF_ERROR(KeepThroughStep(path, header, resume_step, &last_step, &dropped_step));
+  }
   std::FILE* file = std::fopen(path.c_str(), resume ? "a" : "w");
   if (file == nullptr) return absl::ErrnoToStatus(errno, absl::StrCat("open ", path));
-  std::unique_ptr<CsvLog> log(new CsvLog(path, file, last_step));
+  std::unique_ptr<CsvLog> log(new CsvLog(path, file, last_step, dropped_step));
   if (std::fseek(file, 0, SEEK_END) != 0) return absl::ErrnoToStatus(errno, "seek " + path);
   if (std::ftell(file) == 0) {
     std::fprintf(file, "%s\n", header.c_str());

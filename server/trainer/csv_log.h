@@ -41,15 +41,22 @@ class CsvLog {
   const std::string& path() const { return path_; }
   // The step of the last row kept from before a resume; -1 when there is none.
   int64_t resumed_last_step() const { return resumed_last_step_; }
+  // The largest step of the rows a resume dropped (written after the checkpoint, by a run
+  // that then crashed); -1 when there were none.
+  int64_t resumed_dropped_step() const { return resumed_dropped_step_; }
 
  private:
-  CsvLog(std::string path, std::FILE* file, int64_t resumed_last_step)
-      : path_(std::move(path)), file_(file), resumed_last_step_(resumed_last_step) {}
+  CsvLog(std::string path, std::FILE* file, int64_t resumed_last_step, int64_t resumed_dropped_step)
+      : path_(std::move(path)),
+        file_(file),
+        resumed_last_step_(resumed_last_step),
+        resumed_dropped_step_(resumed_dropped_step) {}
   void Separator();
 
   std::string path_;
   std::FILE* file_;
   int64_t resumed_last_step_;
+  int64_t resumed_dropped_step_;
   bool row_started_ = false;
 };
 

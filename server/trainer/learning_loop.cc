@@ -153,6 +153,11 @@ absl::Status LearningLoop::Init(const proto::Checkpoint* checkpoint) {
                          CsvLog::Open(dir_.episodes(), episode_columns, resume, env_steps_));
   UBSRL_ASSIGN_OR_RETURN(eval_log_, CsvLog::Open(dir_.eval(), eval_columns, resume, env_steps_));
   if (resume && eval_log_->resumed_last_step() == env_steps_) last_eval_step_ = env_steps_;
+  if (resume) {
+    const int64_t logged =
+        std::max(episodes_log_->resumed_dropped_step(), eval_log_->resumed_dropped_step());
+    resumed_env_steps_lost_ = std::max<int64_t>(0, logged - env_steps_);
+  }
   UBSRL_RETURN_IF_ERROR(io::WriteFileAtomically(dir_.config(), ConfigText(config_)));
   if (options_.progress != nullptr) {
     progress_ = std::make_unique<Progress>(options_.progress, ::isatty(fileno(options_.progress)),

@@ -139,6 +139,10 @@ class LearningLoop {
   // The checkpoint this loop resumed from ("" for a new run) and its env step.
   const std::string& resumed_from() const { return resumed_from_; }
   int64_t resumed_env_steps() const { return resumed_env_steps_; }
+  // On resume, env steps the run before had logged (episodes.csv, eval.csv) past the
+  // checkpoint, which this run trains again: a lower bound of what a crash lost, since the
+  // steps after its last logged episode end are not on record. 0 for a new run or a clean stop.
+  int64_t resumed_env_steps_lost() const { return resumed_env_steps_lost_; }
   // The resumed checkpoint's experiment id and parameter version ("" and 0 for a new run).
   const std::string& resumed_experiment_id() const { return resumed_experiment_id_; }
   uint64_t resumed_parameter_version() const { return resumed_parameter_version_; }
@@ -179,6 +183,7 @@ class LearningLoop {
   std::optional<BestEval> best_;
   std::string resumed_from_, resumed_experiment_id_;
   int64_t resumed_env_steps_ = 0;
+  int64_t resumed_env_steps_lost_ = 0;
   uint64_t resumed_parameter_version_ = 0;
   // RouteToUnsafe's inputs, views into the row being inserted.
   std::vector<float> triggers_, next_triggers_;

@@ -2,3 +2,9 @@
 add_test(NAME "python client calls GetStatus" COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python_status_test.sh
          ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin ${CMAKE_CURRENT_BINARY_DIR}/python_status)
 set_tests_properties("python client calls GetStatus" PROPERTIES TIMEOUT 60)
+
+# Across hosts, simulated (needs root and `ip netns`: it fails, not skips, without them).
+add_test(NAME "actors in other network namespaces train through a TLS + token learner on a veth address"
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/across_hosts_test.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties("actors in other network namespaces train through a TLS + token learner on a veth address"
+                     PROPERTIES TIMEOUT 300)

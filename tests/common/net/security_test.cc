@@ -21,8 +21,8 @@ TEST_CASE("ExposureWarning names the missing protection for a non-loopback addre
   tls_only.tls = true;
   ServerSecurity both = token_only;
   both.tls = true;
-  for (const char* loopback : {"127.0.0.1:50051", "127.0.0.2:1", "localhost:50051",
-                               "[::1]:50051", "unix:/run/ubsrl.sock"}) {
+  for (const char* loopback : {"127.0.0.1:50051", "127.0.0.2:1", "localhost:50051", "[::1]:50051",
+                               "unix:/run/ubsrl.sock"}) {
     INFO(loopback);
     CHECK(IsLoopbackAddress(loopback));
     CHECK(ExposureWarning(loopback, none).empty());
@@ -45,10 +45,10 @@ TEST_CASE("TlsHint tells a TLS mismatch from a learner that is down", "[net][sec
   CHECK(Has(plain_to_tls.text, "may serve TLS"));
   CHECK_FALSE(plain_to_tls.settled);
   CHECK(Has(TlsHint("... Socket closed", true).text, "client certificate"));
-  const ConnectHint tls_to_plain =
-      TlsHint("Ssl handshake failed: SSL_ERROR_SSL: error:0A00010B:SSL routines::wrong version "
-              "number",
-              true);
+  const ConnectHint tls_to_plain = TlsHint(
+      "Ssl handshake failed: SSL_ERROR_SSL: error:0A00010B:SSL routines::wrong version "
+      "number",
+      true);
   CHECK(tls_to_plain.settled);
   CHECK(Has(tls_to_plain.text, "does not serve TLS"));
   const ConnectHint unverified = TlsHint(
@@ -73,8 +73,8 @@ TEST_CASE("security flags refuse unreadable or non-PEM files, naming the flag", 
   server.tls_key = dir.File("not.pem");
   absl::StatusOr<ServerSecurity> s = MakeServerSecurity(server);
   CHECK(absl::IsInvalidArgument(s.status()));
-  CHECK(Has(std::string(s.status().message()), "--tls-cert: '" + dir.File("not.pem") +
-                                                   "' is not PEM"));
+  CHECK(Has(std::string(s.status().message()),
+            "--tls-cert: '" + dir.File("not.pem") + "' is not PEM"));
   ClientSecurityFlags client;
   client.tls_ca = dir.File("missing.pem");
   absl::StatusOr<ClientSecurity> c = MakeClientSecurity(client);

@@ -24,8 +24,10 @@ class NoTokenEnv {
     unsetenv(kTokenEnv);
   }
   ~NoTokenEnv() {
-    if (had_) setenv(kTokenEnv, saved_.c_str(), 1);
-    else unsetenv(kTokenEnv);
+    if (had_)
+      setenv(kTokenEnv, saved_.c_str(), 1);
+    else
+      unsetenv(kTokenEnv);
   }
 
  private:

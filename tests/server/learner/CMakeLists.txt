@@ -8,7 +8,7 @@ ubsrl_test(learner_rate_limiter_test SOURCES rate_limiter_test.cc DEPS ubsrl_lea
 # (tests/support/learner_harness.h), the test speaking the wire API through the generated stub.
 # Every wait in them is bounded (and each stops the processes it started, by pid), so they
 # need no ctest timeout of their own.
-foreach(name e2e bad_input faults auth)
+foreach(name e2e bad_input faults auth ops)
   ubsrl_test(learner_${name}_test SOURCES learner_${name}_test.cc
              DEPS ubsrl_learner ubsrl_proto_v1 ubsrl_test_cli gRPC::grpc++)
   add_dependencies(learner_${name}_test ubsrl-learner ubsrl-actor ubsrl)

@@ -4,13 +4,16 @@
 // resumed with resends, where every transition received must be accounted for exactly.
 #include <signal.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "server/trainer/run_dir.h"
 #include "tests/support/cli_harness.h"
 #include "tests/support/learner_harness.h"
 
@@ -20,6 +23,18 @@ namespace {
 bool Connected(const v1::LearnerStatus& s, const std::string& id) {
   const v1::ActorStatus* a = FindActor(s, id);
   return a != nullptr && a->connected();
+}
+
+// The largest step in the first column of a run's CSV log (-1 if none).
+int64_t LastLoggedStep(const std::string& path) {
+  int64_t last = -1;
+  std::istringstream in(ReadText(path));
+  std::string line;
+  std::getline(in, line);  // the header
+  while (std::getline(in, line)) {
+    if (!line.empty()) last = std::max<int64_t>(last, std::stoll(line.substr(0, line.find(','))));
+  }
+  return last;
 }
 
 int64_t StepsOf(const v1::LearnerStatus& s, const std::string& id) {
@@ -112,6 +127,12 @@ TEST_CASE("learner faults: the learner killed under two actors resumes on its po
         seconds(60), "training past a checkpoint");
   }
   CHECK(first.process->KillAndWait() == 128 + SIGKILL);
+  // What the resumed run starts from, and what the killed one had logged past it.
+  const absl::StatusOr<proto::Checkpoint> at_kill = trainer::ReadCheckpoint(out + "/checkpoint.pb");
+  REQUIRE(at_kill.ok());
+  const int64_t logged =
+      std::max(LastLoggedStep(out + "/episodes.csv"), LastLoggedStep(out + "/eval.csv"));
+  const int64_t expected_lost = std::max<int64_t>(0, logged - at_kill->env_steps());
   const size_t log1_at_kill = a1->log().size(), log2_at_kill = a2->log().size();
 
   // The actors live on, backing off between attempts to reach the learner.
@@ -142,7 +163,10 @@ TEST_CASE("learner faults: the learner killed under two actors resumes on its po
   INFO("resumed status: " << resumed.ShortDebugString());
   CHECK(resumed.experiment_id() == before.experiment_id());
   CHECK(resumed.resumed_from() == out + "/checkpoint.pb");
-  CHECK(resumed.env_steps() > 0);
+  CHECK(resumed.env_steps() > at_kill->env_steps());
+  CHECK(resumed.env_steps_lost() == expected_lost);
+  CHECK(expected_lost > 0);  // killed between checkpoints, after episodes were logged
+  CHECK(resumed.parameter_version() >= at_kill->parameter_version());
   CHECK(RefusedTotal(resumed) == 0);  // the resends were accepted
   for (const char* id : {"actor-1", "actor-2"}) {
     INFO(id);
@@ -160,6 +184,15 @@ TEST_CASE("learner faults: the learner killed under two actors resumes on its po
   INFO("actor-2 log:\n" << a2->log());
   CHECK(learner_code == 0);
   CHECK(Has(second.process->log(), "done at env step"));
+  // The counters went on from the checkpoint (the state itself is restored byte for byte,
+  // tests/server/trainer/local_trainer_test.cc "Resume continues from the checkpoint").
+  const absl::StatusOr<proto::Checkpoint> final_checkpoint =
+      trainer::ReadCheckpoint(out + "/checkpoint.pb");
+  REQUIRE(final_checkpoint.ok());
+  CHECK(final_checkpoint->env_steps() >= kSteps);
+  CHECK(final_checkpoint->update_rounds() > at_kill->update_rounds());
+  CHECK(final_checkpoint->parameter_version() > at_kill->parameter_version());
+  CHECK(final_checkpoint->experiment_id() == at_kill->experiment_id());
   CHECK(code1 == 0);
   CHECK(code2 == 0);
   for (Process* a : {a1.get(), a2.get()}) {
