@@ -53,6 +53,7 @@ find_package(dnnl CONFIG REQUIRED)
 find_package(OpenMP REQUIRED)
 # CLI11: the `ubsrl` tool's subcommands and their flags (server/tool/).
 find_package(CLI11 2 CONFIG REQUIRED)
+find_package(spdlog CONFIG REQUIRED)
 find_package(ZLIB REQUIRED)
 if(UBSRL_BUILD_BENCHMARKS)
   # Google Benchmark: the micro-benchmarks (replay sampling, sum-tree, GEMM wrapper).

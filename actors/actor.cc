@@ -69,7 +69,6 @@ class Actor {
  public:
   Actor(const ActorOptions& options, const net::ClientSecurity& security)
       : options_(options),
-        log_(options.id),
         epoch_(DrawStreamEpoch()),
         jitter_(epoch_),
         tls_(security.tls),
@@ -113,7 +112,7 @@ class Actor {
   void LogCounters() const;
 
   const ActorOptions options_;
-  const ActorLog log_;
+  const ActorLog log_{};
   const uint64_t epoch_;
   Rng jitter_;
   const bool tls_;
@@ -472,6 +471,7 @@ bool ValidActorId(const std::string& id) {
 int RunActor(const ActorOptions& options) {
   ActorOptions o = options;
   if (o.id.empty()) o.id = DefaultActorId();
+  log::Init("ubsrl-actor[" + o.id + "]");
   absl::StatusOr<net::ClientSecurity> security = net::MakeClientSecurity(o.security);
   if (!security.ok()) {
     cli::PrintError("ubsrl-actor", std::string(security.status().message()));

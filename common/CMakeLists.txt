@@ -8,6 +8,7 @@ add_subdirectory(io)
 
 add_subdirectory(cli)
 add_subdirectory(net)
+add_subdirectory(log)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/nn/CMakeLists.txt AND NOT "common/nn" IN_LIST UBSRL_SKIP_DIRS)
   add_subdirectory(nn)

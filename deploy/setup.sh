@@ -13,8 +13,8 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libode-dev libboost-dev libprotobuf-dev protobuf-compiler
   libgrpc++-dev protobuf-compiler-grpc libabsl-dev catch2 libdnnl-dev ocl-icd-opencl-dev
-  libcli11-dev libbenchmark-dev zlib1g-dev
-  python3-grpcio python3-protobuf openssl
+  libcli11-dev libbenchmark-dev zlib1g-dev libspdlog-dev
+  python3-grpcio python3-protobuf openssl iproute2
 )
 
 missing=()

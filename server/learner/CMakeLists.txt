@@ -3,7 +3,7 @@
 ubsrl_library(ubsrl_learner
   SOURCES actor_registry.cc batch_validation.cc learner.cc learner_service.cc prometheus_text.cc
           rate_limiter.cc service_io.cc
-  DEPS ubsrl_trainer ubsrl_proto_v1 ubsrl_concurrency ubsrl_cli ubsrl_net ubsrl_algo ubsrl_common
+  DEPS ubsrl_trainer ubsrl_proto_v1 ubsrl_concurrency ubsrl_cli ubsrl_net ubsrl_log ubsrl_algo ubsrl_common
        gRPC::grpc++ Boost::headers absl::synchronization absl::status absl::str_format absl::strings)
 ubsrl_binary(ubsrl-learner SOURCES learner_main.cc
              DEPS ubsrl_learner ubsrl_tool gRPC::grpc++_reflection)

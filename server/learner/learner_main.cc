@@ -19,6 +19,7 @@
 
 #include "absl/strings/str_format.h"
 #include "common/cli/cli_app.h"
+#include "common/log/log.h"
 #include "common/net/security.h"
 #include "common/process_setup.h"
 #include "server/learner/learner.h"
@@ -47,10 +48,8 @@ struct Flags {
   net::ServerSecurityFlags security;
 };
 
-void Log(const std::string& line) {
-  std::fprintf(stderr, "%s: %s\n", kProgram, line.c_str());
-  std::fflush(stderr);
-}
+void Log(const std::string& line) { log::Write(log::Level::kInfo, line); }
+void Warn(const std::string& line) { log::Write(log::Level::kWarning, line); }
 
 int Serve(Flags f) {
   if (f.resume_if_present) {
@@ -103,9 +102,9 @@ int Serve(Flags f) {
     cli::PrintError(kProgram, std::string(security.status().message()));
     return cli::kExitUsage;
   }
-  if (!security->warning.empty()) Log("warning: " + security->warning);
+  if (!security->warning.empty()) Warn(security->warning);
   if (std::string w = net::ExposureWarning(f.address, *security); !w.empty()) {
-    Log("warning: " + w);
+    Warn(w);
   }
   service.RequireToken(security->token);
   grpc::EnableDefaultHealthCheckService(true);
@@ -172,6 +171,7 @@ int Serve(Flags f) {
 
 int main(int argc, char** argv) {
   ubsrl::SetUpProcess();
+  ubsrl::log::Init(ubsrl::learner::kProgram);
   using ubsrl::learner::Flags;
   CLI::App app("The ubsrl learner service: replay stores, training, parameter snapshots.");
   ubsrl::cli::ConfigureApp(app, ubsrl::learner::kProgram, /*require_command=*/false);

@@ -229,8 +229,15 @@ TEST_CASE("learner bad input: refused batches and handshakes end their stream, b
     const int64_t duplicates = 2 * kRows;
     check_steady("a resend");
 
-    // The counts, exactly: by reason, duplicates, and the probe's stored rows.
-    status = client.RequireStatus();
+    // The counts, exactly: by reason, duplicates, and the probe's stored rows. The probe's
+    // last stream has ended on this side; the learner marks it gone in the reactor's OnDone,
+    // which may run a moment later.
+    status = client.StatusWhen(
+        [](const v1::LearnerStatus& s) {
+          const v1::ActorStatus* p = FindActor(s, kProbe);
+          return p != nullptr && !p->connected();
+        },
+        seconds(10), "the probe's last stream marked gone");
     INFO(status.ingest().DebugString());
     const std::map<std::string, int64_t> counted(status.ingest().refused_transitions().begin(),
                                                  status.ingest().refused_transitions().end());
