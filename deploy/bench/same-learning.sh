@@ -24,7 +24,8 @@ seeds=("$@")
 [ ${#seeds[@]} -gt 0 ] || seeds=(1 2 3)
 [ -x "$ubsrl" ] || { echo "same-learning: build first ($ubsrl is missing)" >&2; exit 2; }
 mkdir -p "$runs" "$results"
-cpu=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1 | tr ',' ' ')
+# The model name, and the family, which tells Zen 3 (25) from Zen 5 (26) where the name does not.
+cpu="$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1 | tr ',' ' ') family $(sed -n 's/^cpu family[[:space:]]*: //p' /proc/cpuinfo | head -1)"
 cores=$(nproc)
 header="mode,seed,env_steps,final_return,final_cost,success_rate,risk_rate,wall_seconds,mean_load,cpu,cores"
 [ -s "$csv" ] || echo "$header" > "$csv"

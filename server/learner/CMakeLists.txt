@@ -26,3 +26,10 @@ if(UBSRL_BUILD_BENCHMARKS)
   add_dependencies(ubsrl-bench-ingest ubsrl-learner)
   add_dependencies(ubsrl-bench-actors ubsrl-learner ubsrl-actor)
 endif()
+
+if(UBSRL_SANITIZE STREQUAL "thread")
+  # Boost.Asio's completion handlers end with std::atomic_thread_fence, which GCC warns
+  # ThreadSanitizer does not model (-Wtsan, an error here with -Werror). Asio's hand-overs
+  # between threads are mutexes and its reactor's syscalls, which it does model.
+  set_source_files_properties(service_io.cc PROPERTIES COMPILE_OPTIONS -Wno-tsan)
+endif()

@@ -5,8 +5,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iterator>
+#include <utility>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/algo/config_validation.h"
@@ -133,6 +136,7 @@ absl::Status LearningLoop::Init(const proto::Checkpoint* checkpoint) {
     UBSRL_ASSIGN_OR_RETURN(unsafe_, StoreLearner::Create(StoreKind::kUnsafe, a.unsafe_replay(),
                                                          a.batch_size(), layout_, anneal));
   }
+  if (checkpoint != nullptr) UBSRL_RETURN_IF_ERROR(LoadReplay(*checkpoint));
   if (config_.eval_episodes() > 0) {
     UBSRL_ASSIGN_OR_RETURN(std::unique_ptr<sim::Scenario> eval_env,
                            sim::MakeScenario(config_.scenario(), {.num_robots = config_.robots()}));
@@ -336,12 +340,60 @@ absl::StatusOr<proto::Checkpoint> LearningLoop::Snapshot() const {
   return checkpoint;
 }
 
+absl::Status LearningLoop::LoadReplay(const proto::Checkpoint& checkpoint) {
+  const std::pair<const std::string*, StoreLearner*> files[] = {
+      {&checkpoint.safe_replay_file(), safe_.get()},
+      {&checkpoint.unsafe_replay_file(), unsafe_.get()}};
+  for (const auto& [name, store] : files) {
+    if (name->empty() || store == nullptr) continue;
+    const std::string path = dir_.File(name->c_str());
+    absl::Status s = store->Load(path);
+    if (absl::IsNotFound(s)) {
+      return absl::DataLossError(absl::StrFormat("%s names the replay file '%s', which is missing",
+                                                 dir_.checkpoint(), path));
+    }
+    UBSRL_RETURN_IF_ERROR(s);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status LearningLoop::SaveReplay(proto::Checkpoint* checkpoint) {
+  // Step-stamped names, written before the checkpoint that names them: a crash in between
+  // leaves the previous checkpoint and its files intact.
+  const std::pair<StoreLearner*, const char*> stores[] = {{safe_.get(), "safe"},
+                                                          {unsafe_.get(), "unsafe"}};
+  for (const auto& [store, kind] : stores) {
+    if (store == nullptr) continue;
+    const std::string name = absl::StrFormat("replay-%s-%d.bin", kind, env_steps_);
+    UBSRL_RETURN_IF_ERROR(store->Save(dir_.File(name.c_str())));
+    if (store == safe_.get()) {
+      checkpoint->set_safe_replay_file(name);
+    } else {
+      checkpoint->set_unsafe_replay_file(name);
+    }
+  }
+  return absl::OkStatus();
+}
+
+void LearningLoop::RemoveStaleReplay(const proto::Checkpoint& current) {
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator(dir_.path, error)) {
+    const std::string name = entry.path().filename().string();
+    if (absl::StartsWith(name, "replay-") && absl::EndsWith(name, ".bin") &&
+        name != current.safe_replay_file() && name != current.unsafe_replay_file()) {
+      std::filesystem::remove(entry.path(), error);
+    }
+  }
+}
+
 absl::Status LearningLoop::SaveCheckpoint() {
   UBSRL_ASSIGN_OR_RETURN(proto::Checkpoint checkpoint, Snapshot());
+  if (config_.checkpoint_replay()) UBSRL_RETURN_IF_ERROR(SaveReplay(&checkpoint));
   // A resumed run re-seeds its generators from this value, as the running one does now.
   const uint64_t seed = learn_rng_.NextU64();
   checkpoint.set_rng_state_seed(seed);
   UBSRL_RETURN_IF_ERROR(WriteCheckpoint(dir_.checkpoint(), checkpoint));
+  if (config_.checkpoint_replay()) RemoveStaleReplay(checkpoint);
   Reseed(seed);
   last_checkpoint_step_ = env_steps_;
   return absl::OkStatus();

@@ -167,6 +167,12 @@ class LearningLoop {
   RunDir dir_;
   std::unique_ptr<algo::Algorithm> algorithm_;
   algo::TransitionLayout layout_;
+  // With checkpoint_replay: the stores beside the checkpoint (step-stamped files), loaded on
+  // resume; files of older checkpoints are removed once a newer checkpoint names its own.
+  absl::Status SaveReplay(proto::Checkpoint* checkpoint);
+  absl::Status LoadReplay(const proto::Checkpoint& checkpoint);
+  void RemoveStaleReplay(const proto::Checkpoint& current);
+
   std::unique_ptr<StoreLearner> safe_, unsafe_;
   std::unique_ptr<policy::Policy> eval_policy_;  // synced before each evaluation
   std::unique_ptr<Evaluator> evaluator_;

@@ -60,6 +60,7 @@ class LocalTrainer {
 
   const proto::TrainConfig& config() const { return loop_->config(); }  // resolved
   const algo::Algorithm& algorithm() const { return loop_->algorithm(); }
+  const LearningLoop& loop() const { return *loop_; }
 
  private:
   LocalTrainer(const LocalTrainerOptions& options, std::unique_ptr<sim::Scenario> env);

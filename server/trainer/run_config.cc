@@ -80,7 +80,8 @@ absl::Status CheckResumable(const proto::TrainConfig& checkpointed,
     google::protobuf::util::MessageDifferencer differ;
     differ.set_field_comparator(&comparator);
     const google::protobuf::Descriptor* d = proto::TrainConfig::descriptor();
-    for (const char* name : {"steps", "eval_every", "eval_episodes", "checkpoint_every"}) {
+    for (const char* name :
+         {"steps", "eval_every", "eval_episodes", "checkpoint_every", "checkpoint_replay"}) {
       differ.IgnoreField(d->FindFieldByName(name));
     }
     differ.set_report_ignores(false);
@@ -91,8 +92,8 @@ absl::Status CheckResumable(const proto::TrainConfig& checkpointed,
   const std::vector<absl::string_view> lines =
       absl::StrSplit(absl::StripSuffix(report, "\n"), '\n');
   return absl::FailedPreconditionError(absl::StrCat(
-      "the config differs from the checkpoint's (only steps, eval_every, eval_episodes and "
-      "checkpoint_every may change on resume): ",
+      "the config differs from the checkpoint's (only steps, eval_every, eval_episodes, "
+      "checkpoint_every and checkpoint_replay may change on resume): ",
       absl::StrJoin(lines, "; ")));
 }
 

@@ -77,6 +77,14 @@ absl::StatusOr<const algo::Batch*> StoreLearner::Sample(uint64_t schedule_step, 
   return &*batch_;
 }
 
+absl::Status StoreLearner::Save(const std::string& path) const {
+  return Prefixed(kind_, replay_->Save(path));
+}
+
+absl::Status StoreLearner::Load(const std::string& path) {
+  return Prefixed(kind_, replay_->Load(path));
+}
+
 absl::Status StoreLearner::Commit() {
   UBSRL_CHECK(batch_.has_value(), "StoreLearner::Commit() without a sampled batch");
   batch_.reset();

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -56,6 +57,11 @@ class StoreLearner {
   absl::StatusOr<const algo::Batch*> Sample(uint64_t schedule_step, Rng& rng);
   std::span<float> priorities() { return priorities_; }
   absl::Status Commit();
+
+  // The store's contents to `path` and back (replay::PrioritizedReplay::Save / Load), errors
+  // prefixed with the store's name.
+  absl::Status Save(const std::string& path) const;
+  absl::Status Load(const std::string& path);
 
   StoreKind kind() const { return kind_; }
   const replay::PrioritizedReplay& replay() const { return *replay_; }

@@ -154,7 +154,9 @@ TEST_CASE("learner ops: the metrics endpoint serves Prometheus text that promtoo
 TEST_CASE("learner ops: --resume-if-present starts, resumes, and leaves a finished run alone",
           "[learner][ops]") {
   Cli cli;
-  const std::string config = cli.Write("tiny.pbtxt", TinyLearnerConfig(4000));
+  // With the replay stores in the checkpoint: the resumed learner holds them again.
+  const std::string config =
+      cli.Write("tiny.pbtxt", TinyLearnerConfig(4000, "checkpoint_replay: true"));
   const std::string out = cli.path("run");
   const std::vector<std::string> flags = {
       "--config", config, "--out", out, "--address", "127.0.0.1:0", "--resume-if-present"};
@@ -175,7 +177,12 @@ TEST_CASE("learner ops: --resume-if-present starts, resumes, and leaves a finish
   CHECK(Has(again.err, "is complete (env step"));
 
   // A larger budget: it resumes.
-  const std::string longer = cli.Write("longer.pbtxt", TinyLearnerConfig(8000));
+  const std::string longer =
+      cli.Write("longer.pbtxt", TinyLearnerConfig(8000, "checkpoint_replay: true"));
+  const absl::StatusOr<proto::Checkpoint> done =
+      trainer::ReadCheckpoint(trainer::RunDir(out).checkpoint());
+  REQUIRE(done.ok());
+  CHECK_FALSE(done->safe_replay_file().empty());
   LearnerProcess second = StartLearner(
       cli, "learner2.log",
       {"--config", longer, "--out", out, "--address", "127.0.0.1:0", "--resume-if-present"});
@@ -183,6 +190,9 @@ TEST_CASE("learner ops: --resume-if-present starts, resumes, and leaves a finish
   const v1::LearnerStatus resumed = client.RequireStatus();
   CHECK(resumed.resumed_from() == out + "/checkpoint.pb");
   CHECK(resumed.env_steps_lost() == 0);  // the run before ended cleanly
+  // Every stored transition is in one of the stores (capacity 20,000 > 4,000 steps).
+  CHECK(resumed.safe_store().size() + resumed.unsafe_store().size() == done->env_steps());
+  CHECK(resumed.safe_store().size() > 0);
   second.process->Stop();
   CHECK(second.process->Wait(seconds(30)) == 0);
 

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -429,6 +430,82 @@ TEST_CASE("UBSRL trains both stores and logs its multipliers", "[trainer][local]
   CHECK(OptimizerSteps(*checkpoint, "evolution.0.critic_opt") ==
         result->safe_updates + result->unsafe_updates);
   CHECK(OptimizerSteps(*checkpoint, "evolution.0.actor_opt") == 2501 / 2);
+}
+
+// The contents of a store as a resume must bring them back: size, ids, every priority.
+struct StoreContents {
+  size_t size;
+  uint64_t total_inserts;
+  std::vector<double> priorities;  // of the stored ids, oldest first
+  float first_value = 0;           // of the oldest stored row
+};
+StoreContents ContentsOf(const replay::PrioritizedReplay& r) {
+  StoreContents c{r.size(), r.total_inserts(), {}};
+  for (uint64_t id = r.total_inserts() - r.size(); id < r.total_inserts(); ++id) {
+    c.priorities.push_back(r.Priority(id));
+  }
+  if (r.size() > 0) c.first_value = r.Row(r.total_inserts() - r.size())[0];
+  return c;
+}
+
+TEST_CASE("With checkpoint_replay a resume gets both stores back with their priorities",
+          "[trainer][local]") {
+  TempDir dir("replay");
+  proto::TrainConfig c = SmallConfig("ubsrl");
+  c.set_steps(6000);
+  c.set_checkpoint_every(2000);
+  c.set_checkpoint_replay(true);
+  c.mutable_algorithm()->set_batch_size(32);
+  StoreContents safe, unsafe;
+  {
+    auto trainer = LocalTrainer::Create(c, Options(dir.path));
+    REQUIRE(trainer.ok());
+    REQUIRE((*trainer)->Run().ok());
+    safe = ContentsOf((*trainer)->loop().safe_store().replay());
+    REQUIRE((*trainer)->loop().unsafe_store() != nullptr);
+    unsafe = ContentsOf((*trainer)->loop().unsafe_store()->replay());
+  }
+  REQUIRE(unsafe.size >= 32);
+  const RunDir run(dir.path);
+  const auto checkpoint = ReadCheckpoint(run.checkpoint());
+  REQUIRE(checkpoint.ok());
+  CHECK(checkpoint->safe_replay_file() == "replay-safe-6000.bin");
+  CHECK(checkpoint->unsafe_replay_file() == "replay-unsafe-6000.bin");
+  // The files of the checkpoints at 2000 and 4000 are gone.
+  std::vector<std::string> replay_files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("replay-", 0) == 0) replay_files.push_back(name);
+  }
+  std::sort(replay_files.begin(), replay_files.end());
+  CHECK(replay_files == std::vector<std::string>{"replay-safe-6000.bin", "replay-unsafe-6000.bin"});
+
+  proto::TrainConfig longer = c;
+  longer.set_steps(6500);
+  auto resumed = LocalTrainer::Create(longer, Options(dir.path, true));
+  REQUIRE(resumed.ok());
+  const StoreContents safe_back = ContentsOf((*resumed)->loop().safe_store().replay());
+  const StoreContents unsafe_back = ContentsOf((*resumed)->loop().unsafe_store()->replay());
+  CHECK(safe_back.size == safe.size);
+  CHECK(safe_back.total_inserts == safe.total_inserts);
+  CHECK(safe_back.priorities == safe.priorities);
+  CHECK(safe_back.first_value == safe.first_value);
+  CHECK(unsafe_back.size == unsafe.size);
+  CHECK(unsafe_back.priorities == unsafe.priorities);
+  // Full stores: the resumed run updates from its first round (the last one of the run
+  // before was at step 6000; rounds at every 2nd step after it).
+  const auto result = (*resumed)->Run();
+  REQUIRE(result.ok());
+  CHECK(result->safe_updates == 250);
+
+  SECTION("a missing replay file is refused by name") {
+    std::filesystem::remove(dir.path + "/replay-unsafe-6500.bin");
+    longer.set_steps(7000);
+    const auto again = LocalTrainer::Create(longer, Options(dir.path, true));
+    REQUIRE_FALSE(again.ok());
+    CHECK(Says(again.status(), "names the replay file"));
+    CHECK(Says(again.status(), "replay-unsafe-6500.bin', which is missing"));
+  }
 }
 
 TEST_CASE("concurrent_tiers runs are reproducible and train both stores", "[trainer][local]") {
