@@ -202,15 +202,18 @@ TEST_CASE("train without --local runs a learner and actor processes on loopback"
           "[trainer][cli][distributed]") {
   TrainCli t;
   const RunDir run(t.out());
-  const CliRun r = t.Train("--config '" + t.config() + "' --actors 2 --out '" + t.out() + "'");
+  // 30,000 steps: long enough for both actors to connect (the tiny config's 3,000 can be done
+  // by the first actor before the second has started).
+  const CliRun r = t.Train("--config '" + t.config() + "' --steps 30000 --actors 2 --out '" +
+                           t.out() + "'");
   INFO(r.both());
   REQUIRE(r.code == 0);
   CHECK(Has(r.out, "training with 2 actor process(es) of 1 env(s) each; learner on 127.0.0.1:"));
   const auto checkpoint = ReadCheckpoint(run.checkpoint());
   REQUIRE(checkpoint.ok());
-  // The learner stops at the first batch that reaches the budget (3000 steps).
-  CHECK(checkpoint->env_steps() >= 3000);
-  CHECK(checkpoint->env_steps() < 3000 + 2 * 256);
+  // The learner stops at the first batch that reaches the budget.
+  CHECK(checkpoint->env_steps() >= 30000);
+  CHECK(checkpoint->env_steps() < 30000 + 2 * 256);
   CHECK(Has(r.out, "done at env step " + std::to_string(checkpoint->env_steps())));
   CHECK_FALSE(checkpoint->experiment_id().empty());
   for (const char* log : {"actor-1.log", "actor-2.log"}) {
