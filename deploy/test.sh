@@ -8,7 +8,8 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # binary is unpacked into build/tools: installing the package would start a Prometheus server.
 if [ ! -x "$here/build/tools/usr/bin/promtool" ]; then
   tmp=$(mktemp -d)
-  (cd "$tmp" && apt-get download -qq prometheus && dpkg-deb -x prometheus_*.deb "$here/build/tools")
+  (cd "$tmp" && { apt-get download -qq prometheus || { apt-get update -qq && apt-get download -qq prometheus; }; } &&
+    dpkg-deb -x prometheus_*.deb "$here/build/tools")
   rm -rf "$tmp"
 fi
 ctest --test-dir "$here/build" --output-on-failure -j "$(nproc)" --timeout 300 "$@"
