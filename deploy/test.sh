@@ -8,6 +8,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # binary is unpacked into build/tools: installing the package would start a Prometheus server.
 if [ ! -x "$here/build/tools/usr/bin/promtool" ]; then
   tmp=$(mktemp -d)
+  mkdir -p "$here/build/tools"
   (cd "$tmp" && { apt-get download -qq prometheus || { apt-get update -qq && apt-get download -qq prometheus; }; } &&
     dpkg-deb -x prometheus_*.deb "$here/build/tools")
   rm -rf "$tmp"
