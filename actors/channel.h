@@ -17,7 +17,7 @@ namespace ubsrl::actor {
 // (100 ms to 5 s), so a Connect after the learner came back is not failed fast by a channel
 // still waiting out gRPC's default 1 s..120 s backoff. Creating it does not connect.
 std::shared_ptr<grpc::Channel> MakeLearnerChannel(const std::string& address,
-                                                 const net::ClientSecurity& security);
+                                                  const net::ClientSecurity& security);
 
 }  // namespace ubsrl::actor
 

@@ -21,8 +21,8 @@ enum class LaterSignals {
 };
 
 // While alive, SIGINT and SIGTERM request a stop instead of ending the process; the previous
-// handlers come back on destruction (not with kRequestStopUntilExit). One instance at a time (CHECKed). Clears the flag on
-// construction.
+// handlers come back on destruction (not with kRequestStopUntilExit). One instance at a time
+// (CHECKed). Clears the flag on construction.
 class StopSignalScope {
  public:
   explicit StopSignalScope(LaterSignals later = LaterSignals::kKill);

@@ -2,23 +2,23 @@
 
 #include <grpcpp/client_context.h>
 
-#include <cerrno>
-#include <fstream>
-#include <sstream>
+#include <utility>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "common/io/atomic_file.h"
 #include "common/net/token.h"
 
 namespace ubsrl::net {
 namespace {
 
 absl::StatusOr<std::string> ReadPem(const char* flag, const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::ErrnoToStatus(errno, absl::StrCat(flag, ": cannot read '", path, "'"));
-  std::ostringstream text;
-  text << in.rdbuf();
-  std::string pem = text.str();
+  absl::StatusOr<std::string> text = io::ReadFile(path);
+  if (!text.ok()) {
+    return absl::Status(text.status().code(), absl::StrCat(flag, ": cannot read '", path,
+                                                           "': ", text.status().message()));
+  }
+  std::string pem = *std::move(text);
   if (!absl::StrContains(pem, "-----BEGIN ")) {
     return absl::InvalidArgumentError(
         absl::StrCat(flag, ": '", path, "' is not PEM (no -----BEGIN line)"));

@@ -2,13 +2,12 @@
 
 #include <sys/stat.h>
 
-#include <cerrno>
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "common/io/atomic_file.h"
 
 namespace ubsrl::net {
 
@@ -33,14 +32,13 @@ absl::StatusOr<Token> LoadToken(const std::string& token_file) {
   Token t;
   if (!token_file.empty()) {
     t.source = "--token-file " + token_file;
-    std::ifstream in(token_file, std::ios::binary);
-    if (!in) {
-      return absl::ErrnoToStatus(errno,
-                                 absl::StrCat("--token-file: cannot read '", token_file, "'"));
+    absl::StatusOr<std::string> text = io::ReadFile(token_file);
+    if (!text.ok()) {
+      return absl::Status(
+          text.status().code(),
+          absl::StrCat("--token-file: cannot read '", token_file, "': ", text.status().message()));
     }
-    std::ostringstream text;
-    text << in.rdbuf();
-    t.value = text.str();
+    t.value = *std::move(text);
     while (!t.value.empty() && (t.value.back() == '\n' || t.value.back() == '\r' ||
                                 t.value.back() == ' ' || t.value.back() == '\t')) {
       t.value.pop_back();

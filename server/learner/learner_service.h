@@ -94,9 +94,7 @@ class LearnerService final : public v1::Learner::CallbackService {
   // Called before the server starts.
   void RequireToken(std::string token) { token_ = std::move(token); }
   // Calls refused for a missing or wrong token.
-  int64_t unauthenticated_calls() const {
-    return unauthenticated_.load(std::memory_order_relaxed);
-  }
+  int64_t unauthenticated_calls() const { return unauthenticated_.load(std::memory_order_relaxed); }
 
   ActorRegistry& actors() { return actors_; }
   int open_streams() const;

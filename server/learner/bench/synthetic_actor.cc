@@ -95,7 +95,8 @@ SyntheticActorResult RunSyntheticActor(const SyntheticActorOptions& o) {
   hello.set_stream_epoch(epoch);
   hello.set_next_sequence(1);
   // The watchdog's grace outlasts the drain below: the stream ends by itself.
-  actor::LearnerLink link(actor::MakeLearnerChannel(o.address, net::PlaintextClientSecurity()), {.stop_grace = 3 * kDrain});
+  actor::LearnerLink link(actor::MakeLearnerChannel(o.address, net::PlaintextClientSecurity()),
+                          {.stop_grace = 3 * kDrain});
   // As the actor does, a handshake that fails for a retryable reason is tried again: with
   // many streams connecting at once, a connection attempt can time out (actors/channel.cc
   // sets gRPC's minimum reconnect backoff, which is also its connect timeout, to 100 ms).

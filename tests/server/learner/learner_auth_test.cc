@@ -18,10 +18,6 @@ namespace {
 
 constexpr char kToken[] = "correct-horse-battery-staple";
 
-bool Has(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
-
 std::string TokenFile(const Cli& cli, const std::string& name, const std::string& token) {
   const std::string path = cli.Write(name, token + "\n");
   REQUIRE(chmod(path.c_str(), 0600) == 0);
@@ -123,9 +119,9 @@ TEST_CASE("learner auth: with a token, calls without it or with a wrong one get 
   CHECK(Has(intruder->log(), "UNAUTHENTICATED"));
   std::unique_ptr<Process> actor =
       StartActor(cli, learner.address, "actor-1", 2, {"--token-file", token});
-  const v1::LearnerStatus trained = right.StatusWhen(
-      [](const v1::LearnerStatus& s) { return EnvStepsOf(s, "actor-1") > 500; }, seconds(60),
-      "the actor with the token streaming");
+  const v1::LearnerStatus trained =
+      right.StatusWhen([](const v1::LearnerStatus& s) { return EnvStepsOf(s, "actor-1") > 500; },
+                       seconds(60), "the actor with the token streaming");
   CHECK(FindActor(trained, "intruder") == nullptr);
   learner.process->Stop();
   CHECK(learner.process->Wait(seconds(30)) == 0);
@@ -176,9 +172,9 @@ TEST_CASE("learner auth: TLS with a certificate made at test time, client certif
     CHECK(plain_code == 2);
     CHECK(Has(plain->log(), "it may serve TLS (connect with --tls-ca or --tls)"));
     // A CA that did not sign the learner's certificate: settled at the first try.
-    std::unique_ptr<Process> untrusting = StartActor(
-        cli, learner.address, "untrusting", 1,
-        {"--tls-ca", cli.path("other.pem"), "--token-file", token});
+    std::unique_ptr<Process> untrusting =
+        StartActor(cli, learner.address, "untrusting", 1,
+                   {"--tls-ca", cli.path("other.pem"), "--token-file", token});
     const std::optional<int> untrusting_code = untrusting->Wait(seconds(30));
     INFO(untrusting->log());
     CHECK(untrusting_code == 2);
@@ -189,11 +185,11 @@ TEST_CASE("learner auth: TLS with a certificate made at test time, client certif
   }
 
   SECTION("client certificates required") {
-    LearnerProcess learner = StartLearner(
-        cli, "learner.log",
-        {"--config", config, "--out", cli.path("run"), "--address", "127.0.0.1:0", "--tls-cert",
-         cli.path("server.pem"), "--tls-key", cli.path("server.key"), "--tls-client-ca",
-         cli.path("ca.pem")});
+    LearnerProcess learner =
+        StartLearner(cli, "learner.log",
+                     {"--config", config, "--out", cli.path("run"), "--address", "127.0.0.1:0",
+                      "--tls-cert", cli.path("server.pem"), "--tls-key", cli.path("server.key"),
+                      "--tls-client-ca", cli.path("ca.pem")});
     LearnerClient with_cert(learner.address, Tls(cli, true));
     CHECK(with_cert.Status().has_value());
     LearnerClient without_cert(learner.address, Tls(cli, false));
@@ -221,8 +217,9 @@ TEST_CASE("learner auth: TLS to a plaintext learner is a settled, clear error",
   Cli cli;
   MakeCertificates(cli);
   const std::string config = cli.Write("tiny.pbtxt", TinyLearnerConfig(10'000'000));
-  LearnerProcess learner = StartLearner(
-      cli, "learner.log", {"--config", config, "--out", cli.path("run"), "--address", "127.0.0.1:0"});
+  LearnerProcess learner =
+      StartLearner(cli, "learner.log",
+                   {"--config", config, "--out", cli.path("run"), "--address", "127.0.0.1:0"});
   std::unique_ptr<Process> actor =
       StartActor(cli, learner.address, "tls-actor", 1, {"--tls-ca", cli.path("ca.pem")});
   const std::optional<int> code = actor->Wait(seconds(30));
@@ -244,12 +241,15 @@ TEST_CASE("learner auth: bad security flags are one line and exit 2", "[learner]
     std::vector<std::string> says;
   };
   const std::vector<Case> cases = {
-      {"ubsrl-learner", base + "--token-file '" + short_token + "'",
+      {"ubsrl-learner",
+       base + "--token-file '" + short_token + "'",
        {"--token-file", "the token has 4 characters; it must have 16 to 4096"}},
       {"ubsrl-learner", base + "--tls-cert '" + not_pem + "'", {"--tls-cert", "--tls-key"}},
-      {"ubsrl-learner", base + "--tls-cert '" + not_pem + "' --tls-key '" + not_pem + "'",
+      {"ubsrl-learner",
+       base + "--tls-cert '" + not_pem + "' --tls-key '" + not_pem + "'",
        {"--tls-cert", "is not PEM"}},
-      {"ubsrl-learner", base + "--tls-client-ca '" + not_pem + "'",
+      {"ubsrl-learner",
+       base + "--tls-client-ca '" + not_pem + "'",
        {"--tls-client-ca", "--tls-cert"}},
       {"ubsrl-actor", "--token-file /no/such/token", {"--token-file: cannot read"}},
       {"ubsrl-actor", "--tls-server-name learner", {"--tls-server-name: only with --tls"}},

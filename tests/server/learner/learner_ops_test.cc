@@ -17,10 +17,6 @@
 namespace ubsrl::testing {
 namespace {
 
-bool Has(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
-
 int64_t StepsOf(const v1::LearnerStatus& s, const std::string& id) {
   const v1::ActorStatus* a = FindActor(s, id);
   return a != nullptr ? a->env_steps() : 0;

@@ -204,8 +204,8 @@ TEST_CASE("train without --local runs a learner and actor processes on loopback"
   const RunDir run(t.out());
   // 30,000 steps: long enough for both actors to connect (the tiny config's 3,000 can be done
   // by the first actor before the second has started).
-  const CliRun r = t.Train("--config '" + t.config() + "' --steps 30000 --actors 2 --out '" +
-                           t.out() + "'");
+  const CliRun r =
+      t.Train("--config '" + t.config() + "' --steps 30000 --actors 2 --out '" + t.out() + "'");
   INFO(r.both());
   REQUIRE(r.code == 0);
   CHECK(Has(r.out, "training with 2 actor process(es) of 1 env(s) each; learner on 127.0.0.1:"));
