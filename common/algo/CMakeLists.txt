@@ -5,9 +5,14 @@ ubsrl_library(ubsrl_transition SOURCES transition.cc DEPS ubsrl_common Eigen3::E
 ubsrl_library(ubsrl_algo
   SOURCES
     algorithms.cc
+    conjugate_gradient.cc
+    cpo_step.cc
     evolution_tier.cc
+    gae.cc
     lagrangian.cc
     networks.cc
+    on_policy_family.cc
+    on_policy_tier.cc
     recovery_tier.cc
     sac_tier.cc
   DEPS ubsrl_nn ubsrl_policy ubsrl_transition ubsrl_proto absl::cleanup absl::status

@@ -1,6 +1,6 @@
 // The one interface every learning algorithm implements (UBSRL, Simplified-UBSRL, TD3,
-// SAC, TD3-Lagrangian, SAC-Lagrangian), used by the one-process trainer now and by the
-// learner service and actors later.
+// SAC, TD3-Lagrangian, SAC-Lagrangian, and the on-policy PPO-Lagrangian and CPO), used by the
+// one-process trainer and the learner service.
 //
 // Contract:
 //  - Act() picks every robot's action from its local observation (decentralised execution)
@@ -29,6 +29,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "common/algo/rollout.h"
 #include "common/algo/transition.h"
 #include "common/policy/policy.h"
 #include "common/rng.h"
@@ -78,6 +79,12 @@ class Algorithm {
     if (safe != nullptr) UpdateSafe(*safe, safe_priorities, rng);
     if (unsafe != nullptr) UpdateUnsafe(*unsafe, unsafe_priorities, rng);
   }
+
+  // On-policy algorithms (ppo_lag, cpo) learn from whole rollouts instead of the replay
+  // stores: on_policy() is true, the learning loop collects algorithm.rollout_steps rows and
+  // hands them to UpdateOnPolicy(); UpdateSafe/UpdateUnsafe/UpdateRound are not called.
+  virtual bool on_policy() const { return false; }
+  virtual void UpdateOnPolicy(const Rollout& /*rollout*/, Rng& /*rng*/) {}
 
   // End of an episode with each robot's summed cost (the Lagrangian baselines adapt their
   // multiplier from these, as OmniSafe does from its logger's episode cost).

@@ -5,6 +5,7 @@
 //   td3_lag           td3 + cost critic and Lagrange multiplier (OmniSafe TD3Lag)
 //   sac               soft actor-critic, no safety
 //   sac_lag           sac + cost critic and Lagrange multiplier (OmniSafe SACLag)
+//   ppo_lag, cpo      the on-policy baselines (on_policy_family.h)
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -16,6 +17,7 @@
 #include "absl/strings/str_format.h"
 #include "common/algo/algorithm.h"
 #include "common/algo/evolution_tier.h"
+#include "common/algo/on_policy_family.h"
 #include "common/algo/recovery_tier.h"
 #include "common/algo/sac_tier.h"
 #include "common/check.h"
@@ -339,9 +341,11 @@ absl::StatusOr<std::unique_ptr<Algorithm>> MakeAlgorithm(const proto::AlgorithmC
   if (a == "td3_lag") return std::make_unique<Td3Family>(config, dims, true, false, true, seed, t);
   if (a == "sac") return std::make_unique<SacFamily>(config, dims, false, seed);
   if (a == "sac_lag") return std::make_unique<SacFamily>(config, dims, true, seed);
+  if (a == "ppo_lag") return MakeOnPolicyAlgorithm(config, dims, seed, OnPolicyMethod::kPpoLag);
+  if (a == "cpo") return MakeOnPolicyAlgorithm(config, dims, seed, OnPolicyMethod::kCpo);
   return absl::InvalidArgumentError(absl::StrFormat(
       "algorithm.algo: unknown algorithm '%s'; known: ubsrl, simplified_ubsrl, td3, td3_lag, "
-      "sac, sac_lag",
+      "sac, sac_lag, ppo_lag, cpo",
       a));
 }
 

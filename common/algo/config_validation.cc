@@ -23,6 +23,8 @@ namespace {
 // Widest hidden layer accepted: far beyond any useful width, small enough that a typo
 // (e.g. 2560000) is caught here rather than as an out-of-memory abort.
 constexpr int kMaxHiddenWidth = 65536;
+// Rollout rows are indexed by int32 (rollout.h); memory is bounded by the memory budget.
+constexpr int64_t kMaxRolloutSteps = 10000000;
 
 absl::Status Bad(std::string_view field, std::string_view rule, std::string_view got) {
   return absl::InvalidArgumentError(absl::StrFormat("%s must be %s, got %s", field, rule, got));
@@ -58,6 +60,11 @@ absl::Status AtLeast(std::string_view field, int64_t min, int64_t v) {
 }
 
 absl::Status ValidateNetwork(std::string_view field, const proto::NetworkConfig& net) {
+  const std::optional<nn::Activation> activation = nn::ParseActivation(net.activation());
+  if (!activation || *activation == nn::Activation::kIdentity) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%s.activation '%s' is unknown; known: relu, tanh", field, net.activation()));
+  }
   for (int k = 0; k < net.hidden_size(); ++k) {
     const int w = net.hidden(k);
     if (w < 1 || w > kMaxHiddenWidth) {
@@ -142,6 +149,23 @@ absl::Status ValidateAlgorithmFields(const proto::AlgorithmConfig& c) {
   UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.lagrange_init", c.lagrange_init()));
   UBSRL_RETURN_IF_ERROR(InOpenClosedUnit("algorithm.gamma_cost_lag", c.gamma_cost_lag()));
 
+  if (AlgorithmIsOnPolicy(c.algo())) {
+    UBSRL_RETURN_IF_ERROR(AtLeast("algorithm.rollout_steps", 1, c.rollout_steps()));
+    if (c.rollout_steps() > kMaxRolloutSteps) {
+      return Bad("algorithm.rollout_steps", absl::StrFormat("<= %d", kMaxRolloutSteps),
+                 absl::StrFormat("%d", c.rollout_steps()));
+    }
+    UBSRL_RETURN_IF_ERROR(AtLeast("algorithm.update_iters", 1, c.update_iters()));
+    UBSRL_RETURN_IF_ERROR(AtLeast("algorithm.minibatch_size", 1, c.minibatch_size()));
+    UBSRL_RETURN_IF_ERROR(InOpenUnit("algorithm.clip_ratio", c.clip_ratio()));
+    UBSRL_RETURN_IF_ERROR(InClosedUnit("algorithm.gae_lambda", c.gae_lambda()));
+    UBSRL_RETURN_IF_ERROR(Positive("algorithm.target_kl", c.target_kl()));
+    UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.entropy_coef", c.entropy_coef()));
+    UBSRL_RETURN_IF_ERROR(AtLeast("algorithm.cg_iters", 1, c.cg_iters()));
+    UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.cg_damping", c.cg_damping()));
+    UBSRL_RETURN_IF_ERROR(AtLeast("algorithm.line_search_steps", 1, c.line_search_steps()));
+    return absl::OkStatus();  // no replay store
+  }
   UBSRL_RETURN_IF_ERROR(ValidateReplay("algorithm.safe_replay", c.safe_replay()));
   UBSRL_RETURN_IF_ERROR(BatchFits(c, "safe_replay", c.safe_replay()));
   if (c.concurrent_tiers() && !AlgorithmUsesUnsafeStore(c.algo())) {
@@ -187,9 +211,12 @@ class FirstErrorCollector : public google::protobuf::io::ErrorCollector {
 
 const std::vector<std::string>& AlgorithmNames() {
   static const auto* names =
-      new std::vector<std::string>{"ubsrl", "simplified_ubsrl", "td3", "sac", "td3_lag", "sac_lag"};
+      new std::vector<std::string>{"ubsrl",   "simplified_ubsrl", "td3", "sac",
+                                   "td3_lag", "sac_lag",          "ppo_lag", "cpo"};
   return *names;
 }
+
+bool AlgorithmIsOnPolicy(std::string_view algo) { return algo == "ppo_lag" || algo == "cpo"; }
 
 bool AlgorithmUsesUnsafeStore(std::string_view algo) {
   return algo == "ubsrl" || algo == "simplified_ubsrl";
@@ -214,6 +241,12 @@ absl::Status ValidateTrainConfig(const proto::TrainConfig& c) {
   UBSRL_RETURN_IF_ERROR(AtLeast("eval_every", 1, c.eval_every()));
   UBSRL_RETURN_IF_ERROR(AtLeast("eval_episodes", 0, c.eval_episodes()));
   UBSRL_RETURN_IF_ERROR(AtLeast("checkpoint_every", 1, c.checkpoint_every()));
+  if (AlgorithmIsOnPolicy(c.algorithm().algo()) && c.has_start_steps() && c.start_steps() != 0) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "start_steps must be 0 for the on-policy algorithm '%s' (it learns only from its own "
+        "policy's actions), got %d",
+        c.algorithm().algo(), c.start_steps()));
+  }
   return ValidateAlgorithmFields(c.algorithm());
 }
 

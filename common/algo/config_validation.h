@@ -19,8 +19,11 @@
 namespace ubsrl::algo {
 
 // The algorithm names MakeAlgorithm() accepts, in docs/design.md §4 order:
-// ubsrl, simplified_ubsrl, td3, sac, td3_lag, sac_lag.
+// ubsrl, simplified_ubsrl, td3, sac, td3_lag, sac_lag, ppo_lag, cpo.
 const std::vector<std::string>& AlgorithmNames();
+
+// Whether algorithm `algo` learns on-policy from rollouts (ppo_lag, cpo): no replay store.
+bool AlgorithmIsOnPolicy(std::string_view algo);
 
 // Whether algorithm `algo` keeps the unsafe store U_D (the two UBSRL variants), so that
 // `algorithm.unsafe_replay` matters.

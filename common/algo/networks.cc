@@ -20,7 +20,9 @@ nn::Mlp MakeNet(int in, const proto::NetworkConfig& config, int out, nn::Activat
   std::vector<int> sizes = {in};
   for (int h : HiddenWidths(config)) sizes.push_back(h);
   sizes.push_back(out);
-  nn::Mlp net(sizes, nn::Activation::kRelu, output, max_batch);
+  const std::optional<nn::Activation> hidden = nn::ParseActivation(config.activation());
+  UBSRL_CHECK(hidden.has_value(), "network activation is not validated");
+  nn::Mlp net(sizes, *hidden, output, max_batch);
   nn::InitUniformFanIn(&rng, &net);
   return net;
 }

@@ -7,6 +7,7 @@ ubsrl_library(ubsrl_nn
     gemm.cc
     grad_clip.cc
     init.cc
+    jvp.cc
     loss.cc
     mlp.cc
     parameter_set.cc

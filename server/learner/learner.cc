@@ -1,5 +1,7 @@
 #include "server/learner/learner.h"
 
+#include "common/algo/config_validation.h"
+
 #include <cstring>
 #include <random>
 #include <utility>
@@ -43,6 +45,14 @@ void FillStore(const trainer::StoreLearner& store, int batch_size, double dt,
 
 absl::StatusOr<std::unique_ptr<Learner>> Learner::Create(const proto::TrainConfig& config,
                                                          const LearnerOptions& options) {
+  if (algo::AlgorithmIsOnPolicy(config.algorithm().algo())) {
+    // Its rollouts must come from the current parameter version only, which the actors'
+    // snapshot lag does not give yet.
+    return absl::UnimplementedError(absl::StrFormat(
+        "algorithm.algo '%s' is on-policy, and the learner service does not train on-policy "
+        "algorithms yet; train it in one process with `ubsrl train --local`",
+        config.algorithm().algo()));
+  }
   // The experiment id goes into every checkpoint; on resume it is the checkpoint's.
   auto version = std::make_shared<std::atomic<uint64_t>>(0);
   trainer::LearningOptions learning{.out_dir = options.out_dir,

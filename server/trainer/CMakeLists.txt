@@ -8,6 +8,7 @@ ubsrl_library(ubsrl_trainer
     memory_budget.cc
     progress.cc
     recovery_stats.cc
+    rollout_buffer.cc
     run_config.cc
     run_dir.cc
     store_learner.cc

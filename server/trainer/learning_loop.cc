@@ -69,7 +69,9 @@ absl::StatusOr<std::unique_ptr<LearningLoop>> LearningLoop::Create(const proto::
   std::optional<proto::Checkpoint> checkpoint;
   if (options.resume) {
     UBSRL_ASSIGN_OR_RETURN(checkpoint, ReadCheckpoint(dir.checkpoint()));
-    UBSRL_RETURN_IF_ERROR(CheckResumable(checkpoint->config(), resolved));
+    // Resolved again: fields added since the checkpoint was written compare at their defaults.
+    UBSRL_RETURN_IF_ERROR(
+        CheckResumable(ResolveConfig(checkpoint->config(), spec.num_robots), resolved));
     if (resolved.steps() <= checkpoint->env_steps()) {
       return absl::FailedPreconditionError(absl::StrFormat(
           "the checkpoint is at env step %d, so steps must be above that to resume, got %d "
@@ -130,8 +132,12 @@ absl::Status LearningLoop::Init(const proto::Checkpoint* checkpoint) {
   const uint64_t anneal = config_.steps() > config_.update_after()
                               ? static_cast<uint64_t>(config_.steps() - config_.update_after())
                               : 0;
-  UBSRL_ASSIGN_OR_RETURN(safe_, StoreLearner::Create(StoreKind::kSafe, a.safe_replay(),
-                                                     a.batch_size(), layout_, anneal));
+  if (algorithm_->on_policy()) {
+    rollout_ = std::make_unique<RolloutBuffer>(layout_, a.rollout_steps());
+  } else {
+    UBSRL_ASSIGN_OR_RETURN(safe_, StoreLearner::Create(StoreKind::kSafe, a.safe_replay(),
+                                                       a.batch_size(), layout_, anneal));
+  }
   if (algorithm_->uses_unsafe_store()) {
     UBSRL_ASSIGN_OR_RETURN(unsafe_, StoreLearner::Create(StoreKind::kUnsafe, a.unsafe_replay(),
                                                          a.batch_size(), layout_, anneal));
@@ -177,6 +183,14 @@ void LearningLoop::Reseed(uint64_t seed) {
 
 absl::Status LearningLoop::Insert(std::span<const float> row, std::optional<float> td_error) {
   ++env_steps_;
+  if (rollout_ != nullptr) {
+    if (rollout_->full()) {
+      return absl::FailedPreconditionError(
+          "the rollout is full: UpdateRound() must run before the next transition");
+    }
+    rollout_->Insert(row);
+    return absl::OkStatus();
+  }
   bool unsafe = false;
   if (unsafe_ != nullptr) {
     const int robots = layout_.dims.robots;
@@ -205,7 +219,19 @@ absl::Status LearningLoop::EndEpisode(const EpisodeRecord& e) {
   return absl::OkStatus();
 }
 
+bool LearningLoop::RoundDue() const {
+  if (rollout_ != nullptr) return rollout_->full();
+  return env_steps_ >= config_.update_after() && env_steps_ % config_.update_every() == 0;
+}
+
 absl::Status LearningLoop::UpdateRound() {
+  if (rollout_ != nullptr) {
+    if (!rollout_->full()) return absl::OkStatus();
+    algorithm_->UpdateOnPolicy(rollout_->View(), learn_rng_);
+    rollout_->Clear();
+    ++rounds_;
+    return absl::OkStatus();
+  }
   const uint64_t schedule_step = static_cast<uint64_t>(env_steps_ - config_.update_after());
   for (int r = 0; r < config_.updates_per_round(); ++r) {
     if (unsafe_ == nullptr || !config_.algorithm().concurrent_tiers()) {
@@ -254,7 +280,8 @@ TrainResult LearningLoop::Result(double seconds, bool stopped) const {
   result.stopped = stopped;
   result.env_steps = env_steps_;
   result.episodes = episodes_;
-  result.safe_updates = safe_->updates();
+  result.safe_updates = safe_ != nullptr ? safe_->updates() : 0;
+  result.rollout_updates = rollout_ != nullptr ? rounds_ : 0;
   result.unsafe_updates = unsafe_ != nullptr ? unsafe_->updates() : 0;
   result.unsafe_transitions = unsafe_transitions_;
   result.seconds = seconds;
@@ -405,7 +432,8 @@ void LearningLoop::PrintProgress(bool force) {
   if (!force && !progress_->Due(now)) return;
   metrics_.clear();
   algorithm_->AppendMetrics(&metrics_);
-  const int64_t updates = safe_->updates() + (unsafe_ != nullptr ? unsafe_->updates() : 0);
+  const int64_t updates = safe_ != nullptr ? safe_->updates() + (unsafe_ != nullptr ? unsafe_->updates() : 0)
+                                           : rounds_;
   progress_->Print(now, env_steps_, updates, metrics_);
 }
 

@@ -9,11 +9,14 @@
 //   EndEpisode()   a training episode ended: the Lagrangian baselines' multipliers
 //                  (OnEpisodeEnd with per-robot costs), a row of episodes.csv, the progress
 //                  window.
+//                  On-policy algorithms (ppo_lag, cpo): into the rollout buffer instead.
 //   UpdateRound()  updates_per_round rounds of one step on U_S and one on U_D (each once its
 //                  store holds a batch); beta annealed from beta0 to 1 between update_after and
 //                  steps. Who decides when a round is due: the caller (the local trainer every
 //                  update_every env steps from update_after; the learner through its rate
-//                  limiter, which keeps the same ratio).
+//                  limiter, which keeps the same ratio). On-policy: the update of the full
+//                  rollout (Algorithm::UpdateOnPolicy), which then starts again empty; a
+//                  no-op before it is full.
 //   AfterSteps()   an evaluation (eval.csv, best.pb) each time env steps reach a multiple of
 //                  eval_every, a checkpoint at each multiple of checkpoint_every — each at
 //                  most once per multiple, also when a batch of many steps jumps over one.
@@ -41,12 +44,14 @@
 #include "absl/status/statusor.h"
 #include "common/algo/algorithm.h"
 #include "common/algo/transition.h"
+#include "common/check.h"
 #include "common/policy/policy.h"
 #include "common/rng.h"
 #include "server/trainer/best_eval.h"
 #include "server/trainer/csv_log.h"
 #include "server/trainer/evaluator.h"
 #include "server/trainer/progress.h"
+#include "server/trainer/rollout_buffer.h"
 #include "server/trainer/run_dir.h"
 #include "server/trainer/store_learner.h"
 #include "sim/scenario.h"
@@ -84,6 +89,7 @@ struct TrainResult {
   int64_t episodes = 0;            // completed training episodes, total
   int64_t safe_updates = 0;        // gradient steps of this process on U_S
   int64_t unsafe_updates = 0;      // and on U_D
+  int64_t rollout_updates = 0;     // on-policy algorithms: rollouts learned from
   int64_t unsafe_transitions = 0;  // of this process's transitions, those routed to U_D
   bool stopped = false;            // ended early by a stop request
   double seconds = 0.0;            // wall time of the run in this process
@@ -103,6 +109,9 @@ class LearningLoop {
   absl::Status Insert(std::span<const float> row, std::optional<float> td_error = std::nullopt);
   absl::Status EndEpisode(const EpisodeRecord& episode);
   absl::Status UpdateRound();
+  // Whether the local trainer's schedule has a round due now: every update_every env steps
+  // from update_after, or for an on-policy algorithm when its rollout is full.
+  bool RoundDue() const;
   absl::Status AfterSteps();
   // `completed`: the run reached its steps (evaluate unless the last step already was).
   absl::Status Finish(bool completed);
@@ -127,7 +136,12 @@ class LearningLoop {
   const proto::TrainConfig& config() const { return config_; }  // resolved
   const algo::TransitionLayout& layout() const { return layout_; }
   const algo::Algorithm& algorithm() const { return *algorithm_; }
-  const StoreLearner& safe_store() const { return *safe_; }
+  // The safe store; on-policy algorithms have none (CHECKed).
+  const StoreLearner& safe_store() const {
+    UBSRL_CHECK(safe_ != nullptr, "an on-policy run has no replay store");
+    return *safe_;
+  }
+  const RolloutBuffer* rollout() const { return rollout_.get(); }
   const StoreLearner* unsafe_store() const { return unsafe_.get(); }
   int64_t env_steps() const { return env_steps_; }
   int64_t episodes() const { return episodes_; }
@@ -173,7 +187,8 @@ class LearningLoop {
   absl::Status LoadReplay(const proto::Checkpoint& checkpoint);
   void RemoveStaleReplay(const proto::Checkpoint& current);
 
-  std::unique_ptr<StoreLearner> safe_, unsafe_;
+  std::unique_ptr<StoreLearner> safe_, unsafe_;  // null safe_: on-policy (rollout_ instead)
+  std::unique_ptr<RolloutBuffer> rollout_;
   std::unique_ptr<policy::Policy> eval_policy_;  // synced before each evaluation
   std::unique_ptr<Evaluator> evaluator_;
   std::unique_ptr<CsvLog> episodes_log_, eval_log_;

@@ -62,8 +62,7 @@ absl::StatusOr<TrainResult> LocalTrainer::Run() {
   StartEpisode();
   while (loop_->env_steps() < c.steps() && !StopRequested()) {
     UBSRL_RETURN_IF_ERROR(EnvStep());
-    const int64_t step = loop_->env_steps();
-    if (step >= c.update_after() && step % c.update_every() == 0) {
+    if (loop_->RoundDue()) {
       UBSRL_RETURN_IF_ERROR(loop_->UpdateRound());
       loop_->SyncPolicy(policy_.get());
     }

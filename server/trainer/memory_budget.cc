@@ -46,6 +46,19 @@ std::vector<MemoryPart> EstimateRunMemory(const proto::TrainConfig& config,
   const bool recovery = algo::AlgorithmUsesUnsafeStore(a.algo());
   const bool sac = a.algo().rfind("sac", 0) == 0;
   std::vector<MemoryPart> parts;
+  if (algo::AlgorithmIsOnPolicy(a.algo())) {
+    // The rollout's rows and, per robot, its policy terms, advantages and targets (3 A + 6
+    // floats a row); the networks run forward over the whole rollout, so their activations
+    // are sized for rollout_steps columns.
+    const double n = static_cast<double>(a.rollout_steps());
+    parts.push_back({"algorithm.rollout_steps",
+                     n * 4.0 * (row + 1 + robots * (3.0 * dims.action + 6))});
+    parts.push_back({"algorithm.actor.hidden",
+                     robots * NetworkBytes(dims.obs, a.actor(), 2.0 * dims.action, n)});
+    parts.push_back(
+        {"algorithm.critic.hidden", robots * 2 * NetworkBytes(dims.state, a.critic(), 1, n)});
+    return parts;
+  }
   parts.push_back({"algorithm.safe_replay.capacity",
                    replay::PrioritizedReplay::BytesFor(a.safe_replay().capacity(), row)});
   if (recovery) {
@@ -93,7 +106,9 @@ absl::Status CheckMemoryBudget(const proto::TrainConfig& config, const algo::Env
                         [](const MemoryPart& x, const MemoryPart& y) { return x.bytes < y.bytes; });
   const proto::AlgorithmConfig& a = config.algorithm();
   std::string value;
-  if (largest.field == "algorithm.safe_replay.capacity") {
+  if (largest.field == "algorithm.rollout_steps") {
+    value = absl::StrFormat("%d", a.rollout_steps());
+  } else if (largest.field == "algorithm.safe_replay.capacity") {
     value = absl::StrFormat("%d", a.safe_replay().capacity());
   } else if (largest.field == "algorithm.unsafe_replay.capacity") {
     value = absl::StrFormat("%d", a.unsafe_replay().capacity());

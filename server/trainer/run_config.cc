@@ -1,5 +1,7 @@
 #include "server/trainer/run_config.h"
 
+#include "common/algo/config_validation.h"
+
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
@@ -61,11 +63,38 @@ void FillDefaults(Message* message) {
   }
 }
 
+// OmniSafe's PPOLag / CPO values for the fields an on-policy run leaves unset (the shared
+// defaults suit the off-policy algorithms), and no random warm-up: every action must come
+// from the policy being improved.
+void OnPolicyDefaults(proto::TrainConfig* c) {
+  proto::AlgorithmConfig* a = c->mutable_algorithm();
+  const bool cpo = a->algo() == "cpo";
+  if (!c->has_start_steps()) c->set_start_steps(0);
+  if (!c->has_update_after()) c->set_update_after(0);
+  if (!c->has_update_every()) c->set_update_every(1);
+  if (!a->has_actor_lr()) a->set_actor_lr(3e-4);
+  if (!a->has_critic_lr()) a->set_critic_lr(cpo ? 1e-3 : 3e-4);
+  if (!a->has_max_grad_norm()) a->set_max_grad_norm(40.0);
+  if (!a->has_lagrange_lr()) a->set_lagrange_lr(0.035);
+  if (!a->has_lagrange_init()) a->set_lagrange_init(0.001);
+  if (!a->has_target_kl()) a->set_target_kl(cpo ? 0.01 : 0.02);
+  if (cpo && !a->has_update_iters()) a->set_update_iters(10);
+  if (cpo && !a->has_minibatch_size()) a->set_minibatch_size(128);
+  for (proto::NetworkConfig* net : {a->mutable_actor(), a->mutable_critic()}) {
+    if (net->hidden_size() == 0) {
+      net->add_hidden(64);
+      net->add_hidden(64);
+    }
+    if (!net->has_activation()) net->set_activation("tanh");
+  }
+}
+
 }  // namespace
 
 proto::TrainConfig ResolveConfig(const proto::TrainConfig& config, int scenario_robots) {
   proto::TrainConfig resolved = config;
   if (resolved.robots() == 0) resolved.set_robots(scenario_robots);
+  if (algo::AlgorithmIsOnPolicy(resolved.algorithm().algo())) OnPolicyDefaults(&resolved);
   FillDefaults(&resolved);
   return resolved;
 }

@@ -31,7 +31,56 @@ std::vector<Rule> Rules() {
   return {
       {"unknown algo",
        [](auto* c) { A(c)->set_algo("ppo"); },
-       {"algorithm.algo", "'ppo'", "ubsrl, simplified_ubsrl, td3, sac, td3_lag, sac_lag"}},
+       {"algorithm.algo", "'ppo'",
+        "ubsrl, simplified_ubsrl, td3, sac, td3_lag, sac_lag, ppo_lag, cpo"}},
+      {"unknown network activation",
+       [](auto* c) { A(c)->mutable_critic()->set_activation("sigmoid"); },
+       {"algorithm.critic.activation 'sigmoid' is unknown; known: relu, tanh"}},
+      {"identity is no hidden activation",
+       [](auto* c) { A(c)->mutable_actor()->set_activation("identity"); },
+       {"algorithm.actor.activation 'identity' is unknown"}},
+      {"on-policy rollout_steps 0",
+       [](auto* c) {
+         A(c)->set_algo("ppo_lag");
+         A(c)->set_rollout_steps(0);
+       },
+       {"algorithm.rollout_steps must be >= 1, got 0"}},
+      {"on-policy rollout_steps too many",
+       [](auto* c) {
+         A(c)->set_algo("cpo");
+         A(c)->set_rollout_steps(20000000);
+       },
+       {"algorithm.rollout_steps", "20000000"}},
+      {"on-policy clip_ratio 1",
+       [](auto* c) {
+         A(c)->set_algo("ppo_lag");
+         A(c)->set_clip_ratio(1);
+       },
+       {"algorithm.clip_ratio must be in (0, 1)"}},
+      {"on-policy target_kl 0",
+       [](auto* c) {
+         A(c)->set_algo("cpo");
+         A(c)->set_target_kl(0);
+       },
+       {"algorithm.target_kl must be > 0, got 0"}},
+      {"on-policy minibatch 0",
+       [](auto* c) {
+         A(c)->set_algo("ppo_lag");
+         A(c)->set_minibatch_size(0);
+       },
+       {"algorithm.minibatch_size must be >= 1, got 0"}},
+      {"on-policy cg_iters 0",
+       [](auto* c) {
+         A(c)->set_algo("cpo");
+         A(c)->set_cg_iters(0);
+       },
+       {"algorithm.cg_iters must be >= 1, got 0"}},
+      {"on-policy with a random warm-up",
+       [](auto* c) {
+         A(c)->set_algo("ppo_lag");
+         c->set_start_steps(10);
+       },
+       {"start_steps must be 0 for the on-policy algorithm 'ppo_lag'", "got 10"}},
       {"actor_lr <= 0",
        [](auto* c) { A(c)->set_actor_lr(-1); },
        {"algorithm.actor_lr must be > 0, got -1"}},
@@ -188,7 +237,10 @@ TEST_CASE("The default configs are valid", "[algo][config]") {
     c.mutable_algorithm()->set_algo(algo);
     CHECK(ValidateTrainConfig(c).ok());
   }
-  CHECK(AlgorithmNames().size() == 6);
+  CHECK(AlgorithmNames().size() == 8);
+  CHECK(AlgorithmIsOnPolicy("ppo_lag"));
+  CHECK(AlgorithmIsOnPolicy("cpo"));
+  CHECK_FALSE(AlgorithmIsOnPolicy("sac_lag"));
   CHECK(AlgorithmUsesUnsafeStore("ubsrl"));
   CHECK(AlgorithmUsesUnsafeStore("simplified_ubsrl"));
   CHECK_FALSE(AlgorithmUsesUnsafeStore("td3_lag"));

@@ -11,8 +11,8 @@
 
 namespace ubsrl::policy::testing {
 
-inline constexpr const char* kAllAlgorithms[] = {"ubsrl", "simplified_ubsrl", "td3", "td3_lag",
-                                                 "sac",   "sac_lag"};
+inline constexpr const char* kAllAlgorithms[] = {"ubsrl", "simplified_ubsrl", "td3",     "td3_lag",
+                                                 "sac",   "sac_lag",          "ppo_lag", "cpo"};
 inline constexpr algo::EnvDims kDims{.robots = 3, .obs = 6, .state = 9, .action = 2};
 
 // `algo` with 32-wide layers (16 with `narrow`) on kDims, networks initialised from `seed`.

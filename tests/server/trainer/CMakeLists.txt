@@ -13,3 +13,5 @@ ubsrl_test(trainer_train_command_test SOURCES train_command_test.cc DEPS ubsrl_t
 add_dependencies(trainer_train_command_test ubsrl)
 ubsrl_test(trainer_local_trainer_allocation_test SOURCES local_trainer_allocation_test.cc
            DEPS ubsrl_trainer ubsrl_test_alloc_counter)
+ubsrl_test(trainer_rollout_buffer_test SOURCES rollout_buffer_test.cc DEPS ubsrl_trainer)
+ubsrl_test(trainer_on_policy_trainer_test SOURCES on_policy_trainer_test.cc DEPS ubsrl_trainer)
