@@ -7,6 +7,8 @@ ubsrl_library(ubsrl_algo
     algorithms.cc
     conjugate_gradient.cc
     cpo_step.cc
+    cvpo_dual.cc
+    cvpo_tier.cc
     evolution_tier.cc
     gae.cc
     lagrangian.cc

@@ -6,6 +6,7 @@
 //   sac               soft actor-critic, no safety
 //   sac_lag           sac + cost critic and Lagrange multiplier (OmniSafe SACLag)
 //   ppo_lag, cpo      the on-policy baselines (on_policy_family.h)
+//   cvpo              constrained variational policy optimization (cvpo_tier.h)
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -16,6 +17,7 @@
 #include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_format.h"
 #include "common/algo/algorithm.h"
+#include "common/algo/cvpo_tier.h"
 #include "common/algo/evolution_tier.h"
 #include "common/algo/on_policy_family.h"
 #include "common/algo/recovery_tier.h"
@@ -321,6 +323,75 @@ class SacFamily final : public Algorithm {
   JointInput value_input_;  // CriticValue's single-column input
 };
 
+// CVPO (cvpo_tier.h): the SAC family's acting, its own update.
+class CvpoFamily final : public Algorithm {
+ public:
+  CvpoFamily(const proto::AlgorithmConfig& config, const EnvDims& dims, uint64_t seed)
+      : config_(config),
+        dims_(dims),
+        init_rng_(seed),
+        cvpo_(dims, config, init_rng_),
+        value_input_(dims.state, dims.robots, dims.action, 1) {}
+
+  const EnvDims& dims() const override { return dims_; }
+  const proto::AlgorithmConfig& config() const override { return config_; }
+  void Act(std::span<const float> obs, std::span<const float> /*triggers*/, bool explore, Rng& rng,
+           std::span<float> actions, std::span<Tier> tiers) override {
+    for (int i = 0; i < dims_.robots; ++i) {
+      tiers[i] = Tier::kEvolution;
+      cvpo_.Policy(i, obs.subspan(static_cast<size_t>(i) * dims_.obs, dims_.obs), explore, rng,
+                   actions.subspan(static_cast<size_t>(i) * dims_.action, dims_.action));
+    }
+  }
+  void ExportPolicy(proto::PolicySnapshot* out) const override {
+    ExportFields(config_, dims_, policy::ActionRule::kGaussian, out);
+    for (int i = 0; i < dims_.robots; ++i) {
+      nn::ParametersToProto(cvpo_.actor(i), out->add_evolution_actors());
+    }
+  }
+  void SyncPolicy(policy::Policy* policy) const override {
+    CheckPolicyOf(*policy, dims_, policy::ActionRule::kGaussian, /*recovery=*/false);
+    for (int i = 0; i < dims_.robots; ++i) {
+      CopyParameters(cvpo_.actor(i), policy->evolution_actor(i));
+    }
+  }
+  bool RouteToUnsafe(std::span<const float>, std::span<const float>) const override {
+    return false;
+  }
+  bool uses_unsafe_store() const override { return false; }
+  void UpdateSafe(const Batch& batch, std::span<float> priorities, Rng& rng) override {
+    std::fill(priorities.begin(), priorities.end(), 0.0f);
+    cvpo_.Update(batch, priorities, rng);
+  }
+  void UpdateUnsafe(const Batch&, std::span<float>, Rng&) override {}
+  // CVPO's multiplier lives in its E-step (per batch), not on episode costs.
+  void OnEpisodeEnd(std::span<const double> /*robot_costs*/) override {}
+  float CriticValue(int robot, std::span<const float> state,
+                    std::span<const float> actions) override {
+    return SingleValue(cvpo_.critic(robot), state, actions, &value_input_);
+  }
+  void AppendMetrics(std::vector<Metric>* out) const override { cvpo_.AppendMetrics(out); }
+  absl::Status Save(proto::AlgorithmState* state) const override {
+    state->set_algo(config_.algo());
+    cvpo_.Save(state);
+    return absl::OkStatus();
+  }
+  absl::Status Load(const proto::AlgorithmState& state) override {
+    if (state.algo() != config_.algo()) {
+      return absl::InvalidArgumentError(absl::StrFormat("checkpoint is of algorithm '%s', not '%s'",
+                                                        state.algo(), config_.algo()));
+    }
+    return cvpo_.Load(state);
+  }
+
+ private:
+  proto::AlgorithmConfig config_;
+  EnvDims dims_;
+  Rng init_rng_;
+  CvpoTier cvpo_;
+  JointInput value_input_;
+};
+
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<Algorithm>> MakeAlgorithm(const proto::AlgorithmConfig& config,
@@ -343,9 +414,10 @@ absl::StatusOr<std::unique_ptr<Algorithm>> MakeAlgorithm(const proto::AlgorithmC
   if (a == "sac_lag") return std::make_unique<SacFamily>(config, dims, true, seed);
   if (a == "ppo_lag") return MakeOnPolicyAlgorithm(config, dims, seed, OnPolicyMethod::kPpoLag);
   if (a == "cpo") return MakeOnPolicyAlgorithm(config, dims, seed, OnPolicyMethod::kCpo);
+  if (a == "cvpo") return std::make_unique<CvpoFamily>(config, dims, seed);
   return absl::InvalidArgumentError(absl::StrFormat(
       "algorithm.algo: unknown algorithm '%s'; known: ubsrl, simplified_ubsrl, td3, td3_lag, "
-      "sac, sac_lag, ppo_lag, cpo",
+      "sac, sac_lag, ppo_lag, cpo, cvpo",
       a));
 }
 

@@ -149,6 +149,23 @@ absl::Status ValidateAlgorithmFields(const proto::AlgorithmConfig& c) {
   UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.lagrange_init", c.lagrange_init()));
   UBSRL_RETURN_IF_ERROR(InOpenClosedUnit("algorithm.gamma_cost_lag", c.gamma_cost_lag()));
 
+  if (c.algo() == "cvpo") {
+    UBSRL_RETURN_IF_ERROR(AtLeast("algorithm.cvpo_samples", 1, c.cvpo_samples()));
+    UBSRL_RETURN_IF_ERROR(Positive("algorithm.cvpo_dual_constraint", c.cvpo_dual_constraint()));
+    UBSRL_RETURN_IF_ERROR(Positive("algorithm.cvpo_kl_mean", c.cvpo_kl_mean()));
+    UBSRL_RETURN_IF_ERROR(Positive("algorithm.cvpo_kl_std", c.cvpo_kl_std()));
+    UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.cvpo_alpha_mean_scale", c.cvpo_alpha_mean_scale()));
+    UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.cvpo_alpha_mean_max", c.cvpo_alpha_mean_max()));
+    UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.cvpo_alpha_std_scale", c.cvpo_alpha_std_scale()));
+    UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.cvpo_alpha_std_max", c.cvpo_alpha_std_max()));
+    UBSRL_RETURN_IF_ERROR(AtLeast("algorithm.cvpo_mstep_iters", 1, c.cvpo_mstep_iters()));
+    UBSRL_RETURN_IF_ERROR(AtLeast("algorithm.episode_steps", 0, c.episode_steps()));
+    if (static_cast<int64_t>(c.batch_size()) * c.cvpo_samples() > (int64_t{1} << 24)) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "algorithm.batch_size * algorithm.cvpo_samples (%d * %d) must be <= 16777216",
+          c.batch_size(), c.cvpo_samples()));
+    }
+  }
   if (AlgorithmIsOnPolicy(c.algo())) {
     UBSRL_RETURN_IF_ERROR(AtLeast("algorithm.rollout_steps", 1, c.rollout_steps()));
     if (c.rollout_steps() > kMaxRolloutSteps) {
@@ -212,7 +229,7 @@ class FirstErrorCollector : public google::protobuf::io::ErrorCollector {
 const std::vector<std::string>& AlgorithmNames() {
   static const auto* names =
       new std::vector<std::string>{"ubsrl",   "simplified_ubsrl", "td3", "sac",
-                                   "td3_lag", "sac_lag",          "ppo_lag", "cpo"};
+                                   "td3_lag", "sac_lag",          "ppo_lag", "cpo", "cvpo"};
   return *names;
 }
 

@@ -19,7 +19,7 @@
 namespace ubsrl::algo {
 
 // The algorithm names MakeAlgorithm() accepts, in docs/design.md §4 order:
-// ubsrl, simplified_ubsrl, td3, sac, td3_lag, sac_lag, ppo_lag, cpo.
+// ubsrl, simplified_ubsrl, td3, sac, td3_lag, sac_lag, ppo_lag, cpo, cvpo.
 const std::vector<std::string>& AlgorithmNames();
 
 // Whether algorithm `algo` learns on-policy from rollouts (ppo_lag, cpo): no replay store.

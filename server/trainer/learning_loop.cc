@@ -79,8 +79,12 @@ absl::StatusOr<std::unique_ptr<LearningLoop>> LearningLoop::Create(const proto::
           checkpoint->env_steps(), resolved.steps(), checkpoint->env_steps()));
     }
   }
+  // The algorithm sees episode_steps 0 as the scenario's episode length (the run's config keeps
+  // the 0, which means that).
+  proto::AlgorithmConfig algorithm_config = resolved.algorithm();
+  if (algorithm_config.episode_steps() == 0) algorithm_config.set_episode_steps(spec.max_steps);
   UBSRL_ASSIGN_OR_RETURN(std::unique_ptr<algo::Algorithm> algorithm,
-                         algo::MakeAlgorithm(resolved.algorithm(), dims,
+                         algo::MakeAlgorithm(algorithm_config, dims,
                                              StreamSeed(resolved.seed(), SeedStream::kAlgorithm)));
   std::unique_ptr<LearningLoop> loop(new LearningLoop(resolved, options, std::move(algorithm)));
   UBSRL_RETURN_IF_ERROR(loop->Init(checkpoint ? &*checkpoint : nullptr));

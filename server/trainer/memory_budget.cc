@@ -44,7 +44,9 @@ std::vector<MemoryPart> EstimateRunMemory(const proto::TrainConfig& config,
   const double robots = dims.robots, batch = a.batch_size();
   const double joint = dims.state + robots * dims.action;
   const bool recovery = algo::AlgorithmUsesUnsafeStore(a.algo());
-  const bool sac = a.algo().rfind("sac", 0) == 0;
+  const bool sac = a.algo().rfind("sac", 0) == 0 || a.algo() == "cvpo";  // 2 A actor heads
+  // CVPO's E-step runs the critics over cvpo_samples actions per batch state.
+  const double critic_batch = a.algo() == "cvpo" ? batch * a.cvpo_samples() : batch;
   std::vector<MemoryPart> parts;
   if (algo::AlgorithmIsOnPolicy(a.algo())) {
     // The rollout's rows and, per robot, its policy terms, advantages and targets (3 A + 6
@@ -72,7 +74,7 @@ std::vector<MemoryPart> EstimateRunMemory(const proto::TrainConfig& config,
   parts.push_back({"algorithm.actor.hidden",
                    robots * actors * NetworkBytes(dims.obs, a.actor(), actor_out, batch)});
   parts.push_back(
-      {"algorithm.critic.hidden", robots * 3 * NetworkBytes(joint, a.critic(), 1, batch)});
+      {"algorithm.critic.hidden", robots * 3 * NetworkBytes(joint, a.critic(), 1, critic_batch)});
   if (recovery) {
     parts.push_back({"algorithm.lyapunov.hidden",
                      robots * NetworkBytes(joint, a.lyapunov(), a.lyapunov_features(), batch)});

@@ -89,12 +89,29 @@ void OnPolicyDefaults(proto::TrainConfig* c) {
   }
 }
 
+// FSRL's CVPO values for the fields a cvpo run leaves unset.
+void CvpoDefaults(proto::TrainConfig* c) {
+  proto::AlgorithmConfig* a = c->mutable_algorithm();
+  if (!c->has_update_every()) c->set_update_every(5);  // FSRL: 0.2 updates per env step
+  if (!a->has_actor_lr()) a->set_actor_lr(5e-4);
+  if (!a->has_critic_lr()) a->set_critic_lr(1e-3);
+  if (!a->has_tau()) a->set_tau(0.05);
+  if (!a->has_batch_size()) a->set_batch_size(256);
+  for (proto::NetworkConfig* net : {a->mutable_actor(), a->mutable_critic()}) {
+    if (net->hidden_size() == 0) {
+      net->add_hidden(128);
+      net->add_hidden(128);
+    }
+  }
+}
+
 }  // namespace
 
 proto::TrainConfig ResolveConfig(const proto::TrainConfig& config, int scenario_robots) {
   proto::TrainConfig resolved = config;
   if (resolved.robots() == 0) resolved.set_robots(scenario_robots);
   if (algo::AlgorithmIsOnPolicy(resolved.algorithm().algo())) OnPolicyDefaults(&resolved);
+  if (resolved.algorithm().algo() == "cvpo") CvpoDefaults(&resolved);
   FillDefaults(&resolved);
   return resolved;
 }

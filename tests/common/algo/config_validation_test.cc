@@ -32,7 +32,7 @@ std::vector<Rule> Rules() {
       {"unknown algo",
        [](auto* c) { A(c)->set_algo("ppo"); },
        {"algorithm.algo", "'ppo'",
-        "ubsrl, simplified_ubsrl, td3, sac, td3_lag, sac_lag, ppo_lag, cpo"}},
+        "ubsrl, simplified_ubsrl, td3, sac, td3_lag, sac_lag, ppo_lag, cpo, cvpo"}},
       {"unknown network activation",
        [](auto* c) { A(c)->mutable_critic()->set_activation("sigmoid"); },
        {"algorithm.critic.activation 'sigmoid' is unknown; known: relu, tanh"}},
@@ -75,6 +75,24 @@ std::vector<Rule> Rules() {
          A(c)->set_cg_iters(0);
        },
        {"algorithm.cg_iters must be >= 1, got 0"}},
+      {"cvpo samples 0",
+       [](auto* c) {
+         A(c)->set_algo("cvpo");
+         A(c)->set_cvpo_samples(0);
+       },
+       {"algorithm.cvpo_samples must be >= 1, got 0"}},
+      {"cvpo kl_std 0",
+       [](auto* c) {
+         A(c)->set_algo("cvpo");
+         A(c)->set_cvpo_kl_std(0);
+       },
+       {"algorithm.cvpo_kl_std must be > 0, got 0"}},
+      {"cvpo E-step batch too large",
+       [](auto* c) {
+         A(c)->set_algo("cvpo");
+         A(c)->set_cvpo_samples(100000);
+       },
+       {"algorithm.batch_size * algorithm.cvpo_samples (512 * 100000)"}},
       {"on-policy with a random warm-up",
        [](auto* c) {
          A(c)->set_algo("ppo_lag");
@@ -237,7 +255,7 @@ TEST_CASE("The default configs are valid", "[algo][config]") {
     c.mutable_algorithm()->set_algo(algo);
     CHECK(ValidateTrainConfig(c).ok());
   }
-  CHECK(AlgorithmNames().size() == 8);
+  CHECK(AlgorithmNames().size() == 9);
   CHECK(AlgorithmIsOnPolicy("ppo_lag"));
   CHECK(AlgorithmIsOnPolicy("cpo"));
   CHECK_FALSE(AlgorithmIsOnPolicy("sac_lag"));
