@@ -1,10 +1,14 @@
 #include "server/tool/config_flags.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <thread>
 
 #include "absl/strings/str_format.h"
 #include "common/algo/config_validation.h"
+#include "common/nn/bf16_gemm.h"
 #include "common/status.h"
+#include "server/tool/commands.h"
 #include "server/trainer/run_dir.h"
 #include "sim/registry.h"
 
@@ -85,6 +89,27 @@ absl::StatusOr<proto::TrainConfig> BuildConfig(const ConfigFlags& flags, bool re
   UBSRL_ASSIGN_OR_RETURN(proto::TrainConfig config, LoadBase(flags, resume, out_dir, &sources));
   UBSRL_RETURN_IF_ERROR(CheckScenario(config, sources));
   return config;
+}
+
+void PrintTrainingNotes(const proto::TrainConfig& c) {
+  if (c.update_after() >= c.steps()) {
+    PrintError(absl::StrFormat(
+        "warning: update_after (%d) is not below steps (%d): this run takes no update round "
+        "and will not learn",
+        c.update_after(), c.steps()));
+  }
+  if (c.algorithm().precision() == "bf16" && !nn::Bf16Supported()) {
+    std::printf(
+        "note: this CPU has no AVX512-BF16, so the bf16 products are emulated (the same "
+        "rounding, slower than fp32)\n");
+  }
+  if (c.algorithm().concurrent_tiers()) {
+    const unsigned cores = std::thread::hardware_concurrency();
+    std::printf(
+        "note: concurrent_tiers: the recovery tier trains on a second thread beside the "
+        "evolution tier%s\n",
+        cores == 1 ? " (this machine has one core, so it only adds overhead)" : "");
+  }
 }
 
 }  // namespace ubsrl::tool

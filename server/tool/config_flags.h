@@ -33,6 +33,11 @@ void AddConfigFlags(CLI::App* command, ConfigFlags* flags);
 absl::StatusOr<proto::TrainConfig> BuildConfig(const ConfigFlags& flags, bool resume,
                                                const std::string& out_dir);
 
+// What `ubsrl train --local` says about a resolved config before it trains: a warning on
+// stderr when update_after is not below steps (the run would never update), and notes on
+// stdout for emulated bf16 products and for concurrent_tiers.
+void PrintTrainingNotes(const proto::TrainConfig& config);
+
 }  // namespace ubsrl::tool
 
 #endif  // UBSRL_SERVER_TOOL_CONFIG_FLAGS_H_

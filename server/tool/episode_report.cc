@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "google/protobuf/util/json_util.h"
 #include "server/tool/commands.h"
@@ -64,6 +65,17 @@ void FinishSummary(double seconds, proto::SimSummary* summary) {
   summary->set_timeout_rate(timeout / n);
   summary->set_mean_steps(steps / n);
   summary->set_env_steps_per_second(seconds > 0 ? steps / seconds : 0.0);
+}
+
+double MeanSuccessSteps(const proto::SimSummary& summary) {
+  double steps = 0;
+  int successes = 0;
+  for (const proto::EpisodeResult& r : summary.results()) {
+    if (r.outcome() != "success") continue;
+    steps += r.steps();
+    ++successes;
+  }
+  return successes > 0 ? steps / successes : std::numeric_limits<double>::quiet_NaN();
 }
 
 void PrintEpisodeHeader() {

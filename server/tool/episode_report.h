@@ -22,6 +22,9 @@ void AddEpisode(const sim::EpisodeStats& stats, int num_robots, bool quiet,
                 proto::SimSummary* summary);
 // Fills the means, standard deviations, outcome rates and speed from the results.
 void FinishSummary(double seconds, proto::SimSummary* summary);
+// The mean length (env steps) of the summary's successful episodes: the paper's "average
+// time" to complete a task (Figs. 13-14). NaN when none succeeded.
+double MeanSuccessSteps(const proto::SimSummary& summary);
 void PrintEpisodeHeader();
 void PrintSummary(const proto::SimSummary& summary);
 // protobuf's JSON of `message` on stdout, every field written out.

@@ -4,26 +4,21 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <limits>
 #include <memory>
 #include <optional>
 #include <span>
 #include <string>
-#include <system_error>
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/str_format.h"
 #include "common/algo/algorithm.h"
-#include "common/policy/policy.h"
-#include "common/rng.h"
 #include "server/tool/commands.h"
 #include "server/tool/episode_report.h"
-#include "server/trainer/checkpoint_policy.h"
+#include "server/tool/heldout_eval.h"
 #include "server/trainer/csv_log.h"
-#include "server/trainer/run_dir.h"
 #include "sim/rollout.h"
 #include "ubsrl/scenario.pb.h"
 
@@ -180,35 +175,28 @@ class StepTrace {
   std::vector<Pending> pending_;  // per robot
 };
 
-// A learned policy as an ActionSource: `policy` (made from `algorithm`'s ExportPolicy())
-// acts, every robot with the tier its trigger selects; with a calibration it also records
-// the algorithm's critic value of each step (divided by reward_scale: in reward units), with
-// a trace every robot-step.
-class LearnedPolicy final : public sim::ActionSource {
+// The critic calibration and the trace of `ubsrl eval --critic/--trace` as one observer of
+// the learned policy's steps: before each step, the algorithm's critic value of the joint
+// action (divided by reward_scale: in reward units) for the calibration, and with a trace
+// every robot's state, tier, action, Q and L.
+class CriticAndTrace final : public StepObserver {
  public:
-  LearnedPolicy(algo::Algorithm* algorithm, policy::Policy* policy, CriticCalibration* calibration,
-                StepTrace* trace)
+  CriticAndTrace(algo::Algorithm& algorithm, CriticCalibration* calibration, StepTrace* trace)
       : algorithm_(algorithm),
-        policy_(policy),
-        reward_scale_(algorithm->config().reward_scale()),
+        reward_scale_(algorithm.config().reward_scale()),
         calibration_(calibration),
-        trace_(trace),
-        tiers_(algorithm->dims().robots) {}
+        trace_(trace) {}
   void BeginEpisode(uint64_t seed) override {
-    rng_.Seed(seed);
     if (trace_ != nullptr) trace_->BeginEpisode(seed);
   }
-  void Act(sim::Scenario& scenario, std::span<float> actions) override {
-    policy_->Act(scenario.observations(), scenario.triggers(), /*explore=*/false, rng_, actions,
-                 tiers_);
-    for (algo::Tier t : tiers_) (t == algo::Tier::kRecovery ? recovery_ : evolution_)++;
-    if (calibration_ == nullptr && trace_ == nullptr) return;
-    for (int i = 0; i < static_cast<int>(tiers_.size()); ++i) {
-      const double q = algorithm_->CriticValue(i, scenario.state(), actions) / reward_scale_;
+  void BeforeStep(const sim::Scenario& scenario, std::span<const float> actions,
+                  std::span<const algo::Tier> tiers) override {
+    for (int i = 0; i < static_cast<int>(tiers.size()); ++i) {
+      const double q = algorithm_.CriticValue(i, scenario.state(), actions) / reward_scale_;
       if (calibration_ != nullptr) calibration_->RecordValue(i, q);
       if (trace_ != nullptr) {
-        trace_->Record(i, scenario, tiers_[i], actions, q,
-                       algorithm_->LyapunovValue(i, scenario.state(), actions));
+        trace_->Record(i, scenario, tiers[i], actions, q,
+                       algorithm_.LyapunovValue(i, scenario.state(), actions));
       }
     }
   }
@@ -218,25 +206,13 @@ class LearnedPolicy final : public sim::ActionSource {
   }
   // The first write error of the trace, if any.
   const absl::Status& trace_status() const { return trace_status_; }
-  double recovery_share() const {
-    const double total = static_cast<double>(recovery_ + evolution_);
-    return total > 0 ? recovery_ / total : 0.0;
-  }
-  double evolution_share() const {
-    const double total = static_cast<double>(recovery_ + evolution_);
-    return total > 0 ? evolution_ / total : 0.0;
-  }
 
  private:
-  algo::Algorithm* algorithm_;
-  policy::Policy* policy_;
+  algo::Algorithm& algorithm_;
   double reward_scale_;
   CriticCalibration* calibration_;
   StepTrace* trace_;
   absl::Status trace_status_;
-  std::vector<algo::Tier> tiers_;
-  Rng rng_;
-  int64_t recovery_ = 0, evolution_ = 0;
 };
 
 struct EvalOptions {
@@ -256,92 +232,57 @@ int RunEval(const EvalOptions& o) {
     PrintError("--trace: cannot write '" + o.trace + "'");
     return kExitUsage;
   }
-  const trainer::RunDir dir(o.run);
-  std::error_code error;
-  if (!std::filesystem::is_directory(o.run, error)) {
-    PrintError("--run: '" + o.run + "' is not a run directory (written by `ubsrl train`)");
+  auto run = LoadRunPolicy(o.run, o.best);
+  if (!run.ok()) {
+    PrintError(std::string(run.status().message()));
     return kExitUsage;
   }
-  const std::string file = o.best ? dir.best() : dir.checkpoint();
-  auto checkpoint = trainer::ReadCheckpoint(file);
-  if (!checkpoint.ok()) {
-    std::string hint;
-    if (o.best && absl::IsNotFound(checkpoint.status())) {
-      auto last = trainer::ReadCheckpoint(dir.checkpoint());
-      if (last.ok() && last->config().eval_episodes() == 0) {
-        hint = " (the run made no evaluation: its eval_episodes is 0)";
-      } else if (last.ok()) {
-        hint =
-            " (the run has a checkpoint, but none of its evaluations had a mean cost within "
-            "algorithm.cost_limit per robot)";
-      }
-    }
-    PrintError(std::string(checkpoint.status().message()) + hint);
-    return kExitUsage;
-  }
-  const proto::TrainConfig& config = checkpoint->config();
-  auto loaded = trainer::LoadCheckpointPolicy(*checkpoint);
-  if (!loaded.ok()) {
-    PrintError(file + ": " + std::string(loaded.status().message()));
-    return kExitUsage;
-  }
-  sim::Scenario& scenario = *loaded->scenario;
+  const proto::Checkpoint& checkpoint = run->checkpoint;
+  const proto::TrainConfig& config = checkpoint.config();
+  algo::Algorithm& algorithm = *run->loaded.algorithm;
+  sim::Scenario& scenario = *run->loaded.scenario;
   const sim::ScenarioSpec& spec = scenario.spec();
   std::optional<CriticCalibration> calibration;
-  if (o.critic) calibration.emplace(*loaded->algorithm, spec.max_steps);
+  if (o.critic) calibration.emplace(algorithm, spec.max_steps);
   std::unique_ptr<StepTrace> trace;
   if (!o.trace.empty()) {
-    auto opened = StepTrace::Open(o.trace, loaded->algorithm->dims());
+    auto opened = StepTrace::Open(o.trace, algorithm.dims());
     if (!opened.ok()) {
       PrintError("--trace: " + std::string(opened.status().message()));
       return kExitUsage;
     }
     trace = std::move(*opened);
   }
-  proto::PolicySnapshot snapshot;
-  loaded->algorithm->ExportPolicy(&snapshot);
-  auto acting = policy::Policy::Create(snapshot, /*max_envs=*/1);
-  if (!acting.ok()) {
-    PrintError(file + ": " + std::string(acting.status().message()));
-    return kExitUsage;
-  }
-  LearnedPolicy policy(loaded->algorithm.get(), acting->get(),
-                       calibration ? &*calibration : nullptr, trace.get());
-  const bool has_recovery_tier = loaded->algorithm->uses_unsafe_store();
-  proto::SimSummary summary;
-  summary.set_scenario(spec.name);
-  summary.set_policy(config.algorithm().algo());
-  summary.set_robots(spec.num_robots);
-  summary.set_seed(o.seed);
+  std::optional<CriticAndTrace> observer;
+  if (calibration || trace)
+    observer.emplace(algorithm, calibration ? &*calibration : nullptr, trace.get());
+  LearnedPolicy policy(algorithm, run->acting.get(), observer ? &*observer : nullptr);
+  const bool has_recovery_tier = algorithm.uses_unsafe_store();
+  proto::SimSummary summary = RunSummaryHeader(*run, o.seed);
   if (!o.json) {
     std::printf("%s on %s, %d robot(s), %s at env step %lld, seeds %llu..%llu\n",
                 config.algorithm().algo().c_str(), spec.name.c_str(), spec.num_robots,
                 o.best ? "best safe policy" : "checkpoint",
-                static_cast<long long>(checkpoint->env_steps()),
+                static_cast<long long>(checkpoint.env_steps()),
                 static_cast<unsigned long long>(o.seed),
                 static_cast<unsigned long long>(o.seed + o.episodes - 1));
   }
   const std::string title =
       absl::StrFormat("%s, %s after %lld env steps (deterministic)", spec.name,
-                      config.algorithm().algo(), static_cast<long long>(checkpoint->env_steps()));
+                      config.algorithm().algo(), static_cast<long long>(checkpoint.env_steps()));
   if (absl::Status s =
           RunEpisodes(scenario, policy, o.seed, o.episodes, o.render, title, o.json, &summary);
       !s.ok()) {
     PrintError("--render: " + std::string(s.message()));
     return kExitFailure;
   }
-  if (!policy.trace_status().ok()) {
-    PrintError("--trace: " + std::string(policy.trace_status().message()));
+  if (observer && !observer->trace_status().ok()) {
+    PrintError("--trace: " + std::string(observer->trace_status().message()));
     return kExitFailure;
   }
   if (o.json) {
-    proto::EvalDetails* details = summary.mutable_eval();
-    details->set_run(o.run);
-    details->set_checkpoint(o.best ? "best.pb" : "checkpoint.pb");
-    details->set_checkpoint_env_steps(checkpoint->env_steps());
-    details->set_evolution_tier_share(policy.evolution_share());
-    if (has_recovery_tier) details->set_recovery_tier_share(policy.recovery_share());
-    if (calibration) calibration->Fill(details);
+    FillEvalDetails(*run, policy, &summary);
+    if (calibration) calibration->Fill(summary.mutable_eval());
     PrintJson(summary);
     return kExitOk;
   }

@@ -18,5 +18,7 @@ int main(int argc, char** argv) {
   ubsrl::tool::AddTrainCommand(app, &exit_code);
   ubsrl::tool::AddEvalCommand(app, &exit_code);
   ubsrl::tool::AddStatusCommand(app, &exit_code);
+  ubsrl::tool::AddPlotCommand(app, &exit_code);
+  ubsrl::tool::AddCompareCommand(app, &exit_code);
   return ubsrl::cli::ParseAndRun(app, argc, argv, exit_code);
 }

@@ -20,7 +20,6 @@
 #include "absl/strings/str_format.h"
 #include "common/algo/config_validation.h"
 #include "common/child_process.h"
-#include "common/nn/bf16_gemm.h"
 #include "common/status.h"
 #include "common/stop_signal.h"
 #include "server/tool/commands.h"
@@ -250,24 +249,7 @@ int RunTrain(const TrainOptions& o) {
               o.resume ? "resuming" : "training", c.algorithm().algo().c_str(),
               c.scenario().c_str(), c.robots(), static_cast<long long>(c.steps()),
               static_cast<unsigned long long>(c.seed()), o.out.c_str());
-  if (c.update_after() >= c.steps()) {
-    PrintError(absl::StrFormat(
-        "warning: update_after (%d) is not below steps (%d): this run takes no update round "
-        "and will not learn",
-        c.update_after(), c.steps()));
-  }
-  if (c.algorithm().precision() == "bf16" && !nn::Bf16Supported()) {
-    std::printf(
-        "note: this CPU has no AVX512-BF16, so the bf16 products are emulated (the same "
-        "rounding, slower than fp32)\n");
-  }
-  if (c.algorithm().concurrent_tiers()) {
-    const unsigned cores = std::thread::hardware_concurrency();
-    std::printf(
-        "note: concurrent_tiers: the recovery tier trains on a second thread beside the "
-        "evolution tier%s\n",
-        cores == 1 ? " (this machine has one core, so it only adds overhead)" : "");
-  }
+  PrintTrainingNotes(c);
   std::fflush(stdout);
   auto result = t.Run();
   if (!result.ok()) {

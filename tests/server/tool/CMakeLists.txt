@@ -10,3 +10,12 @@ target_compile_definitions(tool_cli_test PRIVATE
 # checkpoint.pb and best.pb cut or bit-flipped, through the built binary.
 ubsrl_test(tool_damaged_checkpoint_test SOURCES damaged_checkpoint_test.cc DEPS ubsrl_test_cli)
 add_dependencies(tool_damaged_checkpoint_test ubsrl)
+# `ubsrl plot` on hand-made and trained run folders, through the built binary.
+ubsrl_test(tool_plot_test SOURCES plot_test.cc DEPS ubsrl_test_cli)
+add_dependencies(tool_plot_test ubsrl)
+target_compile_definitions(tool_plot_test PRIVATE UBSRL_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# `ubsrl compare`'s table arithmetic on hand-made inputs (compare_table.h).
+ubsrl_test(tool_compare_table_test SOURCES compare_table_test.cc DEPS ubsrl_tool ubsrl_test_cli)
+# `ubsrl compare` end to end through the built binary: tiny runs, rerun, interrupt, bad input.
+ubsrl_test(tool_compare_test SOURCES compare_test.cc DEPS ubsrl_test_cli)
+add_dependencies(tool_compare_test ubsrl)

@@ -1,0 +1,459 @@
+// `ubsrl compare`: the paper's comparison tables (Tables 2-3: success, failure, risk and
+// timeout rates, with return, cost and the recovery and time figures beside them) from one
+// resumable command. It plans every (scenario, algorithm, seed) run (compare_plan.h), trains
+// them one at a time in this process through trainer::LocalTrainer (the code path of `ubsrl
+// train --local`), evaluates each finished run's final policy on held-out episodes (the code
+// of `ubsrl eval`, heldout_eval.h) and the scripted policy once per scenario on the same
+// episodes, and after every run rewrites OUT/results.csv and OUT/results.md
+// (compare_table.h) and the evaluation curves. A rerun continues where the last one stopped:
+// done runs and present held-out evaluations are not redone. Exit codes as in commands.h:
+// 2 for bad input (before anything runs), 1 for a failure while running, 3 when SIGINT or
+// SIGTERM stopped it (the current run checkpointed first), 0 when every run is done.
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "absl/cleanup/cleanup.h"
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/strip.h"
+#include "common/algo/config_validation.h"
+#include "common/io/atomic_file.h"
+#include "common/status.h"
+#include "common/stop_signal.h"
+#include "server/tool/commands.h"
+#include "server/tool/compare_plan.h"
+#include "server/tool/compare_table.h"
+#include "server/tool/config_flags.h"
+#include "server/tool/curve_plot.h"
+#include "server/tool/episode_report.h"
+#include "server/tool/heldout_eval.h"
+#include "server/trainer/local_trainer.h"
+
+namespace ubsrl::tool {
+namespace {
+
+// After the state of a new run whose folder holds files but no checkpoint.
+constexpr const char* kClearedNote = ", its folder cleared first (it has no checkpoint)";
+
+std::string HeldoutPath(const PlannedRun& run) { return run.dir + "/heldout.json"; }
+std::string ScriptedPath(const CompareOptions& o, const std::string& scenario) {
+  return absl::StrCat(o.out, "/scripted/", scenario, ".json");
+}
+
+// The held-out result stored at `path` if it is of `episodes` episodes from `seed` (and of a
+// checkpoint at `env_steps`, unless that is negative); nullopt when missing or otherwise.
+std::optional<HeldoutResult> StoredHeldout(const std::string& path, int episodes, uint64_t seed,
+                                           int64_t env_steps) {
+  absl::StatusOr<std::string> text = io::ReadFile(path);
+  if (!text.ok()) return std::nullopt;
+  absl::StatusOr<HeldoutResult> r = ParseHeldoutJson(*text);
+  if (!r.ok() || r->summary.episodes() != episodes || r->summary.seed() != seed) {
+    return std::nullopt;
+  }
+  if (env_steps >= 0 && r->checkpoint_env_steps != env_steps) return std::nullopt;
+  return *std::move(r);
+}
+
+HeldoutFigures Figures(const HeldoutResult& r) {
+  HeldoutFigures f;
+  const proto::SimSummary& s = r.summary;
+  f.success_rate = s.success_rate();
+  f.risk_rate = s.risk_rate();
+  f.timeout_rate = s.timeout_rate();
+  f.mean_return = s.mean_return();
+  f.mean_cost = s.mean_cost();
+  f.success_steps = r.mean_success_steps;
+  if (r.has_recovery_tier) {
+    f.recovery_mean = r.recovery.mean;
+    f.recovery_p95 = r.recovery.p95;
+  }
+  return f;
+}
+
+std::string Percent(double share) { return absl::StrFormat("%.0f%%", 100 * share); }
+
+std::string DescribeHeldout(const HeldoutResult& r) {
+  const proto::SimSummary& s = r.summary;
+  return absl::StrFormat("success %s, risk %s, timeout %s, return %.3f, cost %.2f",
+                         Percent(s.success_rate()), Percent(s.risk_rate()),
+                         Percent(s.timeout_rate()), s.mean_return(), s.mean_cost());
+}
+
+// The cost limit of an evaluation's mean cost: algorithm.cost_limit per robot (as best.pb).
+double CostLimit(const proto::TrainConfig& resolved) {
+  return resolved.algorithm().cost_limit() * resolved.robots();
+}
+
+// "AMD EPYC (family 26)": /proc/cpuinfo's model name and cpu family.
+std::string CpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line, model, family;
+  while (std::getline(in, line) && (model.empty() || family.empty())) {
+    const size_t colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    const std::string key(absl::StripAsciiWhitespace(line.substr(0, colon)));
+    const std::string value(absl::StripAsciiWhitespace(line.substr(colon + 1)));
+    if (key == "model name" && model.empty()) model = value;
+    if (key == "cpu family" && family.empty()) family = value;
+  }
+  if (model.empty()) return "unknown";
+  return family.empty() ? model : absl::StrFormat("%s (family %s)", model, family);
+}
+
+// Whether `path` can be written, without creating anything: its nearest existing ancestor
+// is a directory this process may write in.
+absl::Status CheckOutWritable(const std::string& path) {
+  std::error_code error;
+  std::filesystem::path p = std::filesystem::absolute(path, error);
+  while (!p.empty() && !std::filesystem::exists(p, error)) p = p.parent_path();
+  if (!std::filesystem::is_directory(p, error)) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("--out: cannot write '%s': '%s' is not a directory", path, p.string()));
+  }
+  if (::access(p.c_str(), W_OK | X_OK) != 0) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("--out: cannot write '%s': no write permission in '%s'", path, p.string()));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CreateOut(const std::string& out) {
+  std::error_code error;
+  std::filesystem::create_directories(out, error);
+  if (error) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("--out: cannot create '%s': %s", out, error.message()));
+  }
+  if (!CanWriteFile(out + "/results.md")) {
+    return absl::InvalidArgumentError(absl::StrFormat("--out: cannot write in '%s'", out));
+  }
+  return absl::OkStatus();
+}
+
+// Writes `contents` to `path` unless it already holds exactly that.
+absl::Status WriteIfChanged(const std::string& path, const std::string& contents) {
+  absl::StatusOr<std::string> old = io::ReadFile(path);
+  if (old.ok() && *old == contents) return absl::OkStatus();
+  return io::WriteFileAtomically(path, contents);
+}
+
+class Comparison {
+ public:
+  Comparison(const CompareOptions& options, ComparePlan plan)
+      : o_(options), plan_(std::move(plan)) {}
+
+  int Run();
+
+ private:
+  // Trains `run` to its budget; false when a stop request ended it first.
+  absl::StatusOr<bool> Train(PlannedRun& run);
+  // heldout.json of a done run (evaluated unless present for its checkpoint); prints a line.
+  absl::Status EnsureHeldout(const PlannedRun& run);
+  absl::Status EnsureScripted();
+  std::vector<ScenarioRuns> Gather(double* total_wall_seconds) const;
+  absl::Status WriteTables();
+  absl::Status WriteCurves();
+  bool CurvesMissing() const;
+
+  const CompareOptions& o_;
+  ComparePlan plan_;
+  bool changed_ = false;  // this invocation trained or evaluated something
+};
+
+absl::StatusOr<bool> Comparison::Train(PlannedRun& run) {
+  std::error_code error;
+  if (run.state == RunState::kNew && run.clear_dir) {
+    // No checkpoint: nothing to resume (PrepareRunDir would refuse a stray best.pb).
+    std::filesystem::remove_all(run.dir, error);
+    if (error) {
+      return absl::InternalError(
+          absl::StrFormat("cannot clear '%s' to restart it: %s", run.dir, error.message()));
+    }
+  }
+  auto made = trainer::LocalTrainer::Create(
+      run.config, {.out_dir = run.dir,
+                   .resume = run.state == RunState::kResume,
+                   .progress = stderr,
+                   .handle_signals = false});  // this command's StopSignalScope covers it
+  if (!made.ok()) {
+    return absl::InvalidArgumentError(absl::StrFormat("%s %s seed %d: %s", run.scenario, run.algo,
+                                                      run.seed, made.status().message()));
+  }
+  trainer::LocalTrainer& trainer = **made;
+  PrintTrainingNotes(trainer.config());
+  std::fflush(stdout);
+  absl::StatusOr<trainer::TrainResult> ran = trainer.Run();
+  if (!ran.ok()) {  // I/O, or a store refusing data: a failure, not bad input
+    return absl::InternalError(absl::StrFormat("%s %s seed %d: training failed: %s", run.scenario,
+                                               run.algo, run.seed, ran.status().message()));
+  }
+  const trainer::TrainResult& result = *ran;
+  changed_ = true;
+  run.checkpoint_steps = result.env_steps;
+  std::printf("  %s at env step %lld of %lld in %.1f s (%lld episode(s) in total)\n",
+              result.stopped ? "stopped" : "trained", static_cast<long long>(result.env_steps),
+              static_cast<long long>(run.budget), result.seconds,
+              static_cast<long long>(result.episodes));
+  if (result.stopped) return false;
+  run.state = RunState::kDone;
+  return true;
+}
+
+absl::Status Comparison::EnsureHeldout(const PlannedRun& run) {
+  const std::string path = HeldoutPath(run);
+  if (StoredHeldout(path, o_.eval_episodes, o_.eval_seed, run.checkpoint_steps)) {
+    std::printf("  held-out evaluation present (%s)\n", path.c_str());
+    return absl::OkStatus();
+  }
+  auto r = EvaluateRunHeldout(run.dir, o_.eval_episodes, o_.eval_seed);
+  if (!r.ok()) {  // the run was just trained or checked: a failure, not bad input
+    return absl::InternalError(absl::StrCat(run.dir, ": ", r.status().message()));
+  }
+  UBSRL_RETURN_IF_ERROR(io::WriteFileAtomically(path, HeldoutJson(*r)));
+  changed_ = true;
+  std::printf("  held-out, %d episodes from seed %llu: %s (%s)\n", o_.eval_episodes,
+              static_cast<unsigned long long>(o_.eval_seed), DescribeHeldout(*r).c_str(),
+              path.c_str());
+  return absl::OkStatus();
+}
+
+absl::Status Comparison::EnsureScripted() {
+  for (const std::string& scenario : plan_.scenarios) {
+    const auto first = std::ranges::find(plan_.runs, scenario, &PlannedRun::scenario);
+    const int robots = first->resolved.robots();
+    const std::string path = ScriptedPath(o_, scenario);
+    const auto stored = StoredHeldout(path, o_.eval_episodes, o_.eval_seed, /*env_steps=*/-1);
+    if (stored && stored->summary.robots() == robots) continue;
+    absl::StatusOr<HeldoutResult> r =
+        EvaluateScriptedHeldout(scenario, robots, o_.eval_episodes, o_.eval_seed);
+    if (!r.ok()) {
+      return absl::InternalError(absl::StrCat("scripted ", scenario, ": ", r.status().message()));
+    }
+    std::error_code error;
+    std::filesystem::create_directories(o_.out + "/scripted", error);
+    UBSRL_RETURN_IF_ERROR(io::WriteFileAtomically(path, HeldoutJson(*r)));
+    changed_ = true;
+    std::printf("scripted policy on %s, %d episodes from seed %llu: %s (%s)\n", scenario.c_str(),
+                o_.eval_episodes, static_cast<unsigned long long>(o_.eval_seed),
+                DescribeHeldout(*r).c_str(), path.c_str());
+  }
+  return absl::OkStatus();
+}
+
+std::vector<ScenarioRuns> Comparison::Gather(double* total_wall_seconds) const {
+  *total_wall_seconds = 0;
+  std::vector<ScenarioRuns> tables;
+  for (const std::string& scenario : plan_.scenarios) {
+    ScenarioRuns& sc = tables.emplace_back();
+    sc.scenario = scenario;
+    const auto first = std::ranges::find(plan_.runs, scenario, &PlannedRun::scenario);
+    sc.scripted_cost_limit = CostLimit(first->resolved);
+    if (auto s = StoredHeldout(ScriptedPath(o_, scenario), o_.eval_episodes, o_.eval_seed, -1)) {
+      sc.scripted = Figures(*s);
+    }
+    for (const std::string& algo : plan_.algos) {
+      AlgorithmRuns& a = sc.algorithms.emplace_back();
+      a.algo = algo;
+      a.has_recovery_tier = algo::AlgorithmUsesUnsafeStore(algo);
+      a.seeds_planned = o_.seeds;
+      for (const PlannedRun& run : plan_.runs) {
+        if (run.scenario != scenario || run.algo != algo) continue;
+        a.budget = run.budget;
+        SeedRun& r = a.runs.emplace_back();
+        r.seed = run.seed;
+        r.cost_limit = CostLimit(run.resolved);
+        if (auto h = StoredHeldout(HeldoutPath(run), o_.eval_episodes, o_.eval_seed, run.budget)) {
+          r.heldout = Figures(*h);
+        }
+        r.evals = ReadEvalPoints(run.dir).value_or(std::vector<EvalPoint>{});
+        r.episodes = ReadEpisodePoints(run.dir).value_or(std::vector<EpisodePoint>{});
+        for (const EpisodePoint& p : r.episodes) *total_wall_seconds += p.wall_seconds;
+      }
+    }
+  }
+  return tables;
+}
+
+absl::Status Comparison::WriteTables() {
+  TableHeader header;
+  const std::vector<ScenarioRuns> tables = Gather(&header.total_wall_seconds);
+  header.budget = BudgetText(plan_);
+  header.eval_episodes = o_.eval_episodes;
+  header.eval_seed = o_.eval_seed;
+  header.cpu = CpuModel();
+  header.command = ReproduceCommand(o_, plan_);
+  UBSRL_RETURN_IF_ERROR(WriteIfChanged(o_.out + "/results.csv", ResultsCsv(tables)));
+  return WriteIfChanged(o_.out + "/results.md", ResultsMarkdown(tables, header));
+}
+
+absl::Status Comparison::WriteCurves() {
+  for (const std::string& scenario : plan_.scenarios) {
+    std::vector<RunGroup> groups;
+    for (const std::string& algo : plan_.algos) {
+      RunGroup group{.label = algo};
+      for (const PlannedRun& run : plan_.runs) {
+        if (run.scenario != scenario || run.algo != algo) continue;
+        auto evals = ReadEvalPoints(run.dir);  // PlotRunGroups refuses a run without any
+        if (evals.ok() && !evals->empty()) group.run_dirs.push_back(run.dir);
+      }
+      if (!group.run_dirs.empty()) groups.push_back(std::move(group));
+    }
+    if (groups.empty()) continue;
+    const std::string path = absl::StrCat(o_.out, "/curves-", scenario, ".svg");
+    const absl::Status s = PlotRunGroups(
+        groups, {.title = absl::StrFormat("%s: deterministic training evaluations", scenario)},
+        path);
+    if (absl::IsInvalidArgument(s)) {  // runs that cannot share a plot; the tables stand
+      PrintError(absl::StrFormat("note: %s not drawn: %s", path, s.message()));
+    } else if (!s.ok()) {
+      return s;
+    }
+  }
+  return absl::OkStatus();
+}
+
+bool Comparison::CurvesMissing() const {
+  std::error_code error;
+  return std::ranges::any_of(plan_.scenarios, [&](const std::string& scenario) {
+    return !std::filesystem::exists(absl::StrCat(o_.out, "/curves-", scenario, ".svg"), error);
+  });
+}
+
+int Comparison::Run() {
+  StopSignalScope signals;
+  const size_t total = plan_.runs.size();
+  absl::Status status = EnsureScripted();
+  for (size_t i = 0; status.ok() && i < total && !StopRequested(); ++i) {
+    PlannedRun& run = plan_.runs[i];
+    std::printf("[%zu/%zu] %s %s seed %llu: %s%s%s\n", i + 1, total, run.scenario.c_str(),
+                run.algo.c_str(), static_cast<unsigned long long>(run.seed),
+                DescribeState(run).c_str(), run.clear_dir ? kClearedNote : "",
+                run.final_eval_missing ? " (eval.csv has no evaluation at that step)" : "");
+    std::fflush(stdout);
+    if (run.state != RunState::kDone) {
+      absl::StatusOr<bool> finished = Train(run);
+      if (!finished.ok()) {
+        status = finished.status();
+        break;
+      }
+      if (!*finished) break;
+    }
+    status = EnsureHeldout(run);
+    if (status.ok() && changed_) status = WriteTables();
+    if (status.ok() && changed_) status = WriteCurves();
+    std::fflush(stdout);
+  }
+  if (!status.ok()) {
+    PrintError(std::string(status.message()));
+    return absl::IsInvalidArgument(status) ? kExitUsage : kExitFailure;
+  }
+  const bool complete = std::ranges::all_of(
+      plan_.runs, [](const PlannedRun& r) { return r.state == RunState::kDone; });
+  if (absl::Status s = WriteTables(); !s.ok()) {
+    PrintError("writing the tables: " + std::string(s.message()));
+    return kExitFailure;
+  }
+  // After a stop the loop has not drawn the stopped run's last evaluations yet.
+  if ((changed_ && !complete) || CurvesMissing()) {
+    if (absl::Status s = WriteCurves(); !s.ok()) {
+      PrintError("writing the curves: " + std::string(s.message()));
+      return kExitFailure;
+    }
+  }
+  if (!complete) {
+    std::printf(
+        "stopped; the current run has its checkpoint: rerun the same command to "
+        "continue (tables so far: %s/results.md)\n",
+        o_.out.c_str());
+    return kExitStopped;
+  }
+  std::printf("all %zu runs done; tables: %s/results.md and %s/results.csv\n", total,
+              o_.out.c_str(), o_.out.c_str());
+  return kExitOk;
+}
+
+void PrintPlan(const CompareOptions& o, const ComparePlan& plan) {
+  std::printf("%zu scenario(s) x %zu algorithm(s) x %d seed(s) = %zu runs in %s/runs\n",
+              plan.scenarios.size(), plan.algos.size(), o.seeds, plan.runs.size(), o.out.c_str());
+  for (size_t i = 0; i < plan.runs.size(); ++i) {
+    const PlannedRun& run = plan.runs[i];
+    std::printf("[%zu/%zu] %s %s seed %llu: %s%s (%s; config: %s)\n", i + 1, plan.runs.size(),
+                run.scenario.c_str(), run.algo.c_str(), static_cast<unsigned long long>(run.seed),
+                DescribeState(run).c_str(), run.clear_dir ? kClearedNote : "", run.dir.c_str(),
+                run.config_file.empty() ? "built-in defaults" : run.config_file.c_str());
+  }
+}
+
+int RunCompare(const CompareOptions& o) {
+  if (absl::Status s = CheckOutWritable(o.out); !s.ok()) {
+    PrintError(std::string(s.message()));
+    return kExitUsage;
+  }
+  absl::StatusOr<ComparePlan> plan = PlanComparison(o);
+  if (!plan.ok()) {
+    PrintError(std::string(plan.status().message()));
+    return kExitUsage;
+  }
+  if (o.dry_run) {
+    PrintPlan(o, *plan);
+    return kExitOk;
+  }
+  if (absl::Status s = CreateOut(o.out); !s.ok()) {
+    PrintError(std::string(s.message()));
+    return kExitUsage;
+  }
+  // One comparison at a time per OUT: two would train the same runs into the same folders.
+  const std::string lock_path = o.out + "/.compare.lock";
+  const int lock = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock < 0 || ::flock(lock, LOCK_EX | LOCK_NB) != 0) {
+    PrintError(absl::StrFormat("--out: '%s' is in use by another `ubsrl compare` (%s is locked)",
+                               o.out, lock_path));
+    if (lock >= 0) ::close(lock);
+    return kExitUsage;
+  }
+  const absl::Cleanup unlock = [lock] { ::close(lock); };
+  return Comparison(o, *std::move(plan)).Run();
+}
+
+}  // namespace
+
+void AddCompareCommand(CLI::App& app, int* exit_code) {
+  auto o = std::make_shared<CompareOptions>();
+  CLI::App* c = app.add_subcommand(
+      "compare",
+      "train, evaluate and tabulate every scenario x algorithm x seed (the paper's Tables 2-3); "
+      "resumable, Ctrl-C stops with a checkpoint, exit 3");
+  c->add_option("--scenarios", o->scenarios, "comma-separated scenario names, e.g. circle,goal")
+      ->required();
+  c->add_option("--algos", o->algos, "comma-separated algorithms, e.g. ubsrl,td3_lag")->required();
+  c->add_option("--seeds", o->seeds, "seeds 1..K of every scenario x algorithm")
+      ->check(CLI::Range(1, 1000));
+  c->add_option("--steps", o->steps, "env steps of every run (default: each config's)")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--budget", o->budgets, "env steps of ALGO's runs (over --steps); repeatable")
+      ->type_name("ALGO=N")
+      ->default_str("");
+  c->add_option("--config-dir", o->config_dir,
+                "configs named SCENARIO_ALGO.pbtxt; without one, the built-in defaults (as "
+                "`ubsrl train --scenario S --algo A`)");
+  c->add_option("--out", o->out, "output: runs/SCENARIO/ALGO/sSEED, scripted/, results.csv/.md");
+  c->add_option("--eval-episodes", o->eval_episodes, "held-out episodes per finished run")
+      ->check(CLI::Range(1, 100000));
+  c->add_option("--eval-seed", o->eval_seed, "seed of the first held-out episode")
+      ->check(CLI::NonNegativeNumber);
+  c->add_flag("--dry-run", o->dry_run, "print the plan (each run: new, resume or done) and exit");
+  c->callback([o, exit_code] { *exit_code = RunCompare(*o); });
+}
+
+}  // namespace ubsrl::tool

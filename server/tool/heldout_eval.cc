@@ -1,0 +1,243 @@
+#include "server/tool/heldout_eval.h"
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <optional>
+#include <system_error>
+#include <utility>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "google/protobuf/struct.pb.h"
+#include "google/protobuf/util/json_util.h"
+#include "server/tool/episode_report.h"
+#include "server/trainer/run_dir.h"
+#include "sim/registry.h"
+
+namespace ubsrl::tool {
+namespace {
+
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+
+using google::protobuf::Struct;
+
+// The number `key` of `s`: NaN for null; nullopt when missing or not a number.
+std::optional<double> NumberField(const Struct& s, const std::string& key) {
+  const auto it = s.fields().find(key);
+  if (it == s.fields().end()) return std::nullopt;
+  if (it->second.has_null_value()) return kNan;
+  if (!it->second.has_number_value()) return std::nullopt;
+  return it->second.number_value();
+}
+
+}  // namespace
+
+absl::StatusOr<RunPolicy> LoadRunPolicy(const std::string& run, bool best) {
+  const trainer::RunDir dir(run);
+  std::error_code error;
+  if (!std::filesystem::is_directory(run, error)) {
+    return absl::InvalidArgumentError("--run: '" + run +
+                                      "' is not a run directory (written by `ubsrl train`)");
+  }
+  RunPolicy p;
+  p.run = run;
+  p.best = best;
+  p.file = best ? dir.best() : dir.checkpoint();
+  auto checkpoint = trainer::ReadCheckpoint(p.file);
+  if (!checkpoint.ok()) {
+    std::string hint;
+    if (best && absl::IsNotFound(checkpoint.status())) {
+      auto last = trainer::ReadCheckpoint(dir.checkpoint());
+      if (last.ok() && last->config().eval_episodes() == 0) {
+        hint = " (the run made no evaluation: its eval_episodes is 0)";
+      } else if (last.ok()) {
+        hint =
+            " (the run has a checkpoint, but none of its evaluations had a mean cost within "
+            "algorithm.cost_limit per robot)";
+      }
+    }
+    return absl::InvalidArgumentError(std::string(checkpoint.status().message()) + hint);
+  }
+  p.checkpoint = *std::move(checkpoint);
+  auto loaded = trainer::LoadCheckpointPolicy(p.checkpoint);
+  if (!loaded.ok()) {
+    return absl::InvalidArgumentError(p.file + ": " + std::string(loaded.status().message()));
+  }
+  p.loaded = *std::move(loaded);
+  proto::PolicySnapshot snapshot;
+  p.loaded.algorithm->ExportPolicy(&snapshot);
+  auto acting = policy::Policy::Create(snapshot, /*max_envs=*/1);
+  if (!acting.ok()) {
+    return absl::InvalidArgumentError(p.file + ": " + std::string(acting.status().message()));
+  }
+  p.acting = *std::move(acting);
+  return p;
+}
+
+LearnedPolicy::LearnedPolicy(const algo::Algorithm& algorithm, policy::Policy* policy,
+                             StepObserver* observer)
+    : policy_(policy),
+      observer_(observer),
+      tiers_(algorithm.dims().robots),
+      recovery_(algorithm.dims().robots, algorithm.config().trigger_threshold()) {}
+
+void LearnedPolicy::BeginEpisode(uint64_t seed) {
+  rng_.Seed(seed);
+  episode_start_ = true;
+  if (observer_ != nullptr) observer_->BeginEpisode(seed);
+}
+
+void LearnedPolicy::Act(sim::Scenario& scenario, std::span<float> actions) {
+  if (episode_start_) {
+    recovery_.BeginEpisode(scenario.triggers());
+    episode_start_ = false;
+  }
+  policy_->Act(scenario.observations(), scenario.triggers(), /*explore=*/false, rng_, actions,
+               tiers_);
+  for (algo::Tier t : tiers_) (t == algo::Tier::kRecovery ? recovery_steps_ : evolution_steps_)++;
+  if (observer_ != nullptr) observer_->BeforeStep(scenario, actions, tiers_);
+}
+
+void LearnedPolicy::AfterStep(const sim::Scenario& scenario) {
+  recovery_.Observe(scenario.triggers());
+  if (observer_ != nullptr) observer_->AfterStep(scenario);
+}
+
+double LearnedPolicy::recovery_share() const {
+  const double total = static_cast<double>(recovery_steps_ + evolution_steps_);
+  return total > 0 ? recovery_steps_ / total : 0.0;
+}
+
+double LearnedPolicy::evolution_share() const {
+  const double total = static_cast<double>(recovery_steps_ + evolution_steps_);
+  return total > 0 ? evolution_steps_ / total : 0.0;
+}
+
+proto::SimSummary RunSummaryHeader(const RunPolicy& run, uint64_t seed) {
+  const sim::ScenarioSpec& spec = run.loaded.scenario->spec();
+  proto::SimSummary summary;
+  summary.set_scenario(spec.name);
+  summary.set_policy(run.checkpoint.config().algorithm().algo());
+  summary.set_robots(spec.num_robots);
+  summary.set_seed(seed);
+  return summary;
+}
+
+void FillEvalDetails(const RunPolicy& run, const LearnedPolicy& policy,
+                     proto::SimSummary* summary) {
+  proto::EvalDetails* details = summary->mutable_eval();
+  details->set_run(run.run);
+  details->set_checkpoint(run.best ? "best.pb" : "checkpoint.pb");
+  details->set_checkpoint_env_steps(run.checkpoint.env_steps());
+  details->set_evolution_tier_share(policy.evolution_share());
+  if (run.loaded.algorithm->uses_unsafe_store()) {
+    details->set_recovery_tier_share(policy.recovery_share());
+  }
+}
+
+absl::StatusOr<HeldoutResult> EvaluateRunHeldout(const std::string& run, int episodes,
+                                                 uint64_t seed) {
+  auto loaded = LoadRunPolicy(run, /*best=*/false);
+  if (!loaded.ok()) return loaded.status();
+  RunPolicy& p = *loaded;
+  LearnedPolicy policy(*p.loaded.algorithm, p.acting.get());
+  HeldoutResult r;
+  r.summary = RunSummaryHeader(p, seed);
+  if (absl::Status s = RunEpisodes(*p.loaded.scenario, policy, seed, episodes, /*render=*/"",
+                                   /*title=*/"", /*quiet=*/true, &r.summary);
+      !s.ok()) {
+    return s;
+  }
+  FillEvalDetails(p, policy, &r.summary);
+  r.checkpoint_env_steps = p.checkpoint.env_steps();
+  r.mean_success_steps = MeanSuccessSteps(r.summary);
+  r.has_recovery_tier = p.loaded.algorithm->uses_unsafe_store();
+  r.recovery = policy.recovery();
+  return r;
+}
+
+absl::StatusOr<HeldoutResult> EvaluateScriptedHeldout(const std::string& scenario, int robots,
+                                                      int episodes, uint64_t seed) {
+  auto made = sim::MakeScenario(scenario, {.num_robots = robots});
+  if (!made.ok()) return made.status();
+  const sim::ScenarioSpec& spec = (*made)->spec();
+  sim::HandPolicy policy(sim::PolicyKind::kScripted);
+  HeldoutResult r;
+  r.summary.set_scenario(spec.name);
+  r.summary.set_policy("scripted");
+  r.summary.set_robots(spec.num_robots);
+  r.summary.set_seed(seed);
+  if (absl::Status s = RunEpisodes(**made, policy, seed, episodes, /*render=*/"", /*title=*/"",
+                                   /*quiet=*/true, &r.summary);
+      !s.ok()) {
+    return s;
+  }
+  r.mean_success_steps = MeanSuccessSteps(r.summary);
+  return r;
+}
+
+std::string HeldoutJson(const HeldoutResult& r) {
+  // Written by hand to keep the keys in this order; the summary is protobuf's JSON of it.
+  auto number = [](double v) {
+    return std::isfinite(v) ? absl::StrFormat("%.17g", v) : std::string("null");
+  };
+  std::string out = absl::StrFormat(
+      "{\n \"checkpointEnvSteps\": %d,\n \"episodes\": %d,\n \"seed\": %d,\n "
+      "\"meanSuccessSteps\": %s,\n \"recovery\": ",
+      r.checkpoint_env_steps, r.summary.episodes(), r.summary.seed(), number(r.mean_success_steps));
+  if (r.has_recovery_tier) {
+    const trainer::RecoverySummary& n = r.recovery;
+    absl::StrAppend(&out, "{\"spells\": ", n.spells, ", \"recovered\": ", n.recovered,
+                    ", \"mean\": ", number(n.mean), ", \"p95\": ", number(n.p95),
+                    ", \"max\": ", number(n.max),
+                    ", \"neverRecoveredShare\": ", number(n.never_recovered_share), "}");
+  } else {
+    out += "null";
+  }
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  options.always_print_primitive_fields = true;
+  std::string summary;
+  (void)google::protobuf::util::MessageToJsonString(r.summary, &summary, options);
+  absl::StrAppend(&out, ",\n \"summary\": ", absl::StripTrailingAsciiWhitespace(summary), "\n}\n");
+  return out;
+}
+
+absl::StatusOr<HeldoutResult> ParseHeldoutJson(const std::string& text) {
+  Struct root;
+  if (!google::protobuf::util::JsonStringToMessage(text, &root).ok()) {
+    return absl::InvalidArgumentError("not a JSON object");
+  }
+  HeldoutResult r;
+  const std::optional<double> steps = NumberField(root, "checkpointEnvSteps");
+  const std::optional<double> success_steps = NumberField(root, "meanSuccessSteps");
+  const auto summary = root.fields().find("summary");
+  const auto recovery = root.fields().find("recovery");
+  if (!steps || !success_steps || summary == root.fields().end() ||
+      recovery == root.fields().end()) {
+    return absl::InvalidArgumentError(
+        "it lacks checkpointEnvSteps, meanSuccessSteps, recovery or summary");
+  }
+  r.checkpoint_env_steps = static_cast<int64_t>(*steps);
+  r.mean_success_steps = *success_steps;
+  std::string summary_json;
+  (void)google::protobuf::util::MessageToJsonString(summary->second, &summary_json);
+  if (!google::protobuf::util::JsonStringToMessage(summary_json, &r.summary).ok()) {
+    return absl::InvalidArgumentError("its summary is not a simulation summary");
+  }
+  if (recovery->second.has_struct_value()) {
+    const Struct& g = recovery->second.struct_value();
+    r.has_recovery_tier = true;
+    r.recovery.spells = static_cast<int64_t>(NumberField(g, "spells").value_or(0));
+    r.recovery.recovered = static_cast<int64_t>(NumberField(g, "recovered").value_or(0));
+    r.recovery.mean = NumberField(g, "mean").value_or(kNan);
+    r.recovery.p95 = NumberField(g, "p95").value_or(kNan);
+    r.recovery.max = NumberField(g, "max").value_or(kNan);
+    r.recovery.never_recovered_share = NumberField(g, "neverRecoveredShare").value_or(kNan);
+  }
+  return r;
+}
+
+}  // namespace ubsrl::tool

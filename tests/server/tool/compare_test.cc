@@ -1,0 +1,301 @@
+// `ubsrl compare` through the built binary (UBSRL_BIN): a tiny comparison to the end, a rerun
+// that does nothing, --dry-run, a raised budget that resumes, SIGINT and the rerun that
+// finishes the comparison, and bad input (one "ubsrl: ..." line, exit 2, nothing written).
+#include <signal.h>
+
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_format.h"
+#include "tests/support/cli_harness.h"
+
+namespace ubsrl::tool {
+namespace {
+
+using testing::Cli;
+using testing::CliRun;
+using testing::Count;
+using testing::Eventually;
+using testing::Has;
+using testing::Lines;
+using testing::ReadText;
+using testing::RequireUsageError;
+
+// A tiny config for SCENARIO_ALGO.pbtxt: 600 env steps, 16-unit networks, an evaluation of
+// one episode every `eval_every` env steps, a checkpoint every `checkpoint_every`.
+std::string TinyConfig(int eval_every, int checkpoint_every) {
+  return absl::StrFormat(R"pb(
+                           steps: 600
+                           start_steps: 200
+                           update_after: 200
+                           eval_every: %d
+                           eval_episodes: 1
+                           checkpoint_every: %d
+                           algorithm {
+                             batch_size: 32
+                             actor { hidden: [ 16 ] }
+                             critic { hidden: [ 16 ] }
+                             lyapunov { hidden: [ 16 ] }
+                             safe_replay { capacity: 2000 }
+                             unsafe_replay { capacity: 2000 }
+                           }
+                         )pb",
+                         eval_every, checkpoint_every);
+}
+
+// Writes circle_td3.pbtxt and circle_ubsrl.pbtxt into cli.path("configs").
+std::string WriteConfigs(const Cli& cli, int eval_every = 300, int checkpoint_every = 300) {
+  std::filesystem::create_directories(cli.path("configs"));
+  for (const char* algo : {"td3", "ubsrl"}) {
+    cli.Write(std::string("configs/circle_") + algo + ".pbtxt",
+              TinyConfig(eval_every, checkpoint_every));
+  }
+  return cli.path("configs");
+}
+
+// The bytes and modification time of each file.
+struct Snapshot {
+  std::map<std::string, std::string> bytes;
+  std::map<std::string, std::filesystem::file_time_type> mtimes;
+};
+Snapshot Take(const std::vector<std::string>& paths) {
+  Snapshot s;
+  for (const std::string& p : paths) {
+    s.bytes[p] = ReadText(p);
+    s.mtimes[p] = std::filesystem::last_write_time(p);
+  }
+  return s;
+}
+
+// The number after `"key": ` at its first occurrence in `json`.
+double JsonNumber(const std::string& json, const std::string& key) {
+  const size_t at = json.find("\"" + key + "\": ");
+  REQUIRE(at != std::string::npos);
+  return std::atof(json.c_str() + at + key.size() + 4);
+}
+
+}  // namespace
+
+TEST_CASE("compare: a tiny comparison to the end, a rerun that does nothing, a raised budget",
+          "[compare]") {
+  Cli cli;
+  const std::string configs = WriteConfigs(cli);
+  const std::string out = cli.path("out");
+  const std::string args = "compare --scenarios circle --algos td3,ubsrl --seeds 2 --config-dir " +
+                           configs + " --out " + out + " --eval-episodes 2";
+
+  // The plan before anything ran: every run new, nothing written.
+  const CliRun plan = cli(args + " --dry-run");
+  INFO(plan.both());
+  REQUIRE(plan.code == 0);
+  CHECK(Count(plan.out, ": new, budget 600") == 4);
+  CHECK(Has(plan.out, "[1/4] circle td3 seed 1: new"));
+  CHECK(Has(plan.out, "[2/4] circle ubsrl seed 1: new"));  // seed-major: all algorithms early
+  CHECK(Has(plan.out, "[3/4] circle td3 seed 2: new"));
+  CHECK_FALSE(std::filesystem::exists(out));
+
+  // A folder with files but no checkpoint (a run that died before its first one) is cleared:
+  // its stray best.pb would make the trainer refuse it.
+  const std::string stray = out + "/runs/circle/td3/s1";
+  std::filesystem::create_directories(stray);
+  cli.Write("out/runs/circle/td3/s1/best.pb", "stale");
+  cli.Write("out/runs/circle/td3/s1/episodes.csv", "junk\n");
+  const CliRun first = cli(args);
+  INFO(first.both());
+  REQUIRE(first.code == 0);
+  CHECK(Has(first.out, "[1/4] circle td3 seed 1: new, budget 600, its folder cleared first"));
+  CHECK(ReadText(stray + "/best.pb") != "stale");
+  CHECK(Has(first.out, "[4/4] circle ubsrl seed 2: new, budget 600"));
+  CHECK(Count(first.out, "trained at env step 600 of 600") == 4);
+  CHECK(Has(first.out, "all 4 runs done"));
+  std::vector<std::string> files;
+  for (const char* algo : {"td3", "ubsrl"}) {
+    for (const char* seed : {"s1", "s2"}) {
+      const std::string dir = out + "/runs/circle/" + algo + "/" + seed;
+      files.push_back(dir + "/checkpoint.pb");
+      files.push_back(dir + "/heldout.json");
+      const std::string heldout = ReadText(dir + "/heldout.json");
+      INFO(heldout);
+      CHECK(JsonNumber(heldout, "checkpointEnvSteps") == 600);
+      CHECK(JsonNumber(heldout, "episodes") == 2);
+      CHECK(JsonNumber(heldout, "seed") == 1001);
+      CHECK(Has(heldout,
+                std::string("\"recovery\": ") + (std::string(algo) == "td3" ? "null" : "{")));
+    }
+  }
+  // heldout.json holds what `ubsrl eval --episodes 2 --seed 1001` reports on the final policy.
+  const CliRun eval =
+      cli("eval --run " + out + "/runs/circle/ubsrl/s2 --episodes 2 --seed 1001 --json");
+  REQUIRE(eval.code == 0);
+  const std::string heldout = ReadText(out + "/runs/circle/ubsrl/s2/heldout.json");
+  CHECK(JsonNumber(heldout, "meanReturn") == Approx(JsonNumber(eval.out, "meanReturn")));
+  CHECK(JsonNumber(heldout, "meanCost") == Approx(JsonNumber(eval.out, "meanCost")));
+  CHECK(std::filesystem::exists(out + "/scripted/circle.json"));
+
+  const std::vector<std::string> csv = Lines(ReadText(out + "/results.csv"));
+  REQUIRE(csv.size() == 4);  // header, scripted, td3, ubsrl
+  CHECK(csv[1].rfind("circle,scripted,", 0) == 0);
+  CHECK(csv[2].rfind("circle,td3,600,2,2,", 0) == 0);
+  CHECK(csv[3].rfind("circle,ubsrl,600,2,2,", 0) == 0);
+  const std::string md = ReadText(out + "/results.md");
+  INFO(md);
+  CHECK(Has(md, "\n## circle\n"));
+  CHECK(Has(md, "\n| scripted |  | "));
+  CHECK(Has(md, "\n| td3 | 2 | "));
+  CHECK(Has(md, "\n| ubsrl | 2 | "));
+  CHECK(Has(md, "- Budget: 600 env steps per run.\n"));
+  CHECK(Has(md, "- Reproduce: `ubsrl compare --scenarios circle --algos td3,ubsrl --seeds 2"));
+  CHECK(Has(md, "Failure rate = risk rate + timeout rate"));
+  CHECK(Has(ReadText(out + "/curves-circle.svg"), "<svg"));
+
+  // A rerun does nothing: every run done, no file rewritten.
+  files.push_back(out + "/results.csv");
+  files.push_back(out + "/results.md");
+  files.push_back(out + "/scripted/circle.json");
+  const Snapshot before = Take(files);
+  const CliRun again = cli(args);
+  INFO(again.both());
+  REQUIRE(again.code == 0);
+  CHECK(Count(again.out, ": done at 600 of 600") == 4);
+  CHECK(Count(again.out, "held-out evaluation present") == 4);
+  CHECK_FALSE(Has(again.out, "trained at"));
+  const Snapshot after = Take(files);
+  CHECK(after.bytes == before.bytes);
+  CHECK(after.mtimes == before.mtimes);
+  const CliRun done = cli(args + " --dry-run");
+  CHECK(done.code == 0);
+  CHECK(Count(done.out, ": done at 600 of 600") == 4);
+
+  // A raised budget resumes every run to it and evaluates the new checkpoints.
+  const CliRun more_plan = cli(args + " --steps 900 --dry-run");
+  CHECK(Count(more_plan.out, ": resume at 600 of 900") == 4);
+  const CliRun more = cli(args + " --steps 900");
+  INFO(more.both());
+  REQUIRE(more.code == 0);
+  CHECK(Count(more.out, ": resume at 600 of 900") == 4);
+  CHECK(Count(more.out, "trained at env step 900 of 900") == 4);
+  CHECK(JsonNumber(ReadText(out + "/runs/circle/td3/s1/heldout.json"), "checkpointEnvSteps") ==
+        900);
+  const std::vector<std::string> csv900 = Lines(ReadText(out + "/results.csv"));
+  REQUIRE(csv900.size() == 4);
+  CHECK(csv900[2].rfind("circle,td3,900,2,2,", 0) == 0);
+  // A budget below the checkpoints is refused before anything runs.
+  RequireUsageError(cli(args + " --steps 300"), {"env step 900", "past its budget of 300"});
+  // So are a checkpoint of another config (a changed config file) and a damaged one.
+  cli.Write("configs/circle_ubsrl.pbtxt", TinyConfig(300, 300) + "seed: 7\nupdate_every: 3\n");
+  RequireUsageError(cli(args + " --steps 900 --dry-run"),
+                    {"runs/circle/ubsrl/s1' holds a run of another config", "update_every",
+                     "move the run folder away"});
+  cli.Write("configs/circle_ubsrl.pbtxt", TinyConfig(300, 300));
+  const std::string checkpoint = out + "/runs/circle/td3/s2/checkpoint.pb";
+  std::string bytes = ReadText(checkpoint);
+  bytes[bytes.size() / 2] ^= 0x10;
+  cli.Write("out/runs/circle/td3/s2/checkpoint.pb", bytes);
+  RequireUsageError(cli(args + " --steps 900"), {"td3/s2/checkpoint.pb' is damaged"});
+}
+
+TEST_CASE("compare: SIGINT checkpoints the current run and exits 3, a rerun finishes",
+          "[compare]") {
+  Cli cli;
+  // ubsrl (600 steps) runs first, then td3 with 30,000 steps: long enough to stop it halfway.
+  const std::string configs = WriteConfigs(cli, /*eval_every=*/10000, /*checkpoint_every=*/500);
+  const std::string out = cli.path("out");
+  const std::vector<std::string> args = {
+      "compare", "--scenarios", "circle", "--algos",         "ubsrl,td3", "--seeds",
+      "1",       "--steps",     "30000",  "--budget",        "ubsrl=600", "--config-dir",
+      configs,   "--out",       out,      "--eval-episodes", "2"};
+  std::string shell_args;
+  for (const std::string& a : args) shell_args += " '" + a + "'";
+  const std::string td3 = out + "/runs/circle/td3/s1";
+  {
+    auto p = cli.Start("ubsrl", args, "compare.log");
+    REQUIRE(Eventually([&] { return std::filesystem::exists(td3 + "/checkpoint.pb"); },
+                       std::chrono::seconds(60), std::chrono::milliseconds(5)));
+    // A second comparison into the same folder is refused while this one runs.
+    RequireUsageError(cli(shell_args), {"--out", "is in use by another `ubsrl compare`"});
+    p->Signal(SIGINT);
+    const std::optional<int> code = p->Wait(std::chrono::seconds(60));
+    INFO(p->log());
+    REQUIRE(code.has_value());
+    CHECK(*code == 3);
+    CHECK(Has(p->log(), "[2/2] circle td3 seed 1: new, budget 30000"));
+    CHECK(Has(p->log(), "stopped at env step"));
+    CHECK(Has(p->log(), "rerun the same command"));
+  }
+  const CliRun plan = cli(shell_args + " --dry-run");
+  INFO(plan.out);
+  REQUIRE(plan.code == 0);
+  CHECK(Has(plan.out, "[1/2] circle ubsrl seed 1: done at 600 of 600"));
+  CHECK(Has(plan.out, "[2/2] circle td3 seed 1: resume at "));
+  const std::string ubsrl = out + "/runs/circle/ubsrl/s1";
+  const Snapshot before = Take({ubsrl + "/checkpoint.pb", ubsrl + "/heldout.json"});
+
+  const CliRun rerun = cli(shell_args);
+  INFO(rerun.both());
+  REQUIRE(rerun.code == 0);
+  CHECK(Has(rerun.out, "[1/2] circle ubsrl seed 1: done at 600 of 600"));
+  CHECK(Has(rerun.out, "[2/2] circle td3 seed 1: resume at "));
+  CHECK(Has(rerun.out, "trained at env step 30000 of 30000"));
+  const Snapshot after = Take({ubsrl + "/checkpoint.pb", ubsrl + "/heldout.json"});
+  CHECK(after.bytes == before.bytes);
+  CHECK(after.mtimes == before.mtimes);
+  const std::vector<std::string> csv = Lines(ReadText(out + "/results.csv"));
+  REQUIRE(csv.size() == 4);
+  CHECK(csv[2].rfind("circle,ubsrl,600,1,1,", 0) == 0);
+  CHECK(csv[3].rfind("circle,td3,30000,1,1,", 0) == 0);
+  CHECK(Has(ReadText(out + "/results.md"), "(circle td3: 30000)"));
+}
+
+TEST_CASE("compare: bad input gives one error line and exit 2, before anything runs", "[compare]") {
+  Cli cli;
+  const std::string configs = WriteConfigs(cli);
+  cli.Write("a_file", "x");
+  std::filesystem::create_directories(cli.path("bad"));
+  cli.Write("bad/circle_td3.pbtxt", "scenario: \"goal\"\n");
+  cli.Write("bad/circle_sac.pbtxt", "frobnicate: 3\n");
+  const std::string out = " --out " + cli.path("out");
+  const std::string base = "compare --scenarios circle --algos td3" + out;
+  struct Case {
+    std::string args;
+    std::vector<std::string> says;
+  };
+  const std::vector<Case> cases = {
+      {"compare --scenarios circle,nope,void --algos td3,frob" + out,
+       {"--scenarios: unknown scenario(s) 'nope', 'void' (known: circle, goal",
+        "--algos: unknown algorithm(s) 'frob' (known: ubsrl, simplified_ubsrl, td3"}},
+      {"compare --scenarios circle --algos td3,ubsrl,td3" + out,
+       {"--algos", "'td3' is listed twice"}},
+      {"compare --scenarios circle, --algos td3" + out, {"--scenarios", "an empty name"}},
+      {"compare --algos td3" + out, {"compare", "--scenarios is required"}},
+      {base + " --seeds 0", {"--seeds", "0"}},
+      {base + " --steps 0", {"--steps", "0"}},
+      {base + " --eval-episodes 0", {"--eval-episodes", "0"}},
+      {base + " --budget td3", {"--budget", "'td3' is not ALGO=N"}},
+      {base + " --budget frob=5", {"--budget", "unknown algorithm 'frob'"}},
+      {base + " --budget ubsrl=5", {"--budget", "'ubsrl' is not among --algos (td3)"}},
+      {base + " --budget td3=abc", {"--budget", "'td3=abc'", "positive integer"}},
+      {base + " --budget td3=-4", {"--budget", "positive integer"}},
+      {base + " --budget td3=5 --budget td3=6", {"--budget", "'td3' is given twice"}},
+      {base + " --config-dir " + cli.path("nowhere"), {"--config-dir", "is not a directory"}},
+      {base + " --config-dir " + cli.path("bad"),
+       {"--config-dir", "circle_td3.pbtxt' sets scenario 'goal', but its name says 'circle'"}},
+      {"compare --scenarios circle --algos sac --config-dir " + cli.path("bad") + out,
+       {"--config-dir", "circle_sac.pbtxt", "frobnicate"}},
+      {"compare --scenarios circle --algos td3 --config-dir " + configs + " --out " +
+           cli.path("a_file") + "/sub",
+       {"--out", "a_file' is not a directory"}},
+      {base + " --frob", {"compare", "--frob"}},
+  };
+  for (const Case& c : cases) {
+    INFO("ubsrl " << c.args);
+    RequireUsageError(cli(c.args), c.says);
+  }
+  CHECK_FALSE(std::filesystem::exists(cli.path("out")));
+}
+
+}  // namespace ubsrl::tool
