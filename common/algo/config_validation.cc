@@ -154,7 +154,8 @@ absl::Status ValidateAlgorithmFields(const proto::AlgorithmConfig& c) {
     UBSRL_RETURN_IF_ERROR(Positive("algorithm.cvpo_dual_constraint", c.cvpo_dual_constraint()));
     UBSRL_RETURN_IF_ERROR(Positive("algorithm.cvpo_kl_mean", c.cvpo_kl_mean()));
     UBSRL_RETURN_IF_ERROR(Positive("algorithm.cvpo_kl_std", c.cvpo_kl_std()));
-    UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.cvpo_alpha_mean_scale", c.cvpo_alpha_mean_scale()));
+    UBSRL_RETURN_IF_ERROR(
+        NonNegative("algorithm.cvpo_alpha_mean_scale", c.cvpo_alpha_mean_scale()));
     UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.cvpo_alpha_mean_max", c.cvpo_alpha_mean_max()));
     UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.cvpo_alpha_std_scale", c.cvpo_alpha_std_scale()));
     UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.cvpo_alpha_std_max", c.cvpo_alpha_std_max()));
@@ -227,9 +228,8 @@ class FirstErrorCollector : public google::protobuf::io::ErrorCollector {
 }  // namespace
 
 const std::vector<std::string>& AlgorithmNames() {
-  static const auto* names =
-      new std::vector<std::string>{"ubsrl",   "simplified_ubsrl", "td3", "sac",
-                                   "td3_lag", "sac_lag",          "ppo_lag", "cpo", "cvpo"};
+  static const auto* names = new std::vector<std::string>{
+      "ubsrl", "simplified_ubsrl", "td3", "sac", "td3_lag", "sac_lag", "ppo_lag", "cpo", "cvpo"};
   return *names;
 }
 

@@ -18,8 +18,8 @@ class ConjugateGradient {
  public:
   // Starts from x = 0 and runs at most `iterations` steps, stopping early once the squared
   // residual |g - F x|^2 is below `tolerance`. Returns the steps taken.
-  int Solve(const MatrixVectorProduct& product, const nn::Vector& g, int iterations,
-            nn::Vector* x, double tolerance = 1e-10);
+  int Solve(const MatrixVectorProduct& product, const nn::Vector& g, int iterations, nn::Vector* x,
+            double tolerance = 1e-10);
 
  private:
   nn::Vector r_, p_, fp_;

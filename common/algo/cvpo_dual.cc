@@ -18,8 +18,7 @@ CvpoDual Project(CvpoDual x) {
 
 }  // namespace
 
-double CvpoDualValue(const CvpoDualInput& in, const CvpoDual& x, double* d_eta,
-                     double* d_lambda) {
+double CvpoDualValue(const CvpoDualInput& in, const CvpoDual& x, double* d_eta, double* d_lambda) {
   const int K = in.samples;
   UBSRL_CHECK(K >= 1 && in.q.size() == in.q_cost.size() && in.q.size() % K == 0,
               "CvpoDualValue: sizes");

@@ -28,8 +28,7 @@ struct CvpoDual {
 };
 
 // g and its gradient at `x`.
-double CvpoDualValue(const CvpoDualInput& in, const CvpoDual& x, double* d_eta,
-                     double* d_lambda);
+double CvpoDualValue(const CvpoDualInput& in, const CvpoDual& x, double* d_eta, double* d_lambda);
 
 // Minimises g from `start` in at most `iterations` projected steps.
 CvpoDual SolveCvpoDual(const CvpoDualInput& in, const CvpoDual& start, int iterations);

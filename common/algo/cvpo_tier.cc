@@ -56,10 +56,13 @@ CvpoTier::CvpoTier(const EnvDims& dims, const proto::AlgorithmConfig& config, Rn
                                                 config.batch_size(), init_rng));
     RobotNets& r = *nets_.back();
     const std::string p = absl::StrCat("cvpo.", i, ".");
-    parts_.networks.insert(parts_.networks.end(),
-                           {{p + "actor", &r.actor}, {p + "q1", &r.q1}, {p + "q2", &r.q2},
-                            {p + "q1_target", &r.q1_target}, {p + "q2_target", &r.q2_target},
-                            {p + "qc", &r.qc}, {p + "qc_target", &r.qc_target}});
+    parts_.networks.insert(parts_.networks.end(), {{p + "actor", &r.actor},
+                                                   {p + "q1", &r.q1},
+                                                   {p + "q2", &r.q2},
+                                                   {p + "q1_target", &r.q1_target},
+                                                   {p + "q2_target", &r.q2_target},
+                                                   {p + "qc", &r.qc},
+                                                   {p + "qc_target", &r.qc_target}});
     parts_.optimizers.insert(parts_.optimizers.end(), {{p + "actor_opt", &r.actor_opt},
                                                        {p + "critic_opt", &r.critic_opt},
                                                        {p + "cost_opt", &r.cost_opt}});
@@ -124,8 +127,8 @@ void CvpoTier::FitCritics(const Batch& batch, std::span<float> priorities) {
   grad_.resize(1, n);
   td_.resize(1, n);
   std::span<const float> weights(batch.weights.data(), n);
-  std::span<float> target(target_.data(), n), target_c(target_c_.data(), n),
-      grad(grad_.data(), n), td(td_.data(), n);
+  std::span<float> target(target_.data(), n), target_c(target_c_.data(), n), grad(grad_.data(), n),
+      td(td_.data(), n);
   auto done = batch.done();
   double loss = 0, cost_loss = 0;
   for (int i = 0; i < dims_.robots; ++i) {
@@ -175,8 +178,8 @@ void CvpoTier::PolicyImprovement(int robot, const Batch& batch, Rng& rng) {
       joint.col(c).head(dims_.state) = batch.state().col(b);
       joint.col(c).tail(in_.rows() - dims_.state) = batch.actions().col(b);
       for (int j = 0; j < A; ++j) {
-        const float u = mean_old_(j, b) +
-                        std::exp(LogStd(raw_old_(j, b))) * static_cast<float>(rng.Normal());
+        const float u =
+            mean_old_(j, b) + std::exp(LogStd(raw_old_(j, b))) * static_cast<float>(rng.Normal());
         u_(j, c) = u;
         joint(in_.action_row(robot) + j, c) = std::tanh(u);
       }
@@ -212,13 +215,12 @@ void CvpoTier::PolicyImprovement(int robot, const Batch& batch, Rng& rng) {
                      /*backward=*/true, &kl_mean, &kl_std);
     Step(r.actor_opt);
     if (!apply_) continue;
-    alpha_mean_[robot] =
-        std::clamp(alpha_mean_[robot] + config_.cvpo_alpha_mean_scale() *
-                                            (kl_mean - config_.cvpo_kl_mean()),
-                   0.0, config_.cvpo_alpha_mean_max());
+    alpha_mean_[robot] = std::clamp(
+        alpha_mean_[robot] + config_.cvpo_alpha_mean_scale() * (kl_mean - config_.cvpo_kl_mean()),
+        0.0, config_.cvpo_alpha_mean_max());
     alpha_std_[robot] = std::clamp(
-        alpha_std_[robot] + config_.cvpo_alpha_std_scale() * (kl_std - config_.cvpo_kl_std()),
-        0.0, config_.cvpo_alpha_std_max());
+        alpha_std_[robot] + config_.cvpo_alpha_std_scale() * (kl_std - config_.cvpo_kl_std()), 0.0,
+        config_.cvpo_alpha_std_max());
   }
   const double w = 1.0 / dims_.robots;
   if (robot == 0) mstep_loss_ = kl_mean_ = kl_std_ = 0;

@@ -22,8 +22,8 @@ namespace ubsrl::algo {
 // Hidden widths of `config`, or {256, 256} when it lists none.
 std::vector<int> HiddenWidths(const proto::NetworkConfig& config);
 
-// An Mlp in -> hidden (config.activation(): ReLU or tanh) -> out (`output`), reserved for `max_batch` columns and
-// initialised from `rng` (PyTorch's default uniform fan-in scheme).
+// An Mlp in -> hidden (config.activation(): ReLU or tanh) -> out (`output`), reserved for
+// `max_batch` columns and initialised from `rng` (PyTorch's default uniform fan-in scheme).
 nn::Mlp MakeNet(int in, const proto::NetworkConfig& config, int out, nn::Activation output,
                 int max_batch, Rng& rng);
 

@@ -53,13 +53,12 @@ float GaussianKl(float mean0, float raw0, float mean1, float raw1) {
   return ls1 - ls0 + (std::exp(2 * ls0) + d * d) / (2 * std::exp(2 * ls1)) - 0.5f;
 }
 
-OnPolicyTier::RobotNets::RobotNets(int obs, int state, int action,
-                                   const proto::AlgorithmConfig& c, Rng& rng)
-    : actor(MakeNet(obs, c.actor(), 2 * action, nn::Activation::kIdentity, c.minibatch_size(),
-                    rng)),
+OnPolicyTier::RobotNets::RobotNets(int obs, int state, int action, const proto::AlgorithmConfig& c,
+                                   Rng& rng)
+    : actor(
+          MakeNet(obs, c.actor(), 2 * action, nn::Activation::kIdentity, c.minibatch_size(), rng)),
       value(MakeNet(state, c.critic(), 1, nn::Activation::kIdentity, c.minibatch_size(), rng)),
-      cost_value(
-          MakeNet(state, c.critic(), 1, nn::Activation::kIdentity, c.minibatch_size(), rng)),
+      cost_value(MakeNet(state, c.critic(), 1, nn::Activation::kIdentity, c.minibatch_size(), rng)),
       actor_opt(nn::ParameterSet{&actor}, {.learning_rate = static_cast<float>(c.actor_lr())}),
       value_opt(nn::ParameterSet{&value, &cost_value},
                 {.learning_rate = static_cast<float>(c.critic_lr())}) {
@@ -83,9 +82,9 @@ OnPolicyTier::OnPolicyTier(const EnvDims& dims, const proto::AlgorithmConfig& co
         std::make_unique<RobotNets>(dims.obs, dims.state, dims.action, config, init_rng));
     RobotNets& r = *nets_.back();
     const std::string p = absl::StrCat("onpolicy.", i, ".");
-    parts_.networks.insert(parts_.networks.end(), {{p + "actor", &r.actor},
-                                                   {p + "value", &r.value},
-                                                   {p + "cost_value", &r.cost_value}});
+    parts_.networks.insert(
+        parts_.networks.end(),
+        {{p + "actor", &r.actor}, {p + "value", &r.value}, {p + "cost_value", &r.cost_value}});
     parts_.optimizers.insert(parts_.optimizers.end(),
                              {{p + "actor_opt", &r.actor_opt}, {p + "value_opt", &r.value_opt}});
     parts_.scalars.insert(parts_.scalars.end(), {{p + "cost_sum", &robot_cost_sum_[i]},
@@ -139,7 +138,8 @@ void OnPolicyTier::Prepare(const Rollout& rollout) {
     rr.u.resize(A, n_);
     rr.mean.resize(A, n_);
     rr.raw.resize(A, n_);
-    for (std::vector<float>* v : {&rr.log_prob, &rr.adv_r, &rr.adv_c, &rr.ret_r, &rr.ret_c, &rr.adv}) {
+    for (std::vector<float>* v :
+         {&rr.log_prob, &rr.adv_r, &rr.adv_c, &rr.ret_r, &rr.ret_c, &rr.adv}) {
       v->resize(n_);
     }
     auto out = r.actor.Forward(batch.obs(i));
@@ -258,8 +258,7 @@ float OnPolicyTier::SurrogateLoss(int robot, const nn::ConstMatrixRef& obs,
 }
 
 float OnPolicyTier::ValueLoss(nn::Mlp& head, const nn::ConstMatrixRef& state,
-                              std::span<const float> targets, bool backward,
-                              nn::Matrix* scratch) {
+                              std::span<const float> targets, bool backward, nn::Matrix* scratch) {
   const int m = static_cast<int>(state.cols());
   auto v = head.Forward(state);
   if (scratch->rows() != 1 || scratch->cols() < m) scratch->resize(1, m);
@@ -269,7 +268,8 @@ float OnPolicyTier::ValueLoss(nn::Mlp& head, const nn::ConstMatrixRef& state,
     loss += d * d / m;
     (*scratch)(0, b) = 2.0f * d / m;
   }
-  if (backward) head.Backward(nn::ConstMatrixMap(scratch->data(), 1, m), nn::Backprop::kParametersOnly);
+  if (backward)
+    head.Backward(nn::ConstMatrixMap(scratch->data(), 1, m), nn::Backprop::kParametersOnly);
   return static_cast<float>(loss);
 }
 
@@ -440,7 +440,7 @@ void OnPolicyTier::CpoUpdate(int robot, const Batch& batch, double robot_cost) {
       const bool finite = std::isfinite(reward) && std::isfinite(cost_now) && std::isfinite(kl);
       if (!finite) continue;
       if (step.optim_case > 1 && reward - reward0 < 0) continue;  // feasible: must improve
-      if (cost_now - cost0 > std::max(-c, 0.0)) continue;          // cost may not rise past c
+      if (cost_now - cost0 > std::max(-c, 0.0)) continue;         // cost may not rise past c
       if (kl > delta) continue;
       accepted = frac;
       break;

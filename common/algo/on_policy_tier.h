@@ -43,9 +43,9 @@ enum class OnPolicyMethod { kPpoLag, kCpo };
 // The squashed Gaussian's pieces at one sample and action dimension (shared by the update,
 // the tests and the finite-difference checks).
 struct GaussianTerm {
-  float log_prob;   // -(u - mean)^2 / (2 sigma^2) - log sigma - log(2 pi) / 2
-  float d_mean;     // d log_prob / d mean
-  float d_raw;      // d log_prob / d raw log-std head
+  float log_prob;  // -(u - mean)^2 / (2 sigma^2) - log sigma - log(2 pi) / 2
+  float d_mean;    // d log_prob / d mean
+  float d_raw;     // d log_prob / d raw log-std head
 };
 GaussianTerm GaussianAt(float u, float mean, float raw);
 // KL(N(mean0, sigma0) || N(mean1, sigma1)) in one dimension, sigmas from raw heads.
@@ -126,8 +126,8 @@ class OnPolicyTier {
   std::vector<std::unique_ptr<RobotNets>> nets_;
   CheckpointParts parts_;
   std::vector<RobotRollout> rollout_;
-  int n_ = 0;                   // rows of the rollout being learned from
-  std::vector<int32_t> order_;  // minibatch order
+  int n_ = 0;                                              // rows of the rollout being learned from
+  std::vector<int32_t> order_;                             // minibatch order
   std::vector<float> signal_, done_, value_, next_value_;  // GAE inputs of one signal
   // Minibatch scratch.
   nn::Matrix mb_obs_, mb_state_, mb_u_, out_grad_, value_grad_;

@@ -4,7 +4,8 @@
 
 namespace ubsrl::nn {
 
-ConstMatrixMap ParameterJvp::Compute(Mlp& net, const ConstMatrixRef& x, const Eigen::Ref<const Vector>& v) {
+ConstMatrixMap ParameterJvp::Compute(Mlp& net, const ConstMatrixRef& x,
+                                     const Eigen::Ref<const Vector>& v) {
   UBSRL_CHECK(v.size() == net.parameter_count(), "ParameterJvp: direction size");
   net.Forward(x);
   const Index batch = x.cols();

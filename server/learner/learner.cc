@@ -1,12 +1,11 @@
 #include "server/learner/learner.h"
 
-#include "common/algo/config_validation.h"
-
 #include <cstring>
 #include <random>
 #include <utility>
 
 #include "absl/strings/str_format.h"
+#include "common/algo/config_validation.h"
 #include "common/cli/cli_app.h"
 #include "common/status.h"
 #include "common/stop_signal.h"

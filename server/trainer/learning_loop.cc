@@ -436,8 +436,8 @@ void LearningLoop::PrintProgress(bool force) {
   if (!force && !progress_->Due(now)) return;
   metrics_.clear();
   algorithm_->AppendMetrics(&metrics_);
-  const int64_t updates = safe_ != nullptr ? safe_->updates() + (unsafe_ != nullptr ? unsafe_->updates() : 0)
-                                           : rounds_;
+  const int64_t updates =
+      safe_ != nullptr ? safe_->updates() + (unsafe_ != nullptr ? unsafe_->updates() : 0) : rounds_;
   progress_->Print(now, env_steps_, updates, metrics_);
 }
 

@@ -53,8 +53,8 @@ std::vector<MemoryPart> EstimateRunMemory(const proto::TrainConfig& config,
     // floats a row); the networks run forward over the whole rollout, so their activations
     // are sized for rollout_steps columns.
     const double n = static_cast<double>(a.rollout_steps());
-    parts.push_back({"algorithm.rollout_steps",
-                     n * 4.0 * (row + 1 + robots * (3.0 * dims.action + 6))});
+    parts.push_back(
+        {"algorithm.rollout_steps", n * 4.0 * (row + 1 + robots * (3.0 * dims.action + 6))});
     parts.push_back({"algorithm.actor.hidden",
                      robots * NetworkBytes(dims.obs, a.actor(), 2.0 * dims.action, n)});
     parts.push_back(

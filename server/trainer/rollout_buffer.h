@@ -41,8 +41,8 @@ class RolloutBuffer {
   const algo::TransitionLayout* layout_;
   int64_t capacity_;
   int64_t size_ = 0;
-  nn::Matrix rows_;       // width x capacity, one row per column
-  nn::Vector weights_;    // ones
+  nn::Matrix rows_;     // width x capacity, one row per column
+  nn::Vector weights_;  // ones
   std::vector<int32_t> successor_;
   // Open addressing (linear probing, load <= 1/2): rows still waiting for their successor,
   // keyed by the hash of their next state. Entries are never removed within a rollout.

@@ -42,14 +42,17 @@ struct DualProblem {
 
 TEST_CASE("CVPO's dual gradient matches central differences") {
   const DualProblem p(0.1, 1.0);
-  for (const CvpoDual x : {CvpoDual{.eta = 0.7, .lambda = 0.3}, CvpoDual{.eta = 2.5, .lambda = 1.7}}) {
+  for (const CvpoDual x :
+       {CvpoDual{.eta = 0.7, .lambda = 0.3}, CvpoDual{.eta = 2.5, .lambda = 1.7}}) {
     double ge = 0, gl = 0;
     CvpoDualValue(p.in, x, &ge, &gl);
     const double h = 1e-5;
     const double ne = (CvpoDualValue(p.in, {x.eta + h, x.lambda}, nullptr, nullptr) -
-                       CvpoDualValue(p.in, {x.eta - h, x.lambda}, nullptr, nullptr)) / (2 * h);
+                       CvpoDualValue(p.in, {x.eta - h, x.lambda}, nullptr, nullptr)) /
+                      (2 * h);
     const double nl = (CvpoDualValue(p.in, {x.eta, x.lambda + h}, nullptr, nullptr) -
-                       CvpoDualValue(p.in, {x.eta, x.lambda - h}, nullptr, nullptr)) / (2 * h);
+                       CvpoDualValue(p.in, {x.eta, x.lambda - h}, nullptr, nullptr)) /
+                      (2 * h);
     CHECK(ge == Approx(ne).epsilon(1e-4).margin(1e-6));
     CHECK(gl == Approx(nl).epsilon(1e-4).margin(1e-6));
   }
@@ -155,7 +158,8 @@ TEST_CASE("A CVPO update raises the action the reward pays for when cost is chea
   nn::Vector weights = nn::Vector::Ones(n);
   Rng rng(5);
   std::vector<float> obs(n * kDims.obs);
-  for (nn::Index k = 0; k < rows.size(); ++k) rows.data()[k] = static_cast<float>(rng.Uniform(-1, 1));
+  for (nn::Index k = 0; k < rows.size(); ++k)
+    rows.data()[k] = static_cast<float>(rng.Uniform(-1, 1));
   for (int b = 0; b < n; ++b) {
     for (int i = 0; i < kDims.robots; ++i) {
       const float a0 = rows(layout.action + i * kDims.action, b);

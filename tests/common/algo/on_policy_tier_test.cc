@@ -45,9 +45,8 @@ struct ActedRollout {
   ActedRollout(OnPolicyTier& tier, int n, uint64_t seed)
       : layout(kDims), rows(layout.width, n), weights(nn::Vector::Ones(n)), successor(n, -1) {
     Rng rng(seed);
-    std::vector<float> s(kDims.state), s2(kDims.state), o(kDims.robots * kDims.obs),
-        o2(o.size()), a(kDims.robots * kDims.action), r(kDims.robots), c(kDims.robots),
-        e(kDims.robots, 0.0f);
+    std::vector<float> s(kDims.state), s2(kDims.state), o(kDims.robots * kDims.obs), o2(o.size()),
+        a(kDims.robots * kDims.action), r(kDims.robots), c(kDims.robots), e(kDims.robots, 0.0f);
     std::vector<Tier> tiers(kDims.robots, Tier::kEvolution);
     for (int b = 0; b < n; ++b) {
       for (auto* v : {&s, &s2, &o, &o2}) {
@@ -60,8 +59,16 @@ struct ActedRollout {
         c[i] = a[i * kDims.action] > 0 ? 1.0f : 0.0f;
       }
       PackTransition(layout,
-                     {.state = s, .next_state = s2, .obs = o, .next_obs = o2, .actions = a,
-                      .rewards = r, .costs = c, .triggers = e, .next_triggers = e, .done = false,
+                     {.state = s,
+                      .next_state = s2,
+                      .obs = o,
+                      .next_obs = o2,
+                      .actions = a,
+                      .rewards = r,
+                      .costs = c,
+                      .triggers = e,
+                      .next_triggers = e,
+                      .done = false,
                       .tiers = tiers},
                      std::span(rows.col(b).data(), layout.width));
       obs.push_back(o);

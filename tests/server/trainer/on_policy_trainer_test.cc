@@ -113,8 +113,7 @@ TEST_CASE("On-policy configs take OmniSafe's values and refuse a random warm-up"
   warm.set_start_steps(100);
   const auto refused = Train(warm, dir.path());
   REQUIRE(!refused.ok());
-  CHECK(std::string(refused.status().message()).find("start_steps must be 0") !=
-        std::string::npos);
+  CHECK(std::string(refused.status().message()).find("start_steps must be 0") != std::string::npos);
 }
 
 }  // namespace

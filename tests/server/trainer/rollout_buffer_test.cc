@@ -29,15 +29,15 @@ TEST_CASE("Interleaved trajectories are linked by matching next states") {
   RolloutBuffer buffer(layout, 8);
   // Trajectory A: 1 -> 2 -> 3 -> 4 (terminal); B: 10 -> 11 -> 12, then a reset to 20 (a
   // timeout after 12: its next state 13 is never any row's state).
-  buffer.Insert(Row(layout, 1, 2, false));     // 0
-  buffer.Insert(Row(layout, 10, 11, false));   // 1
-  buffer.Insert(Row(layout, 2, 3, false));     // 2
-  buffer.Insert(Row(layout, 11, 12, false));   // 3
-  buffer.Insert(Row(layout, 3, 4, true));      // 4 terminal
-  buffer.Insert(Row(layout, 12, 13, false));   // 5 timeout
-  buffer.Insert(Row(layout, 20, 21, false));   // 6 B's next episode
+  buffer.Insert(Row(layout, 1, 2, false));    // 0
+  buffer.Insert(Row(layout, 10, 11, false));  // 1
+  buffer.Insert(Row(layout, 2, 3, false));    // 2
+  buffer.Insert(Row(layout, 11, 12, false));  // 3
+  buffer.Insert(Row(layout, 3, 4, true));     // 4 terminal
+  buffer.Insert(Row(layout, 12, 13, false));  // 5 timeout
+  buffer.Insert(Row(layout, 20, 21, false));  // 6 B's next episode
   // A row whose state is the terminal row's next state is not its successor.
-  buffer.Insert(Row(layout, 4, 5, false));     // 7
+  buffer.Insert(Row(layout, 4, 5, false));  // 7
   CHECK(buffer.full());
   const algo::Rollout r = buffer.View();
   CHECK(r.batch.size() == 8);
@@ -74,10 +74,17 @@ TEST_CASE("Each row of a real circle episode links to the next one") {
     std::vector<float> trig(e.triggers().begin(), e.triggers().end());
     e.Step(actions);
     algo::PackTransition(layout,
-                         {.state = state, .next_state = e.state(), .obs = obs,
-                          .next_obs = e.observations(), .actions = actions,
-                          .rewards = e.rewards(), .costs = e.costs(), .triggers = trig,
-                          .next_triggers = e.triggers(), .done = false, .tiers = tiers},
+                         {.state = state,
+                          .next_state = e.state(),
+                          .obs = obs,
+                          .next_obs = e.observations(),
+                          .actions = actions,
+                          .rewards = e.rewards(),
+                          .costs = e.costs(),
+                          .triggers = trig,
+                          .next_triggers = e.triggers(),
+                          .done = false,
+                          .tiers = tiers},
                          row);
     buffer.Insert(row);
     REQUIRE(!e.done());
