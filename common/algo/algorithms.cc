@@ -214,10 +214,7 @@ class Td3Family final : public Algorithm {
     return absl::OkStatus();
   }
   absl::Status Load(const proto::AlgorithmState& state) override {
-    if (state.algo() != config_.algo()) {
-      return absl::InvalidArgumentError(absl::StrFormat("checkpoint is of algorithm '%s', not '%s'",
-                                                        state.algo(), config_.algo()));
-    }
+    UBSRL_RETURN_IF_ERROR(CheckStateAlgorithm(state, config_.algo()));
     UBSRL_RETURN_IF_ERROR(evolution_.Load(state));
     if (recovery_) UBSRL_RETURN_IF_ERROR(recovery_->Load(state));
     return absl::OkStatus();
@@ -251,15 +248,19 @@ class Td3Family final : public Algorithm {
   std::optional<WorkerThread> worker_;  // last member: stopped before the tiers go
 };
 
-// SAC and SAC-Lagrangian.
-class SacFamily final : public Algorithm {
+// SAC and SAC-Lagrangian (TierT = SacTier), CVPO (CvpoTier): squashed-Gaussian actors acting
+// alike, each tier with its own update from the safe store. `tier_args` go to TierT's
+// constructor between the config and the initialising stream.
+template <typename TierT>
+class GaussianFamily final : public Algorithm {
  public:
-  SacFamily(const proto::AlgorithmConfig& config, const EnvDims& dims, bool lagrangian,
-            uint64_t seed)
+  template <typename... TierArgs>
+  GaussianFamily(const proto::AlgorithmConfig& config, const EnvDims& dims, uint64_t seed,
+                 TierArgs... tier_args)
       : config_(config),
         dims_(dims),
         init_rng_(seed),
-        sac_(dims, config, lagrangian, init_rng_),
+        tier_(dims, config, tier_args..., init_rng_),
         value_input_(dims.state, dims.robots, dims.action, 1) {}
 
   const EnvDims& dims() const override { return dims_; }
@@ -269,90 +270,20 @@ class SacFamily final : public Algorithm {
            std::span<float> actions, std::span<Tier> tiers) override {
     for (int i = 0; i < dims_.robots; ++i) {
       tiers[i] = Tier::kEvolution;
-      sac_.Policy(i, obs.subspan(static_cast<size_t>(i) * dims_.obs, dims_.obs), explore, rng,
-                  actions.subspan(static_cast<size_t>(i) * dims_.action, dims_.action));
-    }
-  }
-  void ExportPolicy(proto::PolicySnapshot* out) const override {
-    ExportFields(config_, dims_, policy::ActionRule::kGaussian, out);
-    for (int i = 0; i < dims_.robots; ++i) {
-      nn::ParametersToProto(sac_.actor(i), out->add_evolution_actors());
-    }
-  }
-  void SyncPolicy(policy::Policy* policy) const override {
-    CheckPolicyOf(*policy, dims_, policy::ActionRule::kGaussian, /*recovery=*/false);
-    for (int i = 0; i < dims_.robots; ++i) {
-      CopyParameters(sac_.actor(i), policy->evolution_actor(i));
-    }
-  }
-  bool RouteToUnsafe(std::span<const float>, std::span<const float>) const override {
-    return false;
-  }
-  bool uses_unsafe_store() const override { return false; }
-  void UpdateSafe(const Batch& batch, std::span<float> priorities, Rng& rng) override {
-    std::fill(priorities.begin(), priorities.end(), 0.0f);
-    sac_.Update(batch, priorities, rng);
-  }
-  void UpdateUnsafe(const Batch&, std::span<float>, Rng&) override {}
-  void OnEpisodeEnd(std::span<const double> robot_costs) override {
-    sac_.OnEpisodeEnd(robot_costs);
-  }
-  float CriticValue(int robot, std::span<const float> state,
-                    std::span<const float> actions) override {
-    return SingleValue(sac_.critic(robot), state, actions, &value_input_);
-  }
-  void AppendMetrics(std::vector<Metric>* out) const override { sac_.AppendMetrics(out); }
-  absl::Status Save(proto::AlgorithmState* state) const override {
-    state->set_algo(config_.algo());
-    sac_.Save(state);
-    return absl::OkStatus();
-  }
-  absl::Status Load(const proto::AlgorithmState& state) override {
-    if (state.algo() != config_.algo()) {
-      return absl::InvalidArgumentError(absl::StrFormat("checkpoint is of algorithm '%s', not '%s'",
-                                                        state.algo(), config_.algo()));
-    }
-    return sac_.Load(state);
-  }
-
- private:
-  proto::AlgorithmConfig config_;
-  EnvDims dims_;
-  Rng init_rng_;
-  SacTier sac_;
-  JointInput value_input_;  // CriticValue's single-column input
-};
-
-// CVPO (cvpo_tier.h): the SAC family's acting, its own update.
-class CvpoFamily final : public Algorithm {
- public:
-  CvpoFamily(const proto::AlgorithmConfig& config, const EnvDims& dims, uint64_t seed)
-      : config_(config),
-        dims_(dims),
-        init_rng_(seed),
-        cvpo_(dims, config, init_rng_),
-        value_input_(dims.state, dims.robots, dims.action, 1) {}
-
-  const EnvDims& dims() const override { return dims_; }
-  const proto::AlgorithmConfig& config() const override { return config_; }
-  void Act(std::span<const float> obs, std::span<const float> /*triggers*/, bool explore, Rng& rng,
-           std::span<float> actions, std::span<Tier> tiers) override {
-    for (int i = 0; i < dims_.robots; ++i) {
-      tiers[i] = Tier::kEvolution;
-      cvpo_.Policy(i, obs.subspan(static_cast<size_t>(i) * dims_.obs, dims_.obs), explore, rng,
+      tier_.Policy(i, obs.subspan(static_cast<size_t>(i) * dims_.obs, dims_.obs), explore, rng,
                    actions.subspan(static_cast<size_t>(i) * dims_.action, dims_.action));
     }
   }
   void ExportPolicy(proto::PolicySnapshot* out) const override {
     ExportFields(config_, dims_, policy::ActionRule::kGaussian, out);
     for (int i = 0; i < dims_.robots; ++i) {
-      nn::ParametersToProto(cvpo_.actor(i), out->add_evolution_actors());
+      nn::ParametersToProto(tier_.actor(i), out->add_evolution_actors());
     }
   }
   void SyncPolicy(policy::Policy* policy) const override {
     CheckPolicyOf(*policy, dims_, policy::ActionRule::kGaussian, /*recovery=*/false);
     for (int i = 0; i < dims_.robots; ++i) {
-      CopyParameters(cvpo_.actor(i), policy->evolution_actor(i));
+      CopyParameters(tier_.actor(i), policy->evolution_actor(i));
     }
   }
   bool RouteToUnsafe(std::span<const float>, std::span<const float>) const override {
@@ -361,35 +292,33 @@ class CvpoFamily final : public Algorithm {
   bool uses_unsafe_store() const override { return false; }
   void UpdateSafe(const Batch& batch, std::span<float> priorities, Rng& rng) override {
     std::fill(priorities.begin(), priorities.end(), 0.0f);
-    cvpo_.Update(batch, priorities, rng);
+    tier_.Update(batch, priorities, rng);
   }
   void UpdateUnsafe(const Batch&, std::span<float>, Rng&) override {}
-  // CVPO's multiplier lives in its E-step (per batch), not on episode costs.
-  void OnEpisodeEnd(std::span<const double> /*robot_costs*/) override {}
+  void OnEpisodeEnd(std::span<const double> robot_costs) override {
+    tier_.OnEpisodeEnd(robot_costs);
+  }
   float CriticValue(int robot, std::span<const float> state,
                     std::span<const float> actions) override {
-    return SingleValue(cvpo_.critic(robot), state, actions, &value_input_);
+    return SingleValue(tier_.critic(robot), state, actions, &value_input_);
   }
-  void AppendMetrics(std::vector<Metric>* out) const override { cvpo_.AppendMetrics(out); }
+  void AppendMetrics(std::vector<Metric>* out) const override { tier_.AppendMetrics(out); }
   absl::Status Save(proto::AlgorithmState* state) const override {
     state->set_algo(config_.algo());
-    cvpo_.Save(state);
+    tier_.Save(state);
     return absl::OkStatus();
   }
   absl::Status Load(const proto::AlgorithmState& state) override {
-    if (state.algo() != config_.algo()) {
-      return absl::InvalidArgumentError(absl::StrFormat("checkpoint is of algorithm '%s', not '%s'",
-                                                        state.algo(), config_.algo()));
-    }
-    return cvpo_.Load(state);
+    UBSRL_RETURN_IF_ERROR(CheckStateAlgorithm(state, config_.algo()));
+    return tier_.Load(state);
   }
 
  private:
   proto::AlgorithmConfig config_;
   EnvDims dims_;
   Rng init_rng_;
-  CvpoTier cvpo_;
-  JointInput value_input_;
+  TierT tier_;
+  JointInput value_input_;  // CriticValue's single-column input
 };
 
 }  // namespace
@@ -410,11 +339,11 @@ absl::StatusOr<std::unique_ptr<Algorithm>> MakeAlgorithm(const proto::AlgorithmC
   }
   if (a == "td3") return std::make_unique<Td3Family>(config, dims, true, false, false, seed, t);
   if (a == "td3_lag") return std::make_unique<Td3Family>(config, dims, true, false, true, seed, t);
-  if (a == "sac") return std::make_unique<SacFamily>(config, dims, false, seed);
-  if (a == "sac_lag") return std::make_unique<SacFamily>(config, dims, true, seed);
+  if (a == "sac") return std::make_unique<GaussianFamily<SacTier>>(config, dims, seed, false);
+  if (a == "sac_lag") return std::make_unique<GaussianFamily<SacTier>>(config, dims, seed, true);
   if (a == "ppo_lag") return MakeOnPolicyAlgorithm(config, dims, seed, OnPolicyMethod::kPpoLag);
   if (a == "cpo") return MakeOnPolicyAlgorithm(config, dims, seed, OnPolicyMethod::kCpo);
-  if (a == "cvpo") return std::make_unique<CvpoFamily>(config, dims, seed);
+  if (a == "cvpo") return std::make_unique<GaussianFamily<CvpoTier>>(config, dims, seed);
   return absl::InvalidArgumentError(absl::StrFormat(
       "algorithm.algo: unknown algorithm '%s'; known: ubsrl, simplified_ubsrl, td3, td3_lag, "
       "sac, sac_lag, ppo_lag, cpo, cvpo",

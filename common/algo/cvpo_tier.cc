@@ -24,19 +24,6 @@ std::span<const float> Span(const nn::ConstMatrixMap& m) {
 
 }  // namespace
 
-CvpoTier::RobotNets::RobotNets(int obs, int joint, int action, const proto::AlgorithmConfig& c,
-                               int max_batch, Rng& rng)
-    : actor(MakeNet(obs, c.actor(), 2 * action, nn::Activation::kIdentity, max_batch, rng)),
-      q1(MakeNet(joint, c.critic(), 1, nn::Activation::kIdentity, max_batch, rng)),
-      q2(MakeNet(joint, c.critic(), 1, nn::Activation::kIdentity, max_batch, rng)),
-      q1_target(q1),
-      q2_target(q2),
-      qc(MakeNet(joint, c.critic(), 1, nn::Activation::kIdentity, max_batch, rng)),
-      qc_target(qc),
-      actor_opt(nn::ParameterSet{&actor}, {.learning_rate = static_cast<float>(c.actor_lr())}),
-      critic_opt(nn::ParameterSet{&q1, &q2}, {.learning_rate = static_cast<float>(c.critic_lr())}),
-      cost_opt(nn::ParameterSet{&qc}, {.learning_rate = static_cast<float>(c.critic_lr())}) {}
-
 CvpoTier::CvpoTier(const EnvDims& dims, const proto::AlgorithmConfig& config, Rng& init_rng)
     : dims_(dims),
       config_(config),
@@ -80,13 +67,7 @@ void CvpoTier::Step(nn::Adam& optimizer) {
 
 void CvpoTier::Policy(int robot, std::span<const float> obs, bool sample, Rng& rng,
                       std::span<float> action) {
-  auto out = nets_[robot]->actor.Forward(nn::ConstMatrixMap(obs.data(), dims_.obs, 1));
-  for (int j = 0; j < dims_.action; ++j) {
-    const float u = sample ? out(j, 0) + std::exp(LogStd(out(dims_.action + j, 0))) *
-                                             static_cast<float>(rng.Normal())
-                           : out(j, 0);
-    action[j] = std::tanh(u);
-  }
+  ActSquashedGaussian(nets_[robot]->actor, obs, sample, rng, action);
 }
 
 void CvpoTier::Update(const Batch& batch, std::span<float> priorities, Rng& rng) {

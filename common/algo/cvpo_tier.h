@@ -37,6 +37,8 @@ class CvpoTier {
   void Policy(int robot, std::span<const float> obs, bool sample, Rng& rng,
               std::span<float> action);
   void Update(const Batch& batch, std::span<float> priorities, Rng& rng);
+  // CVPO's multiplier lives in its E-step (per batch), not on episode costs.
+  void OnEpisodeEnd(std::span<const double> /*robot_costs*/) {}
 
   nn::Mlp& actor(int robot) { return nets_[robot]->actor; }
   const nn::Mlp& actor(int robot) const { return nets_[robot]->actor; }
@@ -65,12 +67,7 @@ class CvpoTier {
   absl::Status Load(const proto::AlgorithmState& state);
 
  private:
-  struct RobotNets {
-    RobotNets(int obs, int joint, int action, const proto::AlgorithmConfig& c, int max_batch,
-              Rng& rng);
-    nn::Mlp actor, q1, q2, q1_target, q2_target, qc, qc_target;
-    nn::Adam actor_opt, critic_opt, cost_opt;
-  };
+  using RobotNets = SoftActorCriticNets;
   void FitCritics(const Batch& batch, std::span<float> priorities);
   void PolicyImprovement(int robot, const Batch& batch, Rng& rng);
   void Step(nn::Adam& optimizer);

@@ -7,6 +7,7 @@
 #include "common/nn/grad_clip.h"
 #include "common/nn/init.h"
 #include "common/nn/serialization.h"
+#include "common/policy/squashed_gaussian.h"
 
 namespace ubsrl::algo {
 
@@ -25,6 +26,37 @@ nn::Mlp MakeNet(int in, const proto::NetworkConfig& config, int out, nn::Activat
   nn::Mlp net(sizes, *hidden, output, max_batch);
   nn::InitUniformFanIn(&rng, &net);
   return net;
+}
+
+SoftActorCriticNets::SoftActorCriticNets(int obs, int joint, int action,
+                                         const proto::AlgorithmConfig& c, int max_batch, Rng& rng)
+    : actor(MakeNet(obs, c.actor(), 2 * action, nn::Activation::kIdentity, max_batch, rng)),
+      q1(MakeNet(joint, c.critic(), 1, nn::Activation::kIdentity, max_batch, rng)),
+      q2(MakeNet(joint, c.critic(), 1, nn::Activation::kIdentity, max_batch, rng)),
+      q1_target(q1),
+      q2_target(q2),
+      qc(MakeNet(joint, c.critic(), 1, nn::Activation::kIdentity, max_batch, rng)),
+      qc_target(qc),
+      actor_opt(nn::ParameterSet{&actor}, {.learning_rate = static_cast<float>(c.actor_lr())}),
+      critic_opt(nn::ParameterSet{&q1, &q2}, {.learning_rate = static_cast<float>(c.critic_lr())}),
+      cost_opt(nn::ParameterSet{&qc}, {.learning_rate = static_cast<float>(c.critic_lr())}) {}
+
+void ActSquashedGaussian(nn::Mlp& actor, std::span<const float> obs, bool sample, Rng& rng,
+                         std::span<float> action) {
+  const int a = static_cast<int>(action.size());
+  auto out = actor.Forward(nn::ConstMatrixMap(obs.data(), static_cast<nn::Index>(obs.size()), 1));
+  for (int j = 0; j < a; ++j) {
+    const float u = sample ? out(j, 0) + std::exp(policy::LogStd(out(a + j, 0))) *
+                                             static_cast<float>(rng.Normal())
+                           : out(j, 0);
+    action[j] = std::tanh(u);
+  }
+}
+
+absl::Status CheckStateAlgorithm(const proto::AlgorithmState& state, const std::string& algo) {
+  if (state.algo() == algo) return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrFormat("checkpoint is of algorithm '%s', not '%s'", state.algo(), algo));
 }
 
 std::optional<nn::Precision> PrecisionNamed(std::string_view name) {

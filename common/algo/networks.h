@@ -5,6 +5,7 @@
 #define UBSRL_COMMON_ALGO_NETWORKS_H_
 
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -51,6 +52,26 @@ class JointInput {
   int state_dim_, action_dim_, rows_, batch_ = 0;
   nn::Matrix data_;
 };
+
+// One robot's networks in the SAC family's shape (SAC, SAC-Lagrangian, CVPO): a squashed
+// Gaussian actor o -> (mean, raw log-std) (2 A outputs), twin reward critics and a cost critic
+// on (s, a_1..a_I), each critic with its target, and their optimizers (critic_opt steps both
+// reward critics). Built in this order from `rng`.
+struct SoftActorCriticNets {
+  SoftActorCriticNets(int obs, int joint, int action, const proto::AlgorithmConfig& c,
+                      int max_batch, Rng& rng);
+  nn::Mlp actor, q1, q2, q1_target, q2_target, qc, qc_target;
+  nn::Adam actor_opt, critic_opt, cost_opt;
+};
+
+// One robot's action from a squashed Gaussian actor at one observation (common/policy/
+// squashed_gaussian.h): tanh(mean + exp(log_std) eps) with eps ~ N(0, 1) drawn from `rng`
+// per dimension when `sample`, else tanh(mean). No allocation.
+void ActSquashedGaussian(nn::Mlp& actor, std::span<const float> obs, bool sample, Rng& rng,
+                         std::span<float> action);
+
+// The checkpoint's algorithm name must be `algo`: InvalidArgument naming both otherwise.
+absl::Status CheckStateAlgorithm(const proto::AlgorithmState& state, const std::string& algo);
 
 // Every part of a tier a checkpoint holds, by name. The pointers stay valid for the tier's
 // lifetime (its networks live behind unique_ptrs), so a tier builds this once.

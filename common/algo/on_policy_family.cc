@@ -3,6 +3,7 @@
 #include "absl/strings/str_format.h"
 #include "common/check.h"
 #include "common/nn/serialization.h"
+#include "common/status.h"
 
 namespace ubsrl::algo {
 namespace {
@@ -75,10 +76,7 @@ class OnPolicyFamily final : public Algorithm {
     return absl::OkStatus();
   }
   absl::Status Load(const proto::AlgorithmState& state) override {
-    if (state.algo() != config_.algo()) {
-      return absl::InvalidArgumentError(absl::StrFormat("checkpoint is of algorithm '%s', not '%s'",
-                                                        state.algo(), config_.algo()));
-    }
+    UBSRL_RETURN_IF_ERROR(CheckStateAlgorithm(state, config_.algo()));
     return tier_.Load(state);
   }
 

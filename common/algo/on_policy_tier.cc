@@ -101,13 +101,7 @@ OnPolicyTier::OnPolicyTier(const EnvDims& dims, const proto::AlgorithmConfig& co
 
 void OnPolicyTier::Policy(int robot, std::span<const float> obs, bool sample, Rng& rng,
                           std::span<float> action) {
-  auto out = nets_[robot]->actor.Forward(nn::ConstMatrixMap(obs.data(), dims_.obs, 1));
-  for (int j = 0; j < dims_.action; ++j) {
-    const float u = sample ? out(j, 0) + std::exp(LogStd(out(dims_.action + j, 0))) *
-                                             static_cast<float>(rng.Normal())
-                           : out(j, 0);
-    action[j] = std::tanh(u);
-  }
+  ActSquashedGaussian(nets_[robot]->actor, obs, sample, rng, action);
 }
 
 void OnPolicyTier::OnEpisodeEnd(std::span<const double> robot_costs) {

@@ -50,12 +50,7 @@ class SacTier {
   absl::Status Load(const proto::AlgorithmState& state);
 
  private:
-  struct RobotNets {
-    RobotNets(int obs, int joint, int action, const proto::AlgorithmConfig& c, int max_batch,
-              Rng& rng);
-    nn::Mlp actor, q1, q2, q1_target, q2_target, qc, qc_target;
-    nn::Adam actor_opt, critic_opt, cost_opt;
-  };
+  using RobotNets = SoftActorCriticNets;
   // Samples actions and log-probabilities for a batch from robot's actor output `out`
   // (2A x B): writes a (A x B), log pi into row `logp_row` of `logp` and the noise eps.
   void Sample(const nn::ConstMatrixMap& out, int n, Rng& rng, nn::Matrix* a, nn::Matrix* logp,
