@@ -7,6 +7,10 @@
 #
 #   deploy/bench/same-learning.sh [SEED ...]      (default: 1 2 3)
 #
+# A repeat of one mode: UBSRL_BENCH_MODES=distributed UBSRL_BENCH_TAG=-run2 (rows and run folders
+# named distributed-run2; the distributed path is not reproducible from the seed, since acting
+# and updating interleave by timing).
+#
 # Resumable: a finished run is skipped; a run stopped part way (Ctrl-C, the end of a session)
 # continues with --resume, and its wall time adds up over the pieces. Each finished run
 # appends one row to docs/results/same-learning.csv: the final evaluation (return, cost,
@@ -55,15 +59,17 @@ write_table() {
   } > "$results/same-learning.md"
 }
 
+tag="${UBSRL_BENCH_TAG:-}"
 for seed in "${seeds[@]}"; do
-  for mode in local distributed; do
+  for path in ${UBSRL_BENCH_MODES:-local distributed}; do
+    mode="$path$tag"
     out="$runs/$mode-s$seed"
     if grep -q "^$mode,$seed," "$csv"; then
       echo "same-learning: $mode seed $seed is done (in $csv)"
       continue
     fi
     args=(train --config "$config" --seed "$seed" --out "$out")
-    [ "$mode" = local ] && args+=(--local) || args+=(--actors 1)
+    [ "$path" = local ] && args+=(--local) || args+=(--actors 1)
     [ -f "$out/checkpoint.pb" ] && args+=(--resume)
     # A shorter budget, for trying the script out (with UBSRL_BENCH_RUNS/RESULTS elsewhere).
     [ -n "${UBSRL_BENCH_STEPS:-}" ] && args+=(--steps "$UBSRL_BENCH_STEPS")

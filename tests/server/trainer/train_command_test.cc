@@ -122,6 +122,23 @@ TEST_CASE("train refuses a config too large for the machine before allocating", 
   CHECK_FALSE(std::filesystem::exists(t.out()));
 }
 
+TEST_CASE("train refuses an on-policy algorithm through the learner service, by name",
+          "[trainer][cli]") {
+  TrainCli t;
+  // The learner service does not train on-policy algorithms yet: ubsrl-learner's one line,
+  // exit 2, and no run folder; the same run trains with --local.
+  const CliRun r = t.Train("--algo ppo_lag --steps 600 --out '" + t.out() + "'");
+  RequireUsageError(r, {"algorithm.algo 'ppo_lag' is on-policy", "ubsrl train --local"},
+                    "ubsrl-learner: ");
+  CHECK_FALSE(std::filesystem::exists(t.out() + "/checkpoint.pb"));
+  t.cli().Write("rollout.pbtxt", "algorithm { algo: \"cpo\" rollout_steps: 300 update_iters: 1 }\n");
+  const CliRun local = t.Train("--local --config '" + t.cli().path("rollout.pbtxt") +
+                               "' --steps 600 --out '" + t.out() + "2'");
+  INFO(local.both());
+  CHECK(local.code == 0);
+  CHECK(std::filesystem::exists(t.out() + "2/checkpoint.pb"));
+}
+
 TEST_CASE("train runs, refuses to overwrite, and resumes", "[trainer][cli]") {
   TrainCli t;
   const std::string base = "--local --config '" + t.config() + "' --out '" + t.out() + "'";

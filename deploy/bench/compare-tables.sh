@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Benchmark: the paper's comparison tables on our scenarios, through `ubsrl compare`. Not a
+# test: hours of training on 2 cores (docs/results/comparison.md gives the arithmetic).
+#
+#   deploy/bench/compare-tables.sh table2|table3|table3-extra
+#
+#   table2        circle, goal, button: ubsrl, simplified_ubsrl, td3_lag, sac_lag, ppo_lag, cpo
+#                 (the paper's Table 2 compares UBSRL with Simplified-UBSRL on these tasks)
+#   table3        formation_circle, coop_search, formation_nav: the above, cvpo and sac
+#                 (the paper's Table 3: failure / risk / timeout rates against CPO and CVPO)
+#   table3-extra  crowd_search and pursuit (the paper's Figs. 15-17), the same algorithms
+#
+# Budgets: each config's steps (deploy/configs/SCENARIO_ALGO.pbtxt where one exists, else the
+# built-in 300,000 env steps); the on-policy ppo_lag and cpo get 2,000,000 (they learn from each
+# sample once per rollout; OmniSafe trains them for 1e7). 3 seeds, 50 held-out episodes from
+# seed 1001. Resumable: rerun the same command to continue (finished runs are not redone, an
+# interrupted one resumes); Ctrl-C stops after a checkpoint. Runs go to runs/compare/TABLE; the
+# small result files (results.md, results.csv, curves-*.svg) are copied to
+# docs/results/TABLE/ after every invocation, finished or not.
+set -uo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+ubsrl="$here/build/bin/ubsrl"
+table="${1:-}"
+base_algos="ubsrl,simplified_ubsrl,td3_lag,sac_lag,ppo_lag,cpo"
+case "$table" in
+  table2) scenarios="circle,goal,button"; algos="$base_algos" ;;
+  table3) scenarios="formation_circle,coop_search,formation_nav"; algos="$base_algos,cvpo,sac" ;;
+  table3-extra) scenarios="crowd_search,pursuit"; algos="$base_algos,cvpo,sac" ;;
+  *) echo "usage: $0 table2|table3|table3-extra" >&2; exit 2 ;;
+esac
+[ -x "$ubsrl" ] || { echo "compare-tables: build first ($ubsrl is missing)" >&2; exit 2; }
+out="${UBSRL_BENCH_RUNS:-$here/runs/compare}/$table"
+results="${UBSRL_BENCH_RESULTS:-$here/docs/results}/$table"
+mkdir -p "$out" "$results"
+"$ubsrl" compare --scenarios "$scenarios" --algos "$algos" --seeds 3 \
+  --budget ppo_lag=2000000 --budget cpo=2000000 \
+  --config-dir "$here/deploy/configs" --out "$out" --eval-episodes 50 --eval-seed 1001
+code=$?
+for f in "$out"/results.md "$out"/results.csv "$out"/curves-*.svg; do
+  [ -f "$f" ] && cp "$f" "$results/"
+done
+echo "compare-tables: $table exited $code; tables in $results" >&2
+exit $code
