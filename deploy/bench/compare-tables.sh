@@ -11,8 +11,9 @@
 #   table3-extra  crowd_search and pursuit (the paper's Figs. 15-17), the same algorithms
 #
 # Budgets: each config's steps (deploy/configs/SCENARIO_ALGO.pbtxt where one exists, else the
-# built-in 300,000 env steps); the on-policy ppo_lag and cpo get 2,000,000 (they learn from each
-# sample once per rollout; OmniSafe trains them for 1e7). 3 seeds, 50 held-out episodes from
+# built-in 300,000 env steps); the on-policy ppo_lag and cpo get 10,000,000, OmniSafe's budget
+# (they learn from each sample in one rollout's update only; at 2,000,000 PPO-Lag's multiplier
+# had not caught up on circle). 3 seeds, 50 held-out episodes from
 # seed 1001. Resumable: rerun the same command to continue (finished runs are not redone, an
 # interrupted one resumes); Ctrl-C stops after a checkpoint. Runs go to runs/compare/TABLE; the
 # small result files (results.md, results.csv, curves-*.svg) are copied to
@@ -33,7 +34,7 @@ out="${UBSRL_BENCH_RUNS:-$here/runs/compare}/$table"
 results="${UBSRL_BENCH_RESULTS:-$here/docs/results}/$table"
 mkdir -p "$out" "$results"
 "$ubsrl" compare --scenarios "$scenarios" --algos "$algos" --seeds 3 \
-  --budget ppo_lag=2000000 --budget cpo=2000000 \
+  --budget ppo_lag=10000000 --budget cpo=10000000 \
   --config-dir "$here/deploy/configs" --out "$out" --eval-episodes 50 --eval-seed 1001
 code=$?
 for f in "$out"/results.md "$out"/results.csv "$out"/curves-*.svg; do

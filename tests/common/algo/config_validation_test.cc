@@ -366,8 +366,27 @@ TEST_CASE("Every file in deploy/configs parses and validates", "[algo][config]")
     names.push_back(entry.path().filename().string());
   }
   for (const char* expected :
-       {"circle_ubsrl.pbtxt", "circle_td3.pbtxt", "formation_circle_ubsrl.pbtxt"}) {
+       {"circle_ubsrl.pbtxt", "circle_td3.pbtxt", "formation_circle_ubsrl.pbtxt",
+        "circle_simplified_ubsrl.pbtxt", "formation_circle_simplified_ubsrl.pbtxt"}) {
     CHECK(std::find(names.begin(), names.end(), expected) != names.end());
+  }
+}
+
+TEST_CASE("The Simplified-UBSRL configs are their UBSRL configs but for the algorithm",
+          "[algo][config]") {
+  // The paper's ablation compares the two on equal terms (deploy/bench/compare-tables.sh).
+  const std::filesystem::path configs =
+      std::filesystem::path(__FILE__).parent_path().parent_path().parent_path().parent_path() /
+      "deploy" / "configs";
+  for (const std::string scenario : {"circle", "formation_circle"}) {
+    INFO(scenario);
+    auto full = LoadTrainConfig((configs / (scenario + "_ubsrl.pbtxt")).string());
+    auto simplified = LoadTrainConfig((configs / (scenario + "_simplified_ubsrl.pbtxt")).string());
+    REQUIRE(full.ok());
+    REQUIRE(simplified.ok());
+    CHECK(simplified->algorithm().algo() == "simplified_ubsrl");
+    simplified->mutable_algorithm()->set_algo(full->algorithm().algo());
+    CHECK(simplified->DebugString() == full->DebugString());
   }
 }
 
