@@ -13,7 +13,6 @@ ubsrl_library(ubsrl_algo
     gae.cc
     lagrangian.cc
     networks.cc
-    on_policy_family.cc
     on_policy_tier.cc
     recovery_tier.cc
     sac_tier.cc

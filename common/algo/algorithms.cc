@@ -5,7 +5,7 @@
 //   td3_lag           td3 + cost critic and Lagrange multiplier (OmniSafe TD3Lag)
 //   sac               soft actor-critic, no safety
 //   sac_lag           sac + cost critic and Lagrange multiplier (OmniSafe SACLag)
-//   ppo_lag, cpo      the on-policy baselines (on_policy_family.h)
+//   ppo_lag, cpo      the on-policy baselines (on_policy_tier.h)
 //   cvpo              constrained variational policy optimization (cvpo_tier.h)
 #include <algorithm>
 #include <cmath>
@@ -19,7 +19,7 @@
 #include "common/algo/algorithm.h"
 #include "common/algo/cvpo_tier.h"
 #include "common/algo/evolution_tier.h"
-#include "common/algo/on_policy_family.h"
+#include "common/algo/on_policy_tier.h"
 #include "common/algo/recovery_tier.h"
 #include "common/algo/sac_tier.h"
 #include "common/check.h"
@@ -321,6 +321,77 @@ class GaussianFamily final : public Algorithm {
   JointInput value_input_;  // CriticValue's single-column input
 };
 
+// PPO-Lagrangian and CPO (on_policy_tier.h): the SAC family's acting, learning from whole
+// rollouts (Algorithm::UpdateOnPolicy).
+class OnPolicyFamily final : public Algorithm {
+ public:
+  OnPolicyFamily(const proto::AlgorithmConfig& config, const EnvDims& dims, uint64_t seed,
+                 OnPolicyMethod method)
+      : config_(config), dims_(dims), init_rng_(seed), tier_(dims, config, method, init_rng_) {}
+
+  const EnvDims& dims() const override { return dims_; }
+  const proto::AlgorithmConfig& config() const override { return config_; }
+
+  void Act(std::span<const float> obs, std::span<const float> /*triggers*/, bool explore, Rng& rng,
+           std::span<float> actions, std::span<Tier> tiers) override {
+    for (int i = 0; i < dims_.robots; ++i) {
+      tiers[i] = Tier::kEvolution;
+      tier_.Policy(i, obs.subspan(static_cast<size_t>(i) * dims_.obs, dims_.obs), explore, rng,
+                   actions.subspan(static_cast<size_t>(i) * dims_.action, dims_.action));
+    }
+  }
+  void ExportPolicy(proto::PolicySnapshot* out) const override {
+    ExportFields(config_, dims_, policy::ActionRule::kGaussian, out);
+    for (int i = 0; i < dims_.robots; ++i) {
+      nn::ParametersToProto(tier_.actor(i), out->add_evolution_actors());
+    }
+  }
+  void SyncPolicy(policy::Policy* policy) const override {
+    CheckPolicyOf(*policy, dims_, policy::ActionRule::kGaussian, /*recovery=*/false);
+    for (int i = 0; i < dims_.robots; ++i) {
+      CopyParameters(tier_.actor(i), policy->evolution_actor(i));
+    }
+  }
+  bool RouteToUnsafe(std::span<const float>, std::span<const float>) const override {
+    return false;
+  }
+  bool uses_unsafe_store() const override { return false; }
+  bool on_policy() const override { return true; }
+  void UpdateSafe(const Batch&, std::span<float>, Rng&) override {
+    UBSRL_CHECK(false, "an on-policy algorithm was handed a replay batch");
+  }
+  void UpdateUnsafe(const Batch&, std::span<float>, Rng&) override {
+    UBSRL_CHECK(false, "an on-policy algorithm was handed a replay batch");
+  }
+  void UpdateOnPolicy(const Rollout& rollout, Rng& rng) override { tier_.Update(rollout, rng); }
+  void OnEpisodeEnd(std::span<const double> robot_costs) override {
+    tier_.OnEpisodeEnd(robot_costs);
+  }
+  // No action-value critic: the state value V_i(s) of the joint state (the action is not an
+  // input of an on-policy value head).
+  float CriticValue(int robot, std::span<const float> state,
+                    std::span<const float> /*actions*/) override {
+    return tier_.value(robot).Forward(
+        nn::ConstMatrixMap(state.data(), static_cast<nn::Index>(state.size()), 1))(0, 0);
+  }
+  void AppendMetrics(std::vector<Metric>* out) const override { tier_.AppendMetrics(out); }
+  absl::Status Save(proto::AlgorithmState* state) const override {
+    state->set_algo(config_.algo());
+    tier_.Save(state);
+    return absl::OkStatus();
+  }
+  absl::Status Load(const proto::AlgorithmState& state) override {
+    UBSRL_RETURN_IF_ERROR(CheckStateAlgorithm(state, config_.algo()));
+    return tier_.Load(state);
+  }
+
+ private:
+  proto::AlgorithmConfig config_;
+  EnvDims dims_;
+  Rng init_rng_;
+  OnPolicyTier tier_;
+};
+
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<Algorithm>> MakeAlgorithm(const proto::AlgorithmConfig& config,
@@ -341,8 +412,9 @@ absl::StatusOr<std::unique_ptr<Algorithm>> MakeAlgorithm(const proto::AlgorithmC
   if (a == "td3_lag") return std::make_unique<Td3Family>(config, dims, true, false, true, seed, t);
   if (a == "sac") return std::make_unique<GaussianFamily<SacTier>>(config, dims, seed, false);
   if (a == "sac_lag") return std::make_unique<GaussianFamily<SacTier>>(config, dims, seed, true);
-  if (a == "ppo_lag") return MakeOnPolicyAlgorithm(config, dims, seed, OnPolicyMethod::kPpoLag);
-  if (a == "cpo") return MakeOnPolicyAlgorithm(config, dims, seed, OnPolicyMethod::kCpo);
+  if (a == "ppo_lag")
+    return std::make_unique<OnPolicyFamily>(config, dims, seed, OnPolicyMethod::kPpoLag);
+  if (a == "cpo") return std::make_unique<OnPolicyFamily>(config, dims, seed, OnPolicyMethod::kCpo);
   if (a == "cvpo") return std::make_unique<GaussianFamily<CvpoTier>>(config, dims, seed);
   return absl::InvalidArgumentError(absl::StrFormat(
       "algorithm.algo: unknown algorithm '%s'; known: ubsrl, simplified_ubsrl, td3, td3_lag, "

@@ -285,6 +285,7 @@ void OnPolicyTier::FitValues(int robot, const Batch& batch, Rng& rng, bool with_
   auto obs = batch.obs(robot);
   double value_loss = 0, cost_loss = 0, actor_loss = 0;
   int minibatches = 0, epochs = 0;
+  double last_kl = 0;
   for (int epoch = 0; epoch < config_.update_iters(); ++epoch) {
     Shuffle(rng);
     for (int start = 0; start < n_; start += M) {
@@ -315,9 +316,10 @@ void OnPolicyTier::FitValues(int robot, const Batch& batch, Rng& rng, bool with_
     }
     ++epochs;
     if (with_actor) {
-      double reward, cost, kl;
-      Evaluate(robot, batch, &reward, &cost, &kl);
-      if (kl > config_.target_kl()) break;  // OmniSafe's kl_early_stop
+      // After every epoch, so the last one's KL is that of the actor the update leaves.
+      double reward, cost;
+      Evaluate(robot, batch, &reward, &cost, &last_kl);
+      if (last_kl > config_.target_kl()) break;  // OmniSafe's kl_early_stop
     }
   }
   const double per = 1.0 / std::max(1, minibatches) / dims_.robots;
@@ -326,9 +328,7 @@ void OnPolicyTier::FitValues(int robot, const Batch& batch, Rng& rng, bool with_
   if (with_actor) {
     actor_loss_ += actor_loss * per;
     epochs_ += static_cast<double>(epochs) / dims_.robots;
-    double reward, cost, kl;
-    Evaluate(robot, batch, &reward, &cost, &kl);
-    kl_ += kl / dims_.robots;
+    kl_ += last_kl / dims_.robots;
   }
 }
 

@@ -131,7 +131,8 @@ TEST_CASE("train refuses an on-policy algorithm through the learner service, by 
   RequireUsageError(r, {"algorithm.algo 'ppo_lag' is on-policy", "ubsrl train --local"},
                     "ubsrl-learner: ");
   CHECK_FALSE(std::filesystem::exists(t.out() + "/checkpoint.pb"));
-  t.cli().Write("rollout.pbtxt", "algorithm { algo: \"cpo\" rollout_steps: 300 update_iters: 1 }\n");
+  t.cli().Write("rollout.pbtxt",
+                "algorithm { algo: \"cpo\" rollout_steps: 300 update_iters: 1 }\n");
   const CliRun local = t.Train("--local --config '" + t.cli().path("rollout.pbtxt") +
                                "' --steps 600 --out '" + t.out() + "2'");
   INFO(local.both());
