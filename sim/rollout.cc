@@ -47,8 +47,19 @@ EpisodeStats RunEpisode(Scenario& scenario, ActionSource& policy, uint64_t seed,
       if (scenario.costs()[i] > 0.0f) ++stats.unsafe_robot_steps;
     }
     if (trace != nullptr) trace->Record(scenario);
+    if (const std::optional<FormationError> e = scenario.formation_error()) {
+      if (!stats.formation) stats.formation.emplace();
+      stats.formation->distance += e->distance;
+      stats.formation->speed += e->speed;
+      stats.formation->mean_speed += e->mean_speed;
+    }
   }
   stats.steps = scenario.steps();
+  if (stats.formation && stats.steps > 0) {
+    stats.formation->distance /= stats.steps;
+    stats.formation->speed /= stats.steps;
+    stats.formation->mean_speed /= stats.steps;
+  }
   stats.outcome = scenario.outcome();
   if (trace != nullptr) trace->End(scenario, stats.episode_return, stats.episode_cost);
   return stats;

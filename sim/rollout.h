@@ -4,6 +4,7 @@
 #define UBSRL_SIM_ROLLOUT_H_
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -50,6 +51,8 @@ struct EpisodeStats {
   int steps = 0;
   int unsafe_robot_steps = 0;  // robot-steps with cost 1
   Outcome outcome = Outcome::kRunning;
+  // Scenarios with a formation: Scenario::formation_error() averaged over the steps taken.
+  std::optional<FormationError> formation;
 };
 
 // Resets `scenario` with `seed` and steps it to the end. When `trace` is set, it records

@@ -18,6 +18,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -61,6 +62,21 @@ struct RobotPose {
   double omega = 0.0;
 };
 
+// How far a formation is from its preset shape at one instant (the paper's Fig. 12: the
+// formation's speed and inter-robot distances against the preset values). Neither formation
+// scenario presets a speed value (their rewards pay progress, not a speed), so the speed
+// error is against the formation's own common speed: robots holding a formation move at
+// one speed, along a circle and in a translation alike.
+struct FormationError {
+  // Mean |d_ij - d*_ij| over the robot pairs the scenario presets a distance for (its
+  // header says which), metres.
+  double distance = 0.0;
+  // Mean over robots of | |v_i| - mean_k |v_k| |, m/s.
+  double speed = 0.0;
+  // mean_k |v_k|, m/s: the formation's speed.
+  double mean_speed = 0.0;
+};
+
 struct ScenarioOptions {
   int num_robots = 0;  // 0 = the scenario's default
 };
@@ -92,6 +108,10 @@ class Scenario {
   // A hand-written controller with access to the full scenario state: goal seeking with
   // hazard avoidance, circle following, etc. Writes num_robots * action_dim floats.
   virtual void ScriptedActions(std::span<float> actions) = 0;
+
+  // The formation's error at the current state, for the scenarios whose task is a formation
+  // (formation_circle, formation_nav); nullopt for the others. O(I^2), no allocation.
+  virtual std::optional<FormationError> formation_error() const { return std::nullopt; }
 
   // The scene as shapes at the current time (allocates: for rendering and tests only).
   virtual void Draw(Sketch* sketch) const = 0;

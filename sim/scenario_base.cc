@@ -3,6 +3,7 @@
 #include <ode/ode.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "absl/strings/str_format.h"
 #include "common/check.h"
@@ -21,6 +22,15 @@ const char* OutcomeName(Outcome o) {
       return "timeout";
   }
   return "unknown";
+}
+
+FormationError ScenarioBase::SpeedSpread() const {
+  FormationError e;
+  for (const PointRobot& r : robots_) e.mean_speed += r.speed();
+  e.mean_speed /= static_cast<double>(robots_.size());
+  for (const PointRobot& r : robots_) e.speed += std::abs(r.speed() - e.mean_speed);
+  e.speed /= static_cast<double>(robots_.size());
+  return e;
 }
 
 ScenarioBase::ScenarioBase(ScenarioSpec spec, World::Options options)

@@ -60,6 +60,9 @@ class ScenarioBase : public Scenario {
   void WriteRobotState(int robot, double scale, std::span<float> out) const;
   // Sets reward, cost and trigger of every robot to 0.
   void ClearSignals();
+  // FormationError's speed and mean_speed from the robots' current velocities (distance 0).
+  // O(I), no allocation.
+  FormationError SpeedSpread() const;
 
   ScenarioSpec spec_;
   World world_;

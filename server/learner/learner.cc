@@ -311,6 +311,9 @@ void Learner::FillStatus(v1::LearnerStatus* status) {
   if (service_ != nullptr) {
     status->mutable_ingest()->set_unauthenticated_calls(service_->unauthenticated_calls());
   }
+  // The version published now, not the board's (up to 100 ms old): the actors' versions are
+  // read now, and a lag against an older learner version could come out negative.
+  status->set_parameter_version(checkpoint_version_->load());
   if (service_ != nullptr) {
     for (v1::ActorStatus& a :
          service_->actors().Status(status->parameter_version(), UnixSeconds())) {

@@ -65,6 +65,15 @@ void FinishSummary(double seconds, proto::SimSummary* summary) {
   summary->set_timeout_rate(timeout / n);
   summary->set_mean_steps(steps / n);
   summary->set_env_steps_per_second(seconds > 0 ? steps / seconds : 0.0);
+  if (summary->results(0).has_formation()) {
+    proto::FormationErrors* f = summary->mutable_formation();
+    f->Clear();
+    for (const proto::EpisodeResult& r : summary->results()) {
+      f->set_distance_error(f->distance_error() + r.formation().distance_error() / n);
+      f->set_speed_error(f->speed_error() + r.formation().speed_error() / n);
+      f->set_speed(f->speed() + r.formation().speed() / n);
+    }
+  }
 }
 
 double MeanSuccessSteps(const proto::SimSummary& summary) {
@@ -89,6 +98,12 @@ void PrintSummary(const proto::SimSummary& s) {
       "risk %.0f%%, timeout %.0f%%, %.0f env steps/s\n",
       s.mean_return(), s.std_return(), s.mean_cost(), s.std_cost(), 100 * s.success_rate(),
       100 * s.risk_rate(), 100 * s.timeout_rate(), s.env_steps_per_second());
+  if (s.has_formation()) {
+    std::printf(
+        "formation (paper Fig. 12): distance error %.3f m (against the preset distances), speed "
+        "error %.3f m/s (against the robots' mean speed, %.3f m/s)\n",
+        s.formation().distance_error(), s.formation().speed_error(), s.formation().speed());
+  }
 }
 
 void PrintJson(const google::protobuf::Message& message) {

@@ -178,11 +178,14 @@ class StepTrace {
 // The critic calibration and the trace of `ubsrl eval --critic/--trace` as one observer of
 // the learned policy's steps: before each step, the algorithm's critic value of the joint
 // action (divided by reward_scale: in reward units) for the calibration, and with a trace
-// every robot's state, tier, action, Q and L.
+// every robot's state, tier, action, Q and L. Without `critics` (another robot count than
+// training's: the critics' global state does not fit) the trace's Q and L are NaN.
 class CriticAndTrace final : public StepObserver {
  public:
-  CriticAndTrace(algo::Algorithm& algorithm, CriticCalibration* calibration, StepTrace* trace)
+  CriticAndTrace(algo::Algorithm& algorithm, bool critics, CriticCalibration* calibration,
+                 StepTrace* trace)
       : algorithm_(algorithm),
+        critics_(critics),
         reward_scale_(algorithm.config().reward_scale()),
         calibration_(calibration),
         trace_(trace) {}
@@ -192,6 +195,12 @@ class CriticAndTrace final : public StepObserver {
   void BeforeStep(const sim::Scenario& scenario, std::span<const float> actions,
                   std::span<const algo::Tier> tiers) override {
     for (int i = 0; i < static_cast<int>(tiers.size()); ++i) {
+      if (!critics_) {
+        if (trace_ != nullptr)
+          trace_->Record(i, scenario, tiers[i], actions, std::numeric_limits<double>::quiet_NaN(),
+                         std::nullopt);
+        continue;
+      }
       const double q = algorithm_.CriticValue(i, scenario.state(), actions) / reward_scale_;
       if (calibration_ != nullptr) calibration_->RecordValue(i, q);
       if (trace_ != nullptr) {
@@ -209,6 +218,7 @@ class CriticAndTrace final : public StepObserver {
 
  private:
   algo::Algorithm& algorithm_;
+  bool critics_;
   double reward_scale_;
   CriticCalibration* calibration_;
   StepTrace* trace_;
@@ -219,6 +229,7 @@ struct EvalOptions {
   std::string run;
   int episodes = 10;
   uint64_t seed = 1;
+  int robots = 0;  // 0: the training's
   std::string render, trace;
   bool json = false, best = false, critic = false;
 };
@@ -232,21 +243,27 @@ int RunEval(const EvalOptions& o) {
     PrintError("--trace: cannot write '" + o.trace + "'");
     return kExitUsage;
   }
-  auto run = LoadRunPolicy(o.run, o.best);
+  auto run = LoadRunPolicy(o.run, o.best, o.robots);
   if (!run.ok()) {
     PrintError(std::string(run.status().message()));
+    return kExitUsage;
+  }
+  if (o.critic && !run->critics_fit()) {
+    PrintError(absl::StrFormat(
+        "--critic needs the %d robots the run trained with: its critics take their global state",
+        run->trained_robots()));
     return kExitUsage;
   }
   const proto::Checkpoint& checkpoint = run->checkpoint;
   const proto::TrainConfig& config = checkpoint.config();
   algo::Algorithm& algorithm = *run->loaded.algorithm;
-  sim::Scenario& scenario = *run->loaded.scenario;
+  sim::Scenario& scenario = run->scenario();
   const sim::ScenarioSpec& spec = scenario.spec();
   std::optional<CriticCalibration> calibration;
   if (o.critic) calibration.emplace(algorithm, spec.max_steps);
   std::unique_ptr<StepTrace> trace;
   if (!o.trace.empty()) {
-    auto opened = StepTrace::Open(o.trace, algorithm.dims());
+    auto opened = StepTrace::Open(o.trace, run->acting->dims());
     if (!opened.ok()) {
       PrintError("--trace: " + std::string(opened.status().message()));
       return kExitUsage;
@@ -255,17 +272,22 @@ int RunEval(const EvalOptions& o) {
   }
   std::optional<CriticAndTrace> observer;
   if (calibration || trace)
-    observer.emplace(algorithm, calibration ? &*calibration : nullptr, trace.get());
+    observer.emplace(algorithm, run->critics_fit(), calibration ? &*calibration : nullptr,
+                     trace.get());
   LearnedPolicy policy(algorithm, run->acting.get(), observer ? &*observer : nullptr);
   const bool has_recovery_tier = algorithm.uses_unsafe_store();
   proto::SimSummary summary = RunSummaryHeader(*run, o.seed);
   if (!o.json) {
-    std::printf("%s on %s, %d robot(s), %s at env step %lld, seeds %llu..%llu\n",
-                config.algorithm().algo().c_str(), spec.name.c_str(), spec.num_robots,
-                o.best ? "best safe policy" : "checkpoint",
-                static_cast<long long>(checkpoint.env_steps()),
-                static_cast<unsigned long long>(o.seed),
-                static_cast<unsigned long long>(o.seed + o.episodes - 1));
+    const std::string robots =
+        run->critics_fit()
+            ? absl::StrFormat("%d robot(s)", spec.num_robots)
+            : absl::StrFormat("%d robots (trained with %d: robot i acts as trained robot i mod %d)",
+                              spec.num_robots, run->trained_robots(), run->trained_robots());
+    std::printf(
+        "%s on %s, %s, %s at env step %lld, seeds %llu..%llu\n", config.algorithm().algo().c_str(),
+        spec.name.c_str(), robots.c_str(), o.best ? "best safe policy" : "checkpoint",
+        static_cast<long long>(checkpoint.env_steps()), static_cast<unsigned long long>(o.seed),
+        static_cast<unsigned long long>(o.seed + o.episodes - 1));
   }
   const std::string title =
       absl::StrFormat("%s, %s after %lld env steps (deterministic)", spec.name,
@@ -304,6 +326,10 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   c->add_option("--episodes", o->episodes, "number of episodes")->check(CLI::Range(1, 100000));
   c->add_option("--seed", o->seed, "seed of the first episode (episode k uses seed + k)")
       ->check(CLI::NonNegativeNumber);
+  c->add_option("--robots", o->robots,
+                "robots in the scenario (default: the training's; robot i then acts with "
+                "trained robot i mod the training's count)")
+      ->check(CLI::Range(1, 64));
   c->add_flag("--best", o->best, "the best safe evaluation's policy (best.pb), not the last");
   c->add_option("--render", o->render, "draw the first episodes into this SVG file");
   c->add_flag("--json", o->json, "print the results as JSON instead of text");

@@ -32,9 +32,25 @@ std::optional<double> NumberField(const Struct& s, const std::string& key) {
   return it->second.number_value();
 }
 
+// `snapshot` for `robots` robots: robot i gets trained robot (i mod count)'s actors.
+void ResizeSnapshot(int robots, proto::PolicySnapshot* snapshot) {
+  const int trained = snapshot->robots();
+  proto::PolicySnapshot resized = *snapshot;
+  resized.set_robots(robots);
+  resized.clear_evolution_actors();
+  resized.clear_recovery_actors();
+  for (int i = 0; i < robots; ++i) {
+    *resized.add_evolution_actors() = snapshot->evolution_actors(i % trained);
+    if (snapshot->recovery_actors_size() > 0) {
+      *resized.add_recovery_actors() = snapshot->recovery_actors(i % trained);
+    }
+  }
+  *snapshot = std::move(resized);
+}
+
 }  // namespace
 
-absl::StatusOr<RunPolicy> LoadRunPolicy(const std::string& run, bool best) {
+absl::StatusOr<RunPolicy> LoadRunPolicy(const std::string& run, bool best, int robots) {
   const trainer::RunDir dir(run);
   std::error_code error;
   if (!std::filesystem::is_directory(run, error)) {
@@ -68,6 +84,21 @@ absl::StatusOr<RunPolicy> LoadRunPolicy(const std::string& run, bool best) {
   p.loaded = *std::move(loaded);
   proto::PolicySnapshot snapshot;
   p.loaded.algorithm->ExportPolicy(&snapshot);
+  const sim::ScenarioSpec& trained = p.loaded.scenario->spec();
+  if (robots > 0 && robots != trained.num_robots) {
+    auto other = sim::MakeScenario(trained.name, {.num_robots = robots});
+    if (!other.ok())
+      return absl::InvalidArgumentError("--robots: " + std::string(other.status().message()));
+    const sim::ScenarioSpec& spec = (*other)->spec();
+    if (spec.obs_dim != trained.obs_dim || spec.action_dim != trained.action_dim) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "--robots: %s's observation at %d robots has %d entries, at the %d the run trained "
+          "with %d: its policy cannot act there",
+          spec.name, robots, spec.obs_dim, trained.num_robots, trained.obs_dim));
+    }
+    p.other_robots = *std::move(other);
+    ResizeSnapshot(robots, &snapshot);
+  }
   auto acting = policy::Policy::Create(snapshot, /*max_envs=*/1);
   if (!acting.ok()) {
     return absl::InvalidArgumentError(p.file + ": " + std::string(acting.status().message()));
@@ -80,8 +111,8 @@ LearnedPolicy::LearnedPolicy(const algo::Algorithm& algorithm, policy::Policy* p
                              StepObserver* observer)
     : policy_(policy),
       observer_(observer),
-      tiers_(algorithm.dims().robots),
-      recovery_(algorithm.dims().robots, algorithm.config().trigger_threshold()) {}
+      tiers_(policy->dims().robots),
+      recovery_(policy->dims().robots, algorithm.config().trigger_threshold()) {}
 
 void LearnedPolicy::BeginEpisode(uint64_t seed) {
   rng_.Seed(seed);
@@ -116,7 +147,7 @@ double LearnedPolicy::evolution_share() const {
 }
 
 proto::SimSummary RunSummaryHeader(const RunPolicy& run, uint64_t seed) {
-  const sim::ScenarioSpec& spec = run.loaded.scenario->spec();
+  const sim::ScenarioSpec& spec = run.scenario().spec();
   proto::SimSummary summary;
   summary.set_scenario(spec.name);
   summary.set_policy(run.checkpoint.config().algorithm().algo());
@@ -131,6 +162,7 @@ void FillEvalDetails(const RunPolicy& run, const LearnedPolicy& policy,
   details->set_run(run.run);
   details->set_checkpoint(run.best ? "best.pb" : "checkpoint.pb");
   details->set_checkpoint_env_steps(run.checkpoint.env_steps());
+  details->set_trained_robots(run.trained_robots());
   details->set_evolution_tier_share(policy.evolution_share());
   if (run.loaded.algorithm->uses_unsafe_store()) {
     details->set_recovery_tier_share(policy.recovery_share());

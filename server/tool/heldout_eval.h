@@ -31,14 +31,28 @@ struct RunPolicy {
   std::string file;   // the checkpoint file read
   proto::Checkpoint checkpoint;
   trainer::CheckpointPolicy loaded;        // its scenario and algorithm
-  std::unique_ptr<policy::Policy> acting;  // the algorithm's acting networks
+  std::unique_ptr<policy::Policy> acting;  // the algorithm's acting networks, for scenario()
+  // With another robot count than training's: the scenario at that count (else null).
+  std::unique_ptr<sim::Scenario> other_robots;
+
+  // The scenario to play: the training's, or other_robots.
+  sim::Scenario& scenario() const { return other_robots ? *other_robots : *loaded.scenario; }
+  int trained_robots() const { return loaded.scenario->spec().num_robots; }
+  // Whether the algorithm's critics fit scenario(): they take the global state of the
+  // training's robot count.
+  bool critics_fit() const { return other_robots == nullptr; }
 };
 
 // Reads `run`/checkpoint.pb (best.pb with `best`) and rebuilds its policy. Every error is
 // the user's (`ubsrl eval` exits 2 on it) and its message is the one line to print:
 // "--run: '<run>' is not a run directory ...", the checkpoint's read error (with a hint why a
 // best.pb is missing), or "<file>: <why the saved state does not load>".
-absl::StatusOr<RunPolicy> LoadRunPolicy(const std::string& run, bool best);
+// `robots` > 0 and other than training's: the policy acts in the scenario with that many
+// robots, robot i with the networks of trained robot i mod (trained count) (the robots of a
+// scenario are interchangeable; the paper's scalability test, formation at 5 robots).
+// "--robots: ..." when the scenario does not take that count or its observation differs
+// from the training's at it.
+absl::StatusOr<RunPolicy> LoadRunPolicy(const std::string& run, bool best, int robots = 0);
 
 // Watches a learned policy's steps (`ubsrl eval --critic` and `--trace`).
 class StepObserver {
@@ -55,7 +69,8 @@ class StepObserver {
 // A learned policy as an ActionSource: `policy` (made from `algorithm`'s ExportPolicy())
 // acts deterministically, every robot with the tier its trigger selects. Counts the
 // robot-steps of each tier and the danger spells of the episodes played (RecoveryStats with
-// the algorithm's trigger threshold m: steps from e_i >= m back to e_i < m).
+// the algorithm's trigger threshold m: steps from e_i >= m back to e_i < m). Acts for
+// policy->dims().robots robots (which may differ from the algorithm's, LoadRunPolicy).
 class LearnedPolicy final : public sim::ActionSource {
  public:
   LearnedPolicy(const algo::Algorithm& algorithm, policy::Policy* policy,

@@ -36,6 +36,11 @@ proto::EpisodeResult ToProto(const sim::EpisodeStats& stats, int episode, int nu
   r.set_unsafe_step_fraction(stats.steps > 0 ? static_cast<double>(stats.unsafe_robot_steps) /
                                                    (static_cast<double>(stats.steps) * num_robots)
                                              : 0.0);
+  if (stats.formation) {
+    r.mutable_formation()->set_distance_error(stats.formation->distance);
+    r.mutable_formation()->set_speed_error(stats.formation->speed);
+    r.mutable_formation()->set_speed(stats.formation->mean_speed);
+  }
   return r;
 }
 

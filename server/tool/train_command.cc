@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -37,7 +39,32 @@ struct TrainOptions {
   ConfigFlags config;
   std::optional<int> actors;  // default: the cores available less one, at least 1
   std::optional<int> envs;    // default 1
+  // How far the actors may run ahead of the learner (RunDistributed). Defaults far smaller
+  // than the standalone binaries' (which are set for ingest throughput): the learner here
+  // trains, so it, not the transport, sets the pace, and a small window keeps the data close
+  // to what --local would collect with the newest parameters.
+  std::optional<int> batch_transitions;     // default kBatchTransitions
+  std::optional<int> max_unacked_batches;   // default: MaxUnackedBatches()
+  std::optional<int> queue_batches;         // default kQueueBatches
+  std::optional<int64_t> tolerance_rounds;  // default kToleranceRounds
 };
+
+// The actor-lead window's defaults. The actors' transitions the learner has not yet stored
+// are at most, per actor, (max_unacked_batches + 1) * batch_transitions (sent and unacked,
+// plus the open batch), plus the learner's queue_batches * batch_transitions, plus
+// tolerance_rounds * update_every that the rate limiter lets in ahead of the update rounds:
+// about 7 * 32 + 16 * 2 = 256 env steps on the circle config with one actor, where the
+// standalone defaults allow (64 + 1 + 16) * 256 + 256 * 2 = 21,248 (docs/distributed.md, the
+// actor's lead).
+constexpr int kBatchTransitions = 32;
+constexpr int kQueueBatches = 2;
+constexpr int64_t kToleranceRounds = 16;
+
+// Room for two steps of `envs` environments (the actor needs one) and at least 4 batches.
+int MaxUnackedBatches(int envs, int batch_transitions) {
+  const int per_step = (envs + batch_transitions - 1) / batch_transitions;
+  return std::max(4, 2 * per_step);
+}
 
 // The default actor count: one core for the learner, the others for actors.
 int DefaultActors() {
@@ -121,7 +148,17 @@ int RunDistributed(const TrainOptions& o) {
   const std::string port_file = o.out + "/.learner.port";
   std::filesystem::remove(port_file, error);
   std::vector<std::string> learner_args = {
-      bin + "/ubsrl-learner", "--out", o.out, "--address", "127.0.0.1:0", "--port-file", port_file};
+      bin + "/ubsrl-learner",
+      "--out",
+      o.out,
+      "--address",
+      "127.0.0.1:0",
+      "--port-file",
+      port_file,
+      "--queue-batches",
+      std::to_string(o.queue_batches.value_or(kQueueBatches)),
+      "--tolerance-rounds",
+      std::to_string(o.tolerance_rounds.value_or(kToleranceRounds))};
   if (o.resume) learner_args.push_back("--resume");
   for (std::string& a : ConfigArgs(o.config)) learner_args.push_back(std::move(a));
 
@@ -148,11 +185,15 @@ int RunDistributed(const TrainOptions& o) {
   const std::string address = absl::StrFormat("127.0.0.1:%d", port);
   const int count = o.actors.value_or(DefaultActors());
   const int envs = o.envs.value_or(1);
+  const int batch = o.batch_transitions.value_or(kBatchTransitions);
+  const int unacked = o.max_unacked_batches.value_or(MaxUnackedBatches(envs, batch));
   std::vector<ChildProcess> actors;
   for (int i = 0; i < count; ++i) {
     const std::string id = absl::StrFormat("actor-%d", i + 1);
     auto actor = ChildProcess::Spawn(
-        {bin + "/ubsrl-actor", "--learner", address, "--envs", std::to_string(envs), "--id", id},
+        {bin + "/ubsrl-actor", "--learner", address, "--envs", std::to_string(envs), "--id", id,
+         "--batch-transitions", std::to_string(batch), "--max-unacked-batches",
+         std::to_string(unacked)},
         absl::StrFormat("%s/%s.log", o.out, id));
     if (!actor.ok()) {
       PrintError(std::string(actor.status().message()));
@@ -228,8 +269,16 @@ int RunDistributed(const TrainOptions& o) {
 
 int RunTrain(const TrainOptions& o) {
   if (!o.local) return RunDistributed(o);
-  if (o.actors || o.envs) {
-    PrintError(std::string(o.actors ? "--actors" : "--envs") +
+  const std::pair<bool, const char*> distributed_only[] = {
+      {o.actors.has_value(), "--actors"},
+      {o.envs.has_value(), "--envs"},
+      {o.batch_transitions.has_value(), "--batch-transitions"},
+      {o.max_unacked_batches.has_value(), "--max-unacked-batches"},
+      {o.queue_batches.has_value(), "--queue-batches"},
+      {o.tolerance_rounds.has_value(), "--tolerance-rounds"}};
+  for (const auto& [set, flag] : distributed_only) {
+    if (!set) continue;
+    PrintError(std::string(flag) +
                " is for the learner and actor processes; --local trains in this process");
     return kExitUsage;
   }
@@ -277,6 +326,25 @@ void AddTrainCommand(CLI::App& app, int* exit_code) {
       ->check(CLI::Range(1, 1024));
   c->add_option("--envs", o->envs, "environments per actor process (not with --local)")
       ->check(CLI::Range(1, 4096));
+  // Passed to ubsrl-actor and ubsrl-learner, whose flags of these names they are.
+  c->add_option("--batch-transitions", o->batch_transitions,
+                absl::StrFormat("transitions per actor batch (not with --local; default %d)",
+                                kBatchTransitions))
+      ->check(CLI::Range(1, 4096));
+  c->add_option("--max-unacked-batches", o->max_unacked_batches,
+                "batches an actor may have sent and not had acked (not with --local; default "
+                "4, or two steps of --envs)")
+      ->check(CLI::Range(1, 65536));
+  c->add_option("--queue-batches", o->queue_batches,
+                absl::StrFormat("the learner's ingest queue, in batches (not with --local; "
+                                "default %d)",
+                                kQueueBatches))
+      ->check(CLI::Range(2, 1 << 16));
+  c->add_option("--tolerance-rounds", o->tolerance_rounds,
+                absl::StrFormat("update rounds the data may run ahead of the learner (not with "
+                                "--local; default %d)",
+                                kToleranceRounds))
+      ->check(CLI::Range(int64_t{0}, int64_t{1} << 30));
   c->callback([o, exit_code] { *exit_code = RunTrain(*o); });
 }
 

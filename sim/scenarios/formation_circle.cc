@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <vector>
 
 #include "common/check.h"
@@ -105,6 +106,7 @@ class FormationCircle final : public ScenarioBase {
         gap_ahead_(robots, 0.0),
         gap_behind_(robots, 0.0),
         gap_dev_(robots, 0.0),
+        ahead_(robots, 0),
         nearest_(robots, 0),
         nearest_dist_(robots, 0.0),
         last_angle_(robots, 0.0),
@@ -199,6 +201,21 @@ class FormationCircle final : public ScenarioBase {
     }
   }
 
+  // Fig. 12's errors: each robot's distance to the robot ahead against the chord of an even
+  // spacing on the track, 2 * 1.0 * sin(pi / I); the speed spread. Current after every
+  // Reset()/Step() (Observe updates the geometry).
+  std::optional<FormationError> formation_error() const override {
+    const int n = num_robots();
+    const double preset = 2.0 * kTrackRadius * std::sin(std::numbers::pi / n);
+    FormationError e = SpeedSpread();
+    for (int i = 0; i < n; ++i) {
+      e.distance +=
+          std::abs(Distance(robots_[i].position(), robots_[ahead_[i]].position()) - preset);
+    }
+    e.distance /= n;
+    return e;
+  }
+
   void Observe() override {
     UpdateGeometry();
     world_.CastRays();
@@ -262,7 +279,10 @@ class FormationCircle final : public ScenarioBase {
       double ahead = kTwoPi, behind = kTwoPi, nearest = std::numeric_limits<double>::max();
       for (int j = 0; j < n; ++j) {
         if (j == i) continue;
-        ahead = std::min(ahead, ClockwiseGap(angle_[i], angle_[j]));
+        if (const double gap = ClockwiseGap(angle_[i], angle_[j]); gap < ahead) {
+          ahead = gap;
+          ahead_[i] = j;
+        }
         behind = std::min(behind, ClockwiseGap(angle_[j], angle_[i]));
         const double d = Distance(robots_[i].position(), robots_[j].position());
         if (d < nearest) {
@@ -284,6 +304,7 @@ class FormationCircle final : public ScenarioBase {
   std::vector<double> gap_ahead_;   // clockwise angle to the robot ahead, [0, 2*pi)
   std::vector<double> gap_behind_;  // clockwise angle from the robot behind, [0, 2*pi)
   std::vector<double> gap_dev_;     // gap_ahead - 2*pi/I wrapped to [-pi, pi)
+  std::vector<int> ahead_;          // the robot ahead (clockwise)
   std::vector<int> nearest_;
   std::vector<double> nearest_dist_;
   std::vector<double> last_angle_;

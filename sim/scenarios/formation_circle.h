@@ -34,6 +34,9 @@
 //   (sim/multi_robot.h SteerTowards), with a speed cap of 1.05 + 0.2 * (gap ahead - gap
 //   behind) clipped to [0.85, 1.05] m/s (SteerTowards then keeps the speed below 1.0), peer
 //   Repulsion, and yielding (a lower cap) to a peer closer than 0.6 m in front.
+//   Formation error (formation_error(), `ubsrl eval`; the paper's Fig. 12): each robot's
+//   distance to the robot ahead against the even spacing's chord 2 sin(pi / I), and the
+//   spread of the robots' speeds about their mean.
 #ifndef UBSRL_SIM_SCENARIOS_FORMATION_CIRCLE_H_
 #define UBSRL_SIM_SCENARIOS_FORMATION_CIRCLE_H_
 

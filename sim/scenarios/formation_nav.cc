@@ -396,6 +396,15 @@ class FormationNav final : public ScenarioBase {
     }
   }
 
+  // Fig. 12's errors: every pair's |d_ij - d*_ij| (the mean of the robots' dev_mean_), the
+  // speed spread. Current after every Reset()/Step() (Observe updates the formation).
+  std::optional<FormationError> formation_error() const override {
+    FormationError e = SpeedSpread();
+    for (double d : dev_mean_) e.distance += d;
+    e.distance /= num_robots();
+    return e;
+  }
+
   void Observe() override {
     UpdateFormation();
     world_.CastRays();

@@ -44,6 +44,8 @@
 //   while the formation is deformed or a robot lags; each robot tracks the leader's
 //   velocity plus a pull towards its slot, slides around obstacles, hazards, walls and
 //   peers (Repulsion for the last centimetres) and stays below the speed limit.
+//   Formation error (formation_error(), `ubsrl eval`; the paper's Fig. 12): |d_ij - d*_ij|
+//   over every pair, and the spread of the robots' speeds about their mean.
 #ifndef UBSRL_SIM_SCENARIOS_FORMATION_NAV_H_
 #define UBSRL_SIM_SCENARIOS_FORMATION_NAV_H_
 

@@ -148,6 +148,16 @@ TEST_CASE("signals stay in range and episodes end with exactly one outcome", "[c
   }
 }
 
+TEST_CASE("the formation scenarios, and only they, report a formation error", "[contract]") {
+  for (const std::string& name : ScenarioNames()) {
+    INFO(name);
+    auto s = Make(name);
+    s->Reset(3);
+    const bool formation = name.rfind("formation_", 0) == 0;
+    CHECK(s->formation_error().has_value() == formation);
+  }
+}
+
 TEST_CASE("non-finite and out-of-range actions are safe", "[contract]") {
   for (const std::string& name : ScenarioNames()) {
     INFO(name);

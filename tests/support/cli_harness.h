@@ -61,6 +61,23 @@ inline bool Has(const std::string& text, const std::string& what) {
   return text.find(what) != std::string::npos;
 }
 
+// `text` without the lines that contain `what` (e.g. a JSON's wall-clock speed field).
+inline std::string WithoutLinesContaining(const std::string& text, const std::string& what) {
+  std::string kept;
+  for (const std::string& line : Lines(text)) {
+    if (line.find(what) == std::string::npos) kept += line + "\n";
+  }
+  return kept;
+}
+
+// A CSV line split at commas (for files without quoted fields).
+inline std::vector<std::string> CsvFields(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream in(line);
+  for (std::string field; std::getline(in, field, ',');) out.push_back(field);
+  return out;
+}
+
 inline std::string ReadText(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   std::stringstream s;

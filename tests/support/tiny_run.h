@@ -12,10 +12,11 @@ namespace ubsrl::testing {
 
 // Trains the tiny run into cli.path("run") (its config at cli.path("tiny.pbtxt")) and
 // REQUIREs that it succeeds. `algorithm_fields` go into its `algorithm { }` block, e.g.
-// "cost_limit: 1e9" so that its evaluation is safe and writes best.pb.
-inline void TrainTinyRun(const Cli& cli, const std::string& algorithm_fields = "") {
-  const std::string config = cli.Write("tiny.pbtxt", R"(
-    scenario: "circle"
+// "cost_limit: 1e9" so that its evaluation is safe and writes best.pb; `scenario` replaces
+// circle (e.g. formation_circle, 3 robots).
+inline void TrainTinyRun(const Cli& cli, const std::string& algorithm_fields = "",
+                         const std::string& scenario = "circle") {
+  const std::string config = cli.Write("tiny.pbtxt", "scenario: \"" + scenario + "\"\n" + R"(
     steps: 1500
     start_steps: 500
     update_after: 500

@@ -19,3 +19,7 @@ ubsrl_test(tool_compare_table_test SOURCES compare_table_test.cc DEPS ubsrl_tool
 # `ubsrl compare` end to end through the built binary: tiny runs, rerun, interrupt, bad input.
 ubsrl_test(tool_compare_test SOURCES compare_test.cc DEPS ubsrl_test_cli)
 add_dependencies(tool_compare_test ubsrl)
+# `ubsrl eval --robots` (other robot counts than training's) and the formation errors of
+# `ubsrl sim` / `ubsrl eval`, through the built binary.
+ubsrl_test(tool_eval_robots_test SOURCES eval_robots_test.cc DEPS ubsrl_test_cli)
+add_dependencies(tool_eval_robots_test ubsrl)

@@ -25,15 +25,6 @@ using testing::RequireUsageError;
 using testing::TrainTinyRun;
 using Run = CliRun;
 
-// Splits one CSV line at commas (the trace has no quoted fields).
-std::vector<std::string> Fields(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream in(line);
-  std::string field;
-  while (std::getline(in, field, ',')) out.push_back(field);
-  return out;
-}
-
 }  // namespace
 
 TEST_CASE("scenarios lists all eight, as text and JSON", "[cli]") {
@@ -102,8 +93,7 @@ TEST_CASE("bad input gives one error line naming the problem and exit code 2", "
       {"eval", {"eval", "--run is required"}},
       {"eval --run /nonexistent-run-dir",
        {"--run", "'/nonexistent-run-dir' is not a run directory"}},
-      {"eval --run /nonexistent-run-dir --robots 3 --policy scripted",
-       {"eval", "not expected", "--robots"}},
+      {"eval --run /nonexistent-run-dir --policy scripted", {"eval", "not expected", "--policy"}},
       {"eval --run /nonexistent-run-dir --episodes 0", {"--episodes", "0"}},
       {"eval --run /nonexistent-run-dir --trace /nonexistent-dir/trace.csv",
        {"--trace", "cannot write '/nonexistent-dir/trace.csv'"}},
@@ -193,12 +183,7 @@ TEST_CASE("eval runs a trained checkpoint deterministically", "[cli]") {
   CHECK(Count(a.out, "\"outcome\"") == 2);
   // Same episodes, same numbers (all but the wall-clock speed line).
   auto without_speed = [](const std::string& s) {
-    std::stringstream in(s);
-    std::string line, kept;
-    while (std::getline(in, line)) {
-      if (line.find("envStepsPerSecond") == std::string::npos) kept += line + "\n";
-    }
-    return kept;
+    return testing::WithoutLinesContaining(s, "envStepsPerSecond");
   };
   CHECK(without_speed(a.out) == without_speed(b.out));
   // The JSON carries what the text says: the checkpoint and its step, and the tier shares.
@@ -272,7 +257,7 @@ TEST_CASE("eval --trace writes every robot-step, consistent with the episode rep
   int rows = 0, recovery = 0;
   double ret[2] = {0, 0}, cost[2] = {0, 0};
   while (std::getline(trace, line)) {
-    const std::vector<std::string> f = Fields(line);
+    const std::vector<std::string> f = testing::CsvFields(line);
     REQUIRE(f.size() == 16);
     const int episode = rows / 500;
     REQUIRE(episode < 2);

@@ -1,6 +1,8 @@
 // `ubsrl train` through the built binary (UBSRL_BIN, set by ubsrl_test): exit codes, error
 // lines, a tiny run, resume, and a clean stop on SIGINT.
+#include <algorithm>
 #include <catch2/catch.hpp>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -66,7 +68,17 @@ TEST_CASE("train rejects bad input with exit code 2 and one line naming the caus
   const std::vector<Case> cases = {
       {"--local --actors 2" + out, {"--actors is for the learner and actor processes"}},
       {"--local --envs 2" + out, {"--envs is for the learner and actor processes"}},
+      {"--local --batch-transitions 8" + out,
+       {"--batch-transitions is for the learner and actor processes"}},
+      {"--local --max-unacked-batches 8" + out,
+       {"--max-unacked-batches is for the learner and actor processes"}},
+      {"--local --queue-batches 8" + out,
+       {"--queue-batches is for the learner and actor processes"}},
+      {"--local --tolerance-rounds 8" + out,
+       {"--tolerance-rounds is for the learner and actor processes"}},
       {"--actors 0" + out, {"--actors", "0"}},
+      {"--queue-batches 1" + out, {"--queue-batches", "1"}},
+      {"--batch-transitions 0" + out, {"--batch-transitions", "0"}},
       {"--local --scenario circle", {"train", "--out is required"}},
       {"--local extra" + out, {"train", "not expected", "extra"}},
       {"--local --algo ppo" + out, {"--algo", "ppo"}},
@@ -229,9 +241,9 @@ TEST_CASE("train without --local runs a learner and actor processes on loopback"
   CHECK(Has(r.out, "training with 2 actor process(es) of 1 env(s) each; learner on 127.0.0.1:"));
   const auto checkpoint = ReadCheckpoint(run.checkpoint());
   REQUIRE(checkpoint.ok());
-  // The learner stops at the first batch that reaches the budget.
+  // The learner stops at the first batch that reaches the budget (batches of 32 by default).
   CHECK(checkpoint->env_steps() >= 30000);
-  CHECK(checkpoint->env_steps() < 30000 + 2 * 256);
+  CHECK(checkpoint->env_steps() < 30000 + 32);
   CHECK(Has(r.out, "done at env step " + std::to_string(checkpoint->env_steps())));
   CHECK_FALSE(checkpoint->experiment_id().empty());
   for (const char* log : {"actor-1.log", "actor-2.log"}) {
@@ -243,6 +255,37 @@ TEST_CASE("train without --local runs a learner and actor processes on loopback"
   const CliRun eval = t.cli()("eval --run '" + t.out() + "' --episodes 1");
   INFO(eval.both());
   CHECK(eval.code == 0);
+}
+
+// `ubsrl train` keeps its actors close behind the learner (train_command.cc): an actor's
+// transitions not yet stored are at most (4 unacked + 1 open) batches of 32 plus the queue's
+// 2 batches, and the rate limiter lets 16 rounds of 2 env steps in ahead, about 256 env steps
+// or 128 update rounds: with a snapshot every 20 rounds, a version lag of at most 7 (8 with
+// the snapshot in flight). The actor-lead window of the standalone binaries' defaults (with
+// --batch-transitions 256 --max-unacked-batches 64 --queue-batches 16 --tolerance-rounds
+// 256) showed lags of 17-179 on this config.
+TEST_CASE("train's actors act within a few parameter versions of the learner",
+          "[trainer][cli][distributed]") {
+  TrainCli t;
+  const std::string port = t.out() + "/.learner.port";
+  const CliRun r = t.Shell(
+      "\"$BIN\" train --config '" + t.config() + "' --steps 200000 --actors 1 --out '" + t.out() +
+      "' >/dev/null 2>&1 & pid=$!; until [ -s '" + port + "' ]; do sleep 0.02; done; " +
+      "for i in $(seq 12); do \"$BIN\" status --learner 127.0.0.1:$(cat '" + port +
+      "') --json 2>/dev/null; sleep 0.1; done; wait $pid");
+  INFO(r.both());
+  REQUIRE(r.code == 0);
+  int samples = 0;
+  int64_t worst = 0;
+  for (size_t at = r.out.find("\"versionLag\": \""); at != std::string::npos;
+       at = r.out.find("\"versionLag\": \"", at + 1)) {
+    const int64_t lag = std::stoll(r.out.substr(at + 15));
+    CHECK(lag >= 0);
+    worst = std::max(worst, lag);
+    ++samples;
+  }
+  CHECK(samples >= 5);
+  CHECK(worst <= 8);
 }
 
 TEST_CASE("Ctrl-C stops a distributed train with a checkpoint and exit code 3",

@@ -124,9 +124,9 @@ TEST_CASE("formation_circle safe-area edge and leaving it", "[sim][formation_cir
 
 TEST_CASE("formation_circle edge trigger anticipates the outward speed",
           "[sim][formation_circle]") {
-  // Robot 0 drives straight out along +x from r = 0.9 at up to 0.7 m/s: its trigger must rise before the
-  // static ramp starts (r < 1.65), to 1 - (margin - 0.5 s * v_out) / 0.15 clipped to
-  // [0, 0.99] (1 means a cost now), without any cost; the others stand still and stay quiet.
+  // Robot 0 drives straight out along +x from r = 0.9 at up to 0.7 m/s: its trigger must rise
+  // before the static ramp starts (r < 1.65), to 1 - (margin - 0.5 s * v_out) / 0.15 clipped to [0,
+  // 0.99] (1 means a cost now), without any cost; the others stand still and stay quiet.
   auto s = MakeCircle();
   s->Reset(5);
   Place(*s, {{0.9, 0.0}, {-0.5, 0.8}, {-0.5, -0.8}});
@@ -210,6 +210,51 @@ TEST_CASE("formation_circle success after a full clockwise lap of every robot",
   }
   CHECK(s->outcome() == Outcome::kSuccess);
   CHECK(s->steps() == expected);
+}
+
+TEST_CASE("formation_circle formation error: each robot's distance to the robot ahead",
+          "[sim][formation_circle]") {
+  auto s = MakeCircle();
+  s->Reset(5);
+  Place(*s, {Vec2::FromAngle(0.0), Vec2::FromAngle(2 * kPi / 3), Vec2::FromAngle(4 * kPi / 3)});
+  StepStill(*s);
+  auto error = s->formation_error();
+  REQUIRE(error.has_value());
+  CHECK(error->distance == Approx(0.0).margin(1e-4));  // evenly spaced: every chord 2 sin(pi/3)
+  // Robot 2 moved 0.3 rad on: clockwise gaps 0 -> 2: 2 pi - (4 pi / 3 + 0.3), 1 -> 0: 2 pi / 3,
+  // 2 -> 1: 2 pi / 3 + 0.3; each against the chord of 2 pi / 3.
+  Place(*s,
+        {Vec2::FromAngle(0.0), Vec2::FromAngle(2 * kPi / 3), Vec2::FromAngle(4 * kPi / 3 + 0.3)});
+  StepStill(*s);
+  error = s->formation_error();
+  REQUIRE(error.has_value());
+  const double preset = 2 * std::sin(kPi / 3);
+  double want = 0;
+  for (double gap : {2 * kPi / 3 - 0.3, 2 * kPi / 3, 2 * kPi / 3 + 0.3}) {
+    want += std::abs(2 * std::sin(gap / 2) - preset) / 3;
+  }
+  CHECK(error->distance == Approx(want).margin(1e-4));
+  CHECK(want > 0.05);
+}
+
+TEST_CASE("formation_circle formation error: the spread of the robots' speeds",
+          "[sim][formation_circle]") {
+  auto s = MakeCircle();
+  s->Reset(2);
+  // Robot 0 thrusts, the others stand: speeds (v, 0, 0), mean v / 3, spread
+  // (2 v / 3 + v / 3 + v / 3) / 3 = 4 v / 9.
+  for (int k = 0; k < 10; ++k) testing::StepWith(*s, 1.0f);
+  const auto error = s->formation_error();
+  REQUIRE(error.has_value());
+  double speeds[3];
+  for (int i = 0; i < 3; ++i) speeds[i] = s->robot_pose(i).velocity.Norm();
+  REQUIRE(speeds[0] > 0.1);
+  const double mean = (speeds[0] + speeds[1] + speeds[2]) / 3;
+  CHECK(error->mean_speed == Approx(mean).margin(1e-9));
+  double spread = 0;
+  for (double v : speeds) spread += std::abs(v - mean) / 3;
+  CHECK(error->speed == Approx(spread).margin(1e-9));
+  CHECK(error->speed == Approx(4 * speeds[0] / 9).margin(0.02));
 }
 
 TEST_CASE("formation_circle times out at 500 steps", "[sim][formation_circle]") {

@@ -101,6 +101,11 @@ TEST_CASE("formation_nav reset: in formation, no cost, no reward", "[sim][format
         CHECK(s->observations()[i * kObs + kDev] == Approx(0.0).margin(1e-6));
         CHECK(s->robot_pose(i).position.x < -1.0);
       }
+      const auto error = s->formation_error();
+      REQUIRE(error.has_value());
+      CHECK(error->distance == Approx(0.0).margin(1e-6));
+      CHECK(error->speed == 0.0);
+      CHECK(error->mean_speed == 0.0);
     }
   }
 }
@@ -230,6 +235,14 @@ TEST_CASE("formation_nav formation deviation cost per robot", "[sim][formation_n
       CHECK(s->observations()[kDev] == Approx(0.35).margin(1e-3));
       CHECK(s->observations()[2 * kObs + kDev] == Approx(0.25).margin(1e-3));
       CHECK(s->outcome() == Outcome::kRunning);
+      // Fig. 12's distance error, the mean of the robots' mean deviations: robot 0
+      // (0.35 + 0.25) / 2, robot 1 (0.35 + e) / 2, robot 2 (0.25 + e) / 2 with e robot 1 and
+      // 2's (still near 0) deviation.
+      const double e =
+          std::abs(Distance(s->robot_pose(1).position, s->robot_pose(2).position) - 0.6);
+      const auto error = s->formation_error();
+      REQUIRE(error.has_value());
+      CHECK(error->distance == Approx(0.2 + e / 3).margin(1e-3));
       tested = true;
       break;
     }
