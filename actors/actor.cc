@@ -313,7 +313,8 @@ Actor::MaybeExit Actor::ApplySnapshot() {
     return cli::kExitUsage;
   }
   snapshot_.set_exploration_noise(snapshot_.exploration_noise() * options_.noise_scale);
-  if (policy_ == nullptr) {
+  const bool first = policy_ == nullptr;
+  if (first) {
     absl::StatusOr<std::unique_ptr<policy::Policy>> made =
         policy::Policy::Create(snapshot_, options_.envs);
     if (!made.ok()) {
@@ -329,7 +330,7 @@ Actor::MaybeExit Actor::ApplySnapshot() {
          s.message());
     return cli::kExitFailure;
   }
-  if (uniform_ && !snapshot_.uniform_random()) {
+  if (uniform_ && !snapshot_.uniform_random() && !first) {
     log_("policy version %d: the warm-up is over, acting with the policy", policy_->version());
   }
   uniform_ = snapshot_.uniform_random();
@@ -447,10 +448,13 @@ int Actor::StopOnShutdown(const std::string& reason) {
 }
 
 void Actor::LogCounters() const {
-  log_("env steps %d, batches sent %d (resent %d), acked %d, dropped %d (%d transitions)",
-       env_steps_, batches_sent_, batches_resent_, batches_acked_,
-       buffer_ != nullptr ? buffer_->dropped_batches() : 0,
-       buffer_ != nullptr ? buffer_->dropped_transitions() : 0);
+  log_(
+      "env steps %d, batches sent %d (resent %d), acked %d, dropped %d (%d transitions), "
+      "last policy version %d",
+      env_steps_, batches_sent_, batches_resent_, batches_acked_,
+      buffer_ != nullptr ? buffer_->dropped_batches() : 0,
+      buffer_ != nullptr ? buffer_->dropped_transitions() : 0,
+      policy_ != nullptr ? policy_->version() : 0);
 }
 
 }  // namespace

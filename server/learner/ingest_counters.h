@@ -34,6 +34,8 @@ class IngestCounters {
   void Discarded(int64_t transitions) {
     discarded_.fetch_add(transitions, std::memory_order_relaxed);
   }
+  // On-policy: acted with an older parameter version than the rollout's, dropped.
+  void Stale(int64_t transitions) { stale_.fetch_add(transitions, std::memory_order_relaxed); }
   void Duplicate(int64_t transitions) {
     duplicates_.fetch_add(transitions, std::memory_order_relaxed);
   }
@@ -57,6 +59,7 @@ class IngestCounters {
     out->set_transitions_stored(transitions_stored_.load(std::memory_order_relaxed));
     out->set_duplicate_transitions(duplicates_.load(std::memory_order_relaxed));
     out->set_discarded_transitions(discarded_.load(std::memory_order_relaxed));
+    out->set_stale_transitions(stale_.load(std::memory_order_relaxed));
     for (size_t i = 0; i < kReasons.size(); ++i) {
       const int64_t n = refused_[i].load(std::memory_order_relaxed);
       if (n > 0) (*out->mutable_refused_transitions())[std::string(kReasons[i])] = n;
@@ -65,7 +68,7 @@ class IngestCounters {
 
  private:
   std::atomic<int64_t> batches_received_{0}, transitions_received_{0}, transitions_stored_{0},
-      duplicates_{0}, discarded_{0};
+      duplicates_{0}, discarded_{0}, stale_{0};
   std::array<std::atomic<int64_t>, kReasons.size()> refused_{};
 };
 

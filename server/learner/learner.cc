@@ -44,14 +44,6 @@ void FillStore(const trainer::StoreLearner& store, int batch_size, double dt,
 
 absl::StatusOr<std::unique_ptr<Learner>> Learner::Create(const proto::TrainConfig& config,
                                                          const LearnerOptions& options) {
-  if (algo::AlgorithmIsOnPolicy(config.algorithm().algo())) {
-    // Its rollouts must come from the current parameter version only, which the actors'
-    // snapshot lag does not give yet.
-    return absl::UnimplementedError(absl::StrFormat(
-        "algorithm.algo '%s' is on-policy, and the learner service does not train on-policy "
-        "algorithms yet; train it in one process with `ubsrl train --local`",
-        config.algorithm().algo()));
-  }
   // The experiment id goes into every checkpoint; on resume it is the checkpoint's.
   auto version = std::make_shared<std::atomic<uint64_t>>(0);
   trainer::LearningOptions learning{.out_dir = options.out_dir,
@@ -111,12 +103,27 @@ absl::Status Learner::Ingest(const IngestItem& item) {
     std::memcpy(aligned_.data(), b.rows().data(), b.rows().size());
     rows = aligned_;
   }
+  // On-policy: only the current version's rows join the rollout; a full rollout is learned
+  // from at once and published as the next version, so the rest of a batch that filled it is
+  // stale too.
+  const bool on_policy = loop_->rollout() != nullptr;
+  int stored = 0;
   for (int r = 0; r < b.count(); ++r) {
+    if (on_policy && b.policy_version() != version_) {
+      counters_.Stale(b.count() - r);
+      break;
+    }
     std::optional<float> td;
     if (priorities) td = b.priorities(r);
     UBSRL_RETURN_IF_ERROR(loop_->Insert(rows.subspan(static_cast<size_t>(r) * width, width), td));
+    ++stored;
+    if (on_policy && loop_->RoundDue()) {
+      UBSRL_RETURN_IF_ERROR(loop_->UpdateRound());
+      ++version_;
+      Publish();
+    }
   }
-  counters_.Stored(b.count());
+  counters_.Stored(stored);
   for (const v1::EpisodeEnd& e : b.episodes()) {
     for (int i = 0; i < e.robot_costs_size(); ++i) robot_costs_[i] = e.robot_costs(i);
     UBSRL_RETURN_IF_ERROR(loop_->EndEpisode(
@@ -149,6 +156,8 @@ void Learner::Publish() {
 absl::StatusOr<trainer::TrainResult> Learner::Run() {
   const proto::TrainConfig& c = loop_->config();
   const Clock::time_point start = Clock::now();
+  // On-policy algorithms learn when their rollout is full (Ingest), not by the rate limiter.
+  const bool on_policy = loop_->rollout() != nullptr;
   Publish();
   RefreshBoard("training");
   bool failed = false;
@@ -156,7 +165,7 @@ absl::StatusOr<trainer::TrainResult> Learner::Run() {
   while (loop_->env_steps() < c.steps() && !StopRequested()) {
     bool worked = false;
     const Clock::time_point turn = Clock::now();
-    if (rate_.CanIngest(loop_->env_steps(), loop_->update_rounds())) {
+    if (on_policy || rate_.CanIngest(loop_->env_steps(), loop_->update_rounds())) {
       if (std::optional<std::unique_ptr<IngestItem>> item = queue_.TryPop()) {
         if (absl::Status s = Ingest(**item); !s.ok()) {
           error = s;
@@ -176,7 +185,7 @@ absl::StatusOr<trainer::TrainResult> Learner::Run() {
         service_->ResumeParked();
       }
     }
-    if (rate_.CanUpdate(loop_->env_steps(), loop_->update_rounds())) {
+    if (!on_policy && rate_.CanUpdate(loop_->env_steps(), loop_->update_rounds())) {
       if (absl::Status s = loop_->UpdateRound(); !s.ok()) {
         error = s;
         failed = true;
@@ -192,8 +201,9 @@ absl::StatusOr<trainer::TrainResult> Learner::Run() {
       ++version_;
       Publish();  // the warm-up is over: actors switch to the policy
     }
-    const bool data_waits =
-        !rate_.CanIngest(loop_->env_steps(), loop_->update_rounds()) && queue_.SizeApprox() > 0;
+    const bool data_waits = !on_policy &&
+                            !rate_.CanIngest(loop_->env_steps(), loop_->update_rounds()) &&
+                            queue_.SizeApprox() > 0;
     if (!worked) {
       queue_.WaitForItem(std::chrono::milliseconds(10));
       const double waited = Seconds(Clock::now() - turn);
@@ -206,7 +216,9 @@ absl::StatusOr<trainer::TrainResult> Learner::Run() {
   }
   const bool stopped = loop_->env_steps() < c.steps();
   // At the budget, the rounds its last steps call for, as the local trainer takes them.
-  while (!failed && !stopped && rate_.CanUpdate(loop_->env_steps(), loop_->update_rounds())) {
+  // (On-policy, Ingest learned from every rollout that filled.)
+  while (!failed && !stopped && !on_policy &&
+         rate_.CanUpdate(loop_->env_steps(), loop_->update_rounds())) {
     if (absl::Status s = loop_->UpdateRound(); !s.ok()) {
       error = s;
       failed = true;
@@ -243,7 +255,13 @@ void Learner::RefreshBoard(const char* state) {
   b.set_env_steps(loop_->env_steps());
   b.set_env_steps_budget(c.steps());
   b.set_episodes(loop_->episodes());
-  b.set_safe_update_rounds(loop_->safe_store().updates());
+  if (const trainer::RolloutBuffer* rollout = loop_->rollout(); rollout != nullptr) {
+    b.set_safe_update_rounds(loop_->update_rounds());
+    b.mutable_rollout()->set_size(rollout->size());
+    b.mutable_rollout()->set_capacity(rollout->capacity());
+  } else {
+    b.set_safe_update_rounds(loop_->safe_store().updates());
+  }
   if (loop_->unsafe_store() != nullptr) {
     b.set_unsafe_update_rounds(loop_->unsafe_store()->updates());
   }
@@ -283,8 +301,10 @@ void Learner::RefreshBoard(const char* state) {
   MutexLock lock(&board_mu_);
   const double dt = now - rates_.time;
   const int batch = c.algorithm().batch_size();
-  FillStore(loop_->safe_store(), batch, dt, &rates_.safe_inserted, &rates_.safe_sampled,
-            b.mutable_safe_store());
+  if (loop_->rollout() == nullptr) {
+    FillStore(loop_->safe_store(), batch, dt, &rates_.safe_inserted, &rates_.safe_sampled,
+              b.mutable_safe_store());
+  }
   if (loop_->unsafe_store() != nullptr) {
     FillStore(*loop_->unsafe_store(), batch, dt, &rates_.unsafe_inserted, &rates_.unsafe_sampled,
               b.mutable_unsafe_store());

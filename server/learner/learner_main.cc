@@ -160,9 +160,13 @@ int Serve(Flags f) {
     cli::PrintError(kProgram, "training failed: " + std::string(result.status().message()));
     return cli::kExitFailure;
   }
-  Log(absl::StrFormat("%s at env step %d: %d episodes, %d + %d updates in %.1f s; checkpoint in %s",
+  const std::string updates =
+      result->rollout_updates > 0
+          ? absl::StrFormat("%d rollout updates", result->rollout_updates)
+          : absl::StrFormat("%d + %d updates", result->safe_updates, result->unsafe_updates);
+  Log(absl::StrFormat("%s at env step %d: %d episodes, %s in %.1f s; checkpoint in %s",
                       result->stopped ? "stopped" : "done", result->env_steps, result->episodes,
-                      result->safe_updates, result->unsafe_updates, result->seconds, f.out));
+                      updates, result->seconds, f.out));
   return cli::kExitOk;
 }
 

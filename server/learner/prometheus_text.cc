@@ -89,7 +89,8 @@ std::string PrometheusText(const v1::LearnerStatus& s) {
   Family(&out, "ubsrl_parameter_version", "gauge", "The newest parameter snapshot's version.")
       .Sample(static_cast<double>(s.parameter_version()));
 
-  std::vector<std::pair<std::string, const v1::StoreStatus*>> stores = {{"safe", &s.safe_store()}};
+  std::vector<std::pair<std::string, const v1::StoreStatus*>> stores;
+  if (s.has_safe_store()) stores.push_back({"safe", &s.safe_store()});
   if (s.has_unsafe_store()) stores.push_back({"unsafe", &s.unsafe_store()});
   {
     Family size(&out, "ubsrl_replay_size_transitions", "gauge",
@@ -131,11 +132,12 @@ std::string PrometheusText(const v1::LearnerStatus& s) {
       .Sample(static_cast<double>(i.batches_received()));
   Family(&out, "ubsrl_ingest_transitions_total", "counter",
          "Transitions received, by what became of them (received = stored + duplicate + refused "
-         "+ discarded).")
+         "+ discarded + stale).")
       .Sample(static_cast<double>(i.transitions_received()), {{"outcome", "received"}})
       .Sample(static_cast<double>(i.transitions_stored()), {{"outcome", "stored"}})
       .Sample(static_cast<double>(i.duplicate_transitions()), {{"outcome", "duplicate"}})
-      .Sample(static_cast<double>(i.discarded_transitions()), {{"outcome", "discarded"}});
+      .Sample(static_cast<double>(i.discarded_transitions()), {{"outcome", "discarded"}})
+      .Sample(static_cast<double>(i.stale_transitions()), {{"outcome", "stale"}});
   {
     Family refused(&out, "ubsrl_ingest_refused_transitions_total", "counter",
                    "Transitions refused, by reason.");

@@ -45,14 +45,24 @@ std::string StatusTable(const v1::LearnerStatus& st) {
     absl::StrAppendFormat(&out, "resumed  from %s (%lld env steps lost)\n", st.resumed_from(),
                           static_cast<long long>(st.env_steps_lost()));
   }
-  out += Store("U_S", st.safe_store());
-  if (st.has_unsafe_store()) out += Store("U_D", st.unsafe_store());
-  const v1::RateLimiterStatus& r = st.rate_limiter();
-  absl::StrAppendFormat(&out,
-                        "limiter  %.1f samples per insert (tolerance %.0f rounds); waited: "
-                        "learner %.1f s for data, actors %.1f s for the learner\n",
-                        r.samples_per_insert(), r.tolerance_rounds(), r.learner_wait_seconds(),
-                        r.actors_wait_seconds());
+  if (st.has_rollout()) {
+    absl::StrAppendFormat(&out,
+                          "rollout  %lld / %lld transitions of parameter version %llu (%lld stale "
+                          "dropped)\n",
+                          static_cast<long long>(st.rollout().size()),
+                          static_cast<long long>(st.rollout().capacity()),
+                          static_cast<unsigned long long>(st.parameter_version()),
+                          static_cast<long long>(st.ingest().stale_transitions()));
+  } else {
+    out += Store("U_S", st.safe_store());
+    if (st.has_unsafe_store()) out += Store("U_D", st.unsafe_store());
+    const v1::RateLimiterStatus& r = st.rate_limiter();
+    absl::StrAppendFormat(&out,
+                          "limiter  %.1f samples per insert (tolerance %.0f rounds); waited: "
+                          "learner %.1f s for data, actors %.1f s for the learner\n",
+                          r.samples_per_insert(), r.tolerance_rounds(), r.learner_wait_seconds(),
+                          r.actors_wait_seconds());
+  }
   const v1::IngestStatus& in = st.ingest();
   std::string refused;
   for (const auto& [reason, n] : in.refused_transitions()) {

@@ -134,22 +134,69 @@ TEST_CASE("train refuses a config too large for the machine before allocating", 
   CHECK_FALSE(std::filesystem::exists(t.out()));
 }
 
-TEST_CASE("train refuses an on-policy algorithm through the learner service, by name",
-          "[trainer][cli]") {
+// On-policy through the learner (server/learner/learner.cc Ingest): only rows acted with the
+// current parameter version join the rollout, each full rollout is one update and the next
+// version, the rest are counted stale.
+TEST_CASE("train trains an on-policy algorithm through the learner, one version per rollout",
+          "[trainer][cli][distributed]") {
   TrainCli t;
-  // The learner service does not train on-policy algorithms yet: ubsrl-learner's one line,
-  // exit 2, and no run folder; the same run trains with --local.
-  const CliRun r = t.Train("--algo ppo_lag --steps 600 --out '" + t.out() + "'");
-  RequireUsageError(r, {"algorithm.algo 'ppo_lag' is on-policy", "ubsrl train --local"},
-                    "ubsrl-learner: ");
-  CHECK_FALSE(std::filesystem::exists(t.out() + "/checkpoint.pb"));
   t.cli().Write("rollout.pbtxt",
-                "algorithm { algo: \"cpo\" rollout_steps: 300 update_iters: 1 }\n");
-  const CliRun local = t.Train("--local --config '" + t.cli().path("rollout.pbtxt") +
-                               "' --steps 600 --out '" + t.out() + "2'");
-  INFO(local.both());
-  CHECK(local.code == 0);
-  CHECK(std::filesystem::exists(t.out() + "2/checkpoint.pb"));
+                "algorithm { algo: \"ppo_lag\" rollout_steps: 300 update_iters: 1 "
+                "actor { hidden: 16 } critic { hidden: 16 } }\neval_every: 30000\n"
+                "eval_episodes: 1\n");
+  const std::string port = t.out() + "/.learner.port";
+  const CliRun r = t.Shell(
+      "\"$BIN\" train --config '" + t.cli().path("rollout.pbtxt") + "' --steps 60000 --actors 1 " +
+      "--out '" + t.out() + "' > '" + t.out() + ".log' 2>&1 & pid=$!; until [ -s '" + port +
+      "' ]; do sleep 0.02; done; for i in $(seq 40); do \"$BIN\" status --learner " +
+      "127.0.0.1:$(cat '" + port + "') --json 2>/dev/null && echo '@@'; sleep 0.05; done; " +
+      "wait $pid");
+  const std::string log = testing::ReadText(t.out() + ".log");
+  INFO(log);
+  REQUIRE(r.code == 0);
+  const auto checkpoint = ReadCheckpoint(RunDir(t.out()).checkpoint());
+  REQUIRE(checkpoint.ok());
+  CHECK(checkpoint->env_steps() >= 60000);
+  // Every version after 0 is one learned rollout, and a rollout is full before it is learned.
+  const int64_t rollouts = checkpoint->env_steps() / 300;
+  CHECK(Has(log, std::to_string(rollouts) + " rollout updates"));
+  CHECK(checkpoint->parameter_version() == static_cast<uint64_t>(rollouts));
+  // The actor acted with the versions as they came: the last rollout was filled with rows of
+  // version rollouts - 1, and the actor may have had the last one too.
+  const std::string actor = testing::ReadText(t.out() + "/actor-1.log");
+  const size_t at = actor.rfind("last policy version ");
+  REQUIRE(at != std::string::npos);
+  const int64_t last = std::stoll(actor.substr(at + 20));
+  CHECK(last >= rollouts - 1);
+  CHECK(last <= rollouts);
+  // Status while it trained: the rollout instead of the stores, and the received transitions
+  // accounted for.
+  int samples = 0;
+  size_t from = 0;
+  for (size_t end = r.out.find("@@", from); end != std::string::npos;
+       from = end + 2, end = r.out.find("@@", from)) {
+    const std::string json = r.out.substr(from, end - from);
+    if (!Has(json, "\"state\": \"training\"")) continue;
+    INFO(json);
+    ++samples;
+    CHECK(Has(json, "\"capacity\": \"300\""));
+    CHECK_FALSE(Has(json, "\"safeStore\""));
+    auto number = [&](const std::string& key) -> int64_t {
+      const size_t key_at = json.find("\"" + key + "\": \"");
+      return key_at == std::string::npos ? 0 : std::stoll(json.substr(key_at + key.size() + 5));
+    };
+    // Received but not yet stored or dropped: at most the batch a stream holds back, the
+    // queue's 2 and the one being ingested, of 32 rows each.
+    const int64_t pending = number("transitionsReceived") -
+                            (number("transitionsStored") + number("duplicateTransitions") +
+                             number("discardedTransitions") + number("staleTransitions"));
+    CHECK(pending >= 0);
+    CHECK(pending <= 4 * 32);
+  }
+  CHECK(samples >= 3);
+  const CliRun eval = t.cli()("eval --run '" + t.out() + "' --episodes 1");
+  INFO(eval.both());
+  CHECK(eval.code == 0);
 }
 
 TEST_CASE("train runs, refuses to overwrite, and resumes", "[trainer][cli]") {
