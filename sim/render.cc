@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_format.h"
 #include "common/io/atomic_file.h"
+#include "common/io/xml_escape.h"
 
 namespace ubsrl::sim {
 namespace {
@@ -127,21 +128,6 @@ void DrawPath(std::string& out, const Frame& f, const EpisodeTrace::RobotPath& p
   }
 }
 
-std::string Escape(const std::string& s) {
-  std::string r;
-  for (char c : s) {
-    if (c == '<')
-      r += "&lt;";
-    else if (c == '>')
-      r += "&gt;";
-    else if (c == '&')
-      r += "&amp;";
-    else
-      r += c;
-  }
-  return r;
-}
-
 }  // namespace
 
 void EpisodeTrace::Begin(const Scenario& scenario, uint64_t episode_seed) {
@@ -191,7 +177,7 @@ absl::Status WriteSvg(const std::string& path, const std::string& title,
       "viewBox=\"0 0 %.0f %.0f\" font-family=\"sans-serif\">\n"
       "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n"
       "<text x=\"%.0f\" y=\"26\" font-size=\"18\">%s</text>\n",
-      width, height, width, height, kGap, Escape(title));
+      width, height, width, height, kGap, io::XmlEscape(title));
   for (int e = 0; e < n; ++e) {
     const EpisodeTrace& t = episodes[e];
     const double ox = kGap + (e % cols) * (kPanel + kGap);

@@ -12,9 +12,11 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "common/io/atomic_file.h"
+#include "common/io/xml_escape.h"
 #include "common/status.h"
 #include "server/tool/commands.h"
 #include "server/tool/eval_curve.h"
+#include "server/tool/plot_axis.h"
 
 namespace ubsrl::tool {
 namespace {
@@ -206,89 +208,6 @@ absl::Status LoadGroup(const RunGroup& group, Figure* figure) {
   return absl::OkStatus();
 }
 
-// A linear axis from `lo` to `hi` (values) drawn from pixel `p_lo` to `p_hi`, with a tick
-// every `step` from `lo` on; lo and hi are multiples of step.
-struct Axis {
-  double lo = 0, hi = 1, step = 1;
-  double p_lo = 0, p_hi = 1;
-  double Map(double v) const { return p_lo + (v - lo) / (hi - lo) * (p_hi - p_lo); }
-  int ticks() const { return static_cast<int>(std::lround((hi - lo) / step)) + 1; }
-  double tick(int k) const {
-    const double v = lo + k * step;
-    return std::abs(v) < step * 1e-9 ? 0.0 : v;  // no "-0"
-  }
-};
-
-// The smallest of 1, 2, 2.5, 5 (x 10^k) at least span / target, less a share `slack`.
-double NiceStep(double span, int target, double slack) {
-  const double raw = span / target;
-  const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 2.5, 5.0}) {
-    if (raw <= m * magnitude * (1 + slack + 1e-9)) return m * magnitude;
-  }
-  return 10 * magnitude;
-}
-
-// An axis whose ends are the multiples of a nice step around [lo, hi] (about `target` steps);
-// hi may lie up to `slack` steps past the upper end.
-Axis NiceAxis(double lo, double hi, int target, double p_lo, double p_hi, double slack = 0) {
-  if (!(hi > lo)) {  // one value: a range around it
-    const double pad = lo != 0 ? std::abs(lo) * 0.1 : 1.0;
-    lo -= pad;
-    hi += pad;
-  }
-  Axis a{.step = NiceStep(hi - lo, target, slack), .p_lo = p_lo, .p_hi = p_hi};
-  a.lo = std::floor(lo / a.step + 1e-9) * a.step;
-  a.hi = std::ceil(hi / a.step - slack - 1e-9) * a.step;
-  if (a.hi <= a.lo) a.hi = a.lo + a.step;
-  return a;
-}
-
-// Decimals that print every multiple of `step` exactly.
-int Decimals(double step) {
-  int d = 0;
-  for (double scaled = step; d < 9 && std::abs(scaled - std::round(scaled)) > 1e-6 * scaled;
-       scaled *= 10) {
-    ++d;
-  }
-  return d;
-}
-
-std::string TickLabel(double v, const Axis& axis) {
-  return absl::StrFormat("%.*f", Decimals(axis.step), v);
-}
-
-// Env steps as "250", "20k", "1.5M".
-std::string StepLabel(double v, const Axis& axis) {
-  const double unit = axis.hi >= 1e6 ? 1e6 : axis.hi >= 1e4 ? 1e3 : 1;
-  const char* suffix = unit == 1e6 ? "M" : unit == 1e3 ? "k" : "";
-  if (v == 0) return "0";
-  return absl::StrFormat("%.*f%s", Decimals(axis.step / unit), v / unit, suffix);
-}
-
-std::string Escape(std::string_view text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 // Ranges [begin, end) of consecutive indices where `v` is finite.
 std::vector<std::pair<size_t, size_t>> FiniteRuns(const std::vector<double>& v) {
   std::vector<std::pair<size_t, size_t>> runs;
@@ -376,7 +295,7 @@ void OpenAxes(std::string& out, const char* id, const std::string& caption, cons
   absl::StrAppendFormat(&out,
                         "<text class=\"caption\" x=\"%.0f\" y=\"%.2f\" font-size=\"13\" "
                         "font-weight=\"bold\">%s</text>\n",
-                        kLeft, top - 8, Escape(caption));
+                        kLeft, top - 8, io::XmlEscape(caption));
   for (int k = 0; k < y.ticks(); ++k) {
     const double py = y.Map(y.tick(k));
     absl::StrAppendFormat(&out,
@@ -447,12 +366,12 @@ void LegendEntry(std::string& out, double y, const char* color, const char* dash
   absl::StrAppendFormat(&out,
                         "<text class=\"legend\" x=\"%.0f\" y=\"%.1f\" font-size=\"12\" "
                         "dominant-baseline=\"middle\">%s</text>\n",
-                        kLegendX + 28, y, Escape(text));
+                        kLegendX + 28, y, io::XmlEscape(text));
   if (!detail.empty()) {
     absl::StrAppendFormat(&out,
                           "<text class=\"legend-detail\" x=\"%.0f\" y=\"%.1f\" font-size=\"10.5\" "
                           "fill=\"#555555\" dominant-baseline=\"middle\">%s</text>\n",
-                          kLegendX + 28, y + 14, Escape(detail));
+                          kLegendX + 28, y + 14, io::XmlEscape(detail));
   }
 }
 
@@ -497,7 +416,7 @@ std::string Svg(const Figure& f, const std::string& title) {
       "viewBox=\"0 0 %.0f %.0f\" font-family=\"sans-serif\">\n"
       "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n"
       "<text class=\"title\" x=\"%.0f\" y=\"26\" font-size=\"17\">%s</text>\n",
-      kWidth, kHeight, kWidth, kHeight, kLeft, Escape(title));
+      kWidth, kHeight, kWidth, kHeight, kLeft, io::XmlEscape(title));
 
   OpenAxes(out, "return", "mean return per evaluation episode (sum over robots)", x, y_return);
   for (size_t i = 0; i < f.groups.size(); ++i)
@@ -523,7 +442,7 @@ std::string Svg(const Figure& f, const std::string& title) {
                           "<text class=\"cost-limit-label\" x=\"%.0f\" y=\"%.2f\" "
                           "font-size=\"11\" text-anchor=\"end\" fill=\"%s\">%s</text>\n",
                           kRight - 4, py - 4 < y_cost.p_hi + 12 ? py + 13 : py - 4,
-                          LimitColor(f, l), Escape(LimitLabel(f, l)));
+                          LimitColor(f, l), io::XmlEscape(LimitLabel(f, l)));
   }
   for (size_t i = 0; i < f.groups.size(); ++i) DrawLine(out, f.groups[i], i, kCost, x, y_cost);
   CloseAxes(out);

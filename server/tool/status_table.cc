@@ -32,14 +32,17 @@ std::string StatusTable(const v1::LearnerStatus& st) {
   absl::StrAppendFormat(&out, "learner  %s: %s %s on %s (%d robot(s)), %s, up %.0f s\n",
                         st.experiment_id(), st.state(), st.algo(), st.scenario(), st.robots(),
                         st.build_version(), st.uptime_seconds());
+  const std::string rounds =
+      st.has_rollout()
+          ? absl::StrFormat("%lld rollout updates", static_cast<long long>(st.safe_update_rounds()))
+          : absl::StrFormat("update rounds %lld safe + %lld unsafe",
+                            static_cast<long long>(st.safe_update_rounds()),
+                            static_cast<long long>(st.unsafe_update_rounds()));
   absl::StrAppendFormat(
-      &out,
-      "progress env step %lld / %lld (%.1f%%), %lld episodes, update rounds %lld safe + %lld "
-      "unsafe, parameter version %llu\n",
+      &out, "progress env step %lld / %lld (%.1f%%), %lld episodes, %s, parameter version %llu\n",
       static_cast<long long>(st.env_steps()), static_cast<long long>(st.env_steps_budget()),
       st.env_steps_budget() > 0 ? 100.0 * st.env_steps() / st.env_steps_budget() : 0.0,
-      static_cast<long long>(st.episodes()), static_cast<long long>(st.safe_update_rounds()),
-      static_cast<long long>(st.unsafe_update_rounds()),
+      static_cast<long long>(st.episodes()), rounds,
       static_cast<unsigned long long>(st.parameter_version()));
   if (!st.resumed_from().empty()) {
     absl::StrAppendFormat(&out, "resumed  from %s (%lld env steps lost)\n", st.resumed_from(),

@@ -14,6 +14,10 @@ add_dependencies(tool_damaged_checkpoint_test ubsrl)
 ubsrl_test(tool_plot_test SOURCES plot_test.cc DEPS ubsrl_test_cli)
 add_dependencies(tool_plot_test ubsrl)
 target_compile_definitions(tool_plot_test PRIVATE UBSRL_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# `ubsrl status`'s table from hand-made status messages (status_table.h).
+ubsrl_test(tool_status_table_test SOURCES status_table_test.cc DEPS ubsrl_tool ubsrl_test_cli)
+# The plot's axes (plot_axis.h).
+ubsrl_test(tool_plot_axis_test SOURCES plot_axis_test.cc DEPS ubsrl_tool)
 # `ubsrl compare`'s table arithmetic on hand-made inputs (compare_table.h).
 ubsrl_test(tool_compare_table_test SOURCES compare_table_test.cc DEPS ubsrl_tool ubsrl_test_cli)
 # `ubsrl compare` end to end through the built binary: tiny runs, rerun, interrupt, bad input.
