@@ -74,6 +74,10 @@ HeldoutFigures Figures(const HeldoutResult& r) {
   f.mean_return = s.mean_return();
   f.mean_cost = s.mean_cost();
   f.success_steps = r.mean_success_steps;
+  if (s.has_formation()) {
+    f.formation_distance = s.formation().distance_error();
+    f.formation_speed = s.formation().speed_error();
+  }
   if (r.has_recovery_tier) {
     f.recovery_mean = r.recovery.mean;
     f.recovery_p95 = r.recovery.p95;

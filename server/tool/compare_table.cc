@@ -12,8 +12,9 @@ namespace {
 
 // Decimals of each figure's cells.
 constexpr int kRateDecimals = 2;
-constexpr int kValueDecimals = 1;  // return, cost, recovery N, wall seconds
-constexpr int kStepDecimals = 0;   // env steps
+constexpr int kValueDecimals = 1;      // return, cost, recovery N, wall seconds
+constexpr int kStepDecimals = 0;       // env steps
+constexpr int kFormationDecimals = 3;  // metres, m/s
 
 // A CSV number: 6 significant digits, empty for NaN.
 std::string CsvNumber(double v) { return std::isnan(v) ? "" : absl::StrFormat("%.6g", v); }
@@ -41,6 +42,8 @@ constexpr CsvFigure kCsvFigures[] = {
     {"first_safe_env_steps", &AlgorithmSummary::first_safe_step},
     {"first_safe_wall_seconds", &AlgorithmSummary::first_safe_wall},
     {"train_wall_seconds", &AlgorithmSummary::train_wall},
+    {"formation_distance_error", &AlgorithmSummary::formation_distance},
+    {"formation_speed_error", &AlgorithmSummary::formation_speed},
 };
 
 // The scripted evaluation as a one-"seed" summary (no first-safe or wall-time figures).
@@ -57,8 +60,21 @@ AlgorithmSummary ScriptedSummary(const HeldoutFigures& h, double cost_limit) {
   s.ret = one(h.mean_return);
   s.cost = one(h.mean_cost);
   s.success_steps = one(h.success_steps);
+  s.formation_distance = one(h.formation_distance);
+  s.formation_speed = one(h.formation_speed);
   s.cost_satisfied = h.mean_cost <= cost_limit ? 1 : 0;
   return s;
+}
+
+// Whether the scenario's held-out evaluations carry formation errors (formation scenarios).
+bool HasFormation(const ScenarioRuns& sc) {
+  if (sc.scripted && !std::isnan(sc.scripted->formation_distance)) return true;
+  for (const AlgorithmRuns& a : sc.algorithms) {
+    for (const SeedRun& r : a.runs) {
+      if (r.heldout && !std::isnan(r.heldout->formation_distance)) return true;
+    }
+  }
+  return false;
 }
 
 double ScriptedReturn(const ScenarioRuns& s) {
@@ -154,7 +170,7 @@ std::string FormatStat(const Stat& stat, int decimals) {
 
 AlgorithmSummary SummarizeAlgorithm(const AlgorithmRuns& runs, double target_return) {
   std::vector<double> success, failure, risk, timeout, ret, cost, recovery_mean, recovery_p95,
-      success_steps, first_step, first_wall, train_wall;
+      success_steps, first_step, first_wall, train_wall, formation_distance, formation_speed;
   AlgorithmSummary s;
   for (const SeedRun& r : runs.runs) {
     if (!r.heldout) continue;
@@ -171,6 +187,8 @@ AlgorithmSummary SummarizeAlgorithm(const AlgorithmRuns& runs, double target_ret
       recovery_p95.push_back(h.recovery_p95);
     }
     success_steps.push_back(h.success_steps);
+    formation_distance.push_back(h.formation_distance);
+    formation_speed.push_back(h.formation_speed);
     if (h.mean_cost <= r.cost_limit) ++s.cost_satisfied;
     const std::optional<FirstSafeEval> first =
         FirstQualifyingEval(r.evals, r.episodes, r.cost_limit, target_return);
@@ -196,6 +214,8 @@ AlgorithmSummary SummarizeAlgorithm(const AlgorithmRuns& runs, double target_ret
   s.first_safe_step = Summarize(first_step);
   s.first_safe_wall = Summarize(first_wall);
   s.train_wall = Summarize(train_wall);
+  s.formation_distance = Summarize(formation_distance);
+  s.formation_speed = Summarize(formation_speed);
   return s;
 }
 
@@ -270,7 +290,10 @@ std::string ResultsMarkdown(std::span<const ScenarioRuns> scenarios, const Table
       "no danger spell ended). Time to success: mean steps of the successful episodes. First "
       "safe evaluation: the first training evaluation (eval.csv) with mean cost within the "
       "limit and mean return at least the scripted return, in env steps and in cumulative "
-      "training wall time (episodes.csv); never: no evaluation qualified.\n");
+      "training wall time (episodes.csv); never: no evaluation qualified. Formation scenarios "
+      "add the paper's Fig. 12 measures of the held-out episodes: the mean distance error "
+      "|d_ij − d*_ij| against the preset distances and the speed error, each robot's speed "
+      "against the robots' mean speed.\n");
   const std::vector<std::string> columns = {"algorithm",
                                             "seeds",
                                             "success rate",
@@ -288,34 +311,60 @@ std::string ResultsMarkdown(std::span<const ScenarioRuns> scenarios, const Table
                                             "training wall time (s)"};
   for (const ScenarioRuns& sc : scenarios) {
     const double target = ScriptedReturn(sc);
-    absl::StrAppend(&out, "\n## ", sc.scenario, "\n\n", MarkdownRow(columns));
-    absl::StrAppend(&out, "|", absl::StrJoin(std::vector<std::string>(columns.size(), "---"), "|"),
+    const bool formation = HasFormation(sc);
+    std::vector<std::string> named = columns;
+    if (formation) named.insert(named.end(), {"formation distance error (m)", "speed error (m/s)"});
+    absl::StrAppend(&out, "\n## ", sc.scenario, "\n\n", MarkdownRow(named));
+    absl::StrAppend(&out, "|", absl::StrJoin(std::vector<std::string>(named.size(), "---"), "|"),
                     "|\n");
     if (sc.scripted) {
       const HeldoutFigures& s = *sc.scripted;
-      out += MarkdownRow({"scripted", "", Fixed(s.success_rate, kRateDecimals),
-                          Fixed(s.risk_rate + s.timeout_rate, kRateDecimals),
-                          Fixed(s.risk_rate, kRateDecimals), Fixed(s.timeout_rate, kRateDecimals),
-                          Fixed(s.mean_return, kValueDecimals), Fixed(s.mean_cost, kValueDecimals),
-                          s.mean_cost <= sc.scripted_cost_limit ? "yes" : "no", "", "",
-                          Fixed(s.success_steps, kStepDecimals), "", "", ""});
+      std::vector<std::string> cells = {"scripted",
+                                        "",
+                                        Fixed(s.success_rate, kRateDecimals),
+                                        Fixed(s.risk_rate + s.timeout_rate, kRateDecimals),
+                                        Fixed(s.risk_rate, kRateDecimals),
+                                        Fixed(s.timeout_rate, kRateDecimals),
+                                        Fixed(s.mean_return, kValueDecimals),
+                                        Fixed(s.mean_cost, kValueDecimals),
+                                        s.mean_cost <= sc.scripted_cost_limit ? "yes" : "no",
+                                        "",
+                                        "",
+                                        Fixed(s.success_steps, kStepDecimals),
+                                        "",
+                                        "",
+                                        ""};
+      if (formation) {
+        cells.insert(cells.end(), {Fixed(s.formation_distance, kFormationDecimals),
+                                   Fixed(s.formation_speed, kFormationDecimals)});
+      }
+      out += MarkdownRow(cells);
     }
     for (const AlgorithmRuns& a : sc.algorithms) {
       const AlgorithmSummary s = SummarizeAlgorithm(a, target);
       const bool has_target = !std::isnan(target);
-      out += MarkdownRow(
-          {a.algo,
-           s.n_seeds == a.seeds_planned ? absl::StrCat(s.n_seeds)
-                                        : absl::StrFormat("%d of %d", s.n_seeds, a.seeds_planned),
-           FormatStat(s.success, kRateDecimals), FormatStat(s.failure, kRateDecimals),
-           FormatStat(s.risk, kRateDecimals), FormatStat(s.timeout, kRateDecimals),
-           FormatStat(s.ret, kValueDecimals), FormatStat(s.cost, kValueDecimals),
-           SatisfactionCell(s), RecoveryCell(s.recovery_mean, s, a.has_recovery_tier),
-           RecoveryCell(s.recovery_p95, s, a.has_recovery_tier),
-           FormatStat(s.success_steps, kStepDecimals),
-           FirstSafeCell(s.first_safe_step, s, kStepDecimals, has_target),
-           FirstSafeCell(s.first_safe_wall, s, kValueDecimals, has_target),
-           FormatStat(s.train_wall, kValueDecimals)});
+      std::vector<std::string> cells = {
+          a.algo,
+          s.n_seeds == a.seeds_planned ? absl::StrCat(s.n_seeds)
+                                       : absl::StrFormat("%d of %d", s.n_seeds, a.seeds_planned),
+          FormatStat(s.success, kRateDecimals),
+          FormatStat(s.failure, kRateDecimals),
+          FormatStat(s.risk, kRateDecimals),
+          FormatStat(s.timeout, kRateDecimals),
+          FormatStat(s.ret, kValueDecimals),
+          FormatStat(s.cost, kValueDecimals),
+          SatisfactionCell(s),
+          RecoveryCell(s.recovery_mean, s, a.has_recovery_tier),
+          RecoveryCell(s.recovery_p95, s, a.has_recovery_tier),
+          FormatStat(s.success_steps, kStepDecimals),
+          FirstSafeCell(s.first_safe_step, s, kStepDecimals, has_target),
+          FirstSafeCell(s.first_safe_wall, s, kValueDecimals, has_target),
+          FormatStat(s.train_wall, kValueDecimals)};
+      if (formation) {
+        cells.insert(cells.end(), {FormatStat(s.formation_distance, kFormationDecimals),
+                                   FormatStat(s.formation_speed, kFormationDecimals)});
+      }
+      out += MarkdownRow(cells);
     }
     absl::StrAppend(&out, "\nCost limit per episode (summed over robots): ", CostLimits(sc),
                     ". Scripted return (the first-safe target): ",

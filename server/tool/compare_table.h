@@ -23,6 +23,9 @@
 //                                 limit and mean return >= the scripted policy's held-out
 //                                 return; seeds with none count as "never"
 //   training wall time            the sum of episodes.csv's wall_seconds
+//   formation distance, speed     the held-out episodes' formation errors (the paper's Fig. 12;
+//   error                         sim::FormationError): formation scenarios only, their tables
+//                                 get the two columns
 #ifndef UBSRL_SERVER_TOOL_COMPARE_TABLE_H_
 #define UBSRL_SERVER_TOOL_COMPARE_TABLE_H_
 
@@ -44,6 +47,8 @@ struct HeldoutFigures {
   // NaN when there is none (no recovered danger spell; no successful episode).
   double recovery_mean = kNoValue, recovery_p95 = kNoValue;
   double success_steps = kNoValue;
+  // Formation scenarios (SimSummary.formation); NaN for the others.
+  double formation_distance = kNoValue, formation_speed = kNoValue;
 };
 
 struct EvalPoint {  // one eval.csv row
@@ -116,6 +121,7 @@ struct AlgorithmSummary {
   int n_seeds = 0;  // done seeds
   Stat success, failure, risk, timeout, ret, cost, recovery_mean, recovery_p95, success_steps;
   Stat first_safe_step, first_safe_wall, train_wall;
+  Stat formation_distance, formation_speed;
   int cost_satisfied = 0;  // done seeds with held-out mean cost <= their cost limit
   int never = 0;           // done seeds without a qualifying evaluation
 };

@@ -12,6 +12,7 @@
 namespace ubsrl::tool {
 namespace {
 
+using testing::Count;
 using testing::Has;
 using testing::Lines;
 
@@ -185,6 +186,36 @@ TEST_CASE("compare table: the Markdown table's cells", "[compare]") {
   CHECK(Row(md2, "scripted").empty());
 }
 
+TEST_CASE("compare table: formation scenarios get the formation error columns", "[compare]") {
+  ScenarioRuns sc = Circle();
+  sc.scenario = "formation_circle";
+  sc.scripted->formation_distance = 0.358;
+  sc.scripted->formation_speed = 0.067;
+  double distance = 0.2;
+  for (SeedRun& r : sc.algorithms[0].runs) {
+    r.heldout->formation_distance = distance;
+    r.heldout->formation_speed = distance / 4 + 0.01;
+    distance += 0.1;
+  }
+  const std::vector<ScenarioRuns> both = {Circle(), sc};
+  const std::string md = ResultsMarkdown(both, TableHeader{});
+  INFO(md);
+  // Only the formation scenario's table has the two columns.
+  CHECK(Count(md, "| formation distance error (m) | speed error (m/s) |") == 1);
+  const size_t at = md.find("\n## formation_circle\n");
+  REQUIRE(at != std::string::npos);
+  const std::string table = md.substr(at);
+  CHECK(Has(Row(table, "scripted"), "| 0.358 | 0.067 |"));
+  CHECK(Has(Row(table, "ubsrl"), "| 0.300 ± 0.100 (3) | 0.085 ± 0.025 (3) |"));
+  // td3's seed has no formation figures: blank cells; circle's table (first) has no such cells.
+  CHECK(Row(table, "td3").ends_with("| 1.0 (1) |  |  |"));
+  CHECK(Row(md, "td3").ends_with("| never (1) | 1.0 (1) |"));
+  const std::vector<std::string> lines = Lines(ResultsCsv(both));
+  REQUIRE(lines.size() == 7);
+  INFO(lines[5]);
+  CHECK(Has(lines[5], ",0.3,0.1,3,0.085,0.025,3,25,"));
+}
+
 TEST_CASE("compare table: the CSV rows", "[compare]") {
   const std::vector<ScenarioRuns> scenarios = {Circle()};
   const std::vector<std::string> lines = Lines(ResultsCsv(scenarios));
@@ -194,16 +225,20 @@ TEST_CASE("compare table: the CSV rows", "[compare]") {
             "success_rate_n,failure_rate_mean,",
             0) == 0);
   CHECK(Has(lines[0],
-            ",train_wall_seconds_n,cost_limit,cost_limit_satisfied,cost_limit_satisfied_seeds,"
+            ",train_wall_seconds_n,formation_distance_error_mean,formation_distance_error_std,"
+            "formation_distance_error_n,formation_speed_error_mean,formation_speed_error_std,"
+            "formation_speed_error_n,cost_limit,cost_limit_satisfied,cost_limit_satisfied_seeds,"
             "first_safe_never_seeds,target_return"));
-  CHECK(lines[1] == "circle,scripted,,,,1,,,0,,,0,,,0,,,43.2,,,0,,,,,,,,,500,,,,,,,,,,,,25,1,,,");
+  CHECK(lines[1] ==
+        "circle,scripted,,,,1,,,0,,,0,,,0,,,43.2,,,0,,,,,,,,,500,,,,,,,,,,,,,,,,,,25,1,,,");
   CHECK(lines[2] ==
         "circle,ubsrl,1000,3,3,0.8,0.2,3,0.2,0.2,3,0.133333,0.152753,3,0.0666667,0.057735,3,40,6,"
         "3,20,10,3,3,1.41421,2,6,2.82843,2,500,0,3,750,353.553,2,3,1.41421,2,4.66667,0.57735,3,"
-        "25,0.666667,2,1,43.2");
-  CHECK(lines[3] ==
-        "circle,td3,1000,3,1,0,,1,1,,1,1,,1,0,,1,66,,1,150,,1,,,0,,,0,,,0,,,0,,,0,1,,1,25,0,0,1,"
-        "43.2");
+        ",,0,,,0,25,0.666667,2,1,43.2");
+  CHECK(
+      lines[3] ==
+      "circle,td3,1000,3,1,0,,1,1,,1,1,,1,0,,1,66,,1,150,,1,,,0,,,0,,,0,,,0,,,0,1,,1,,,0,,,0,25,0,"
+      "0,1,43.2");
 }
 
 }  // namespace ubsrl::tool
