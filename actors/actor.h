@@ -11,10 +11,11 @@
 //    stream_epoch}, then the Experiment. Refused (exit 2) when its build_version or the
 //    shapes of the scenario made here from its config differ (handshake.h), or when the
 //    learner refuses the Hello. Stepping starts with the first policy_snapshot.
-//  - Start steps: contract with the learner: it publishes snapshot version 0 before its first
-//    update, and keeps version 0 until its env steps reach config.start_steps. The actor acts
-//    uniform random (tiers from triggers, as the local trainer) while its policy's version
-//    is 0, and with the policy (exploration on) from the first version above 0.
+//  - Start steps: contract with the learner: its snapshots carry uniform_random until its env
+//    steps reach config.start_steps (off-policy algorithms; on-policy ones have no warm-up).
+//    The actor acts uniform random (tiers from triggers, as the local trainer) while the
+//    newest snapshot says so, and with the policy (exploration on) from the first that does
+//    not.
 //  - Noise: the snapshot's exploration_noise times --noise-scale (Ape-X's per-actor noise).
 //  - Batching: a batch is sealed at max_rows rows (--batch-transitions, at most the
 //    Experiment's max_batch_transitions) or when its first row is --batch-age-ms old, and

@@ -105,8 +105,13 @@ absl::Status Learner::Ingest(const IngestItem& item) {
   }
   // On-policy: only the current version's rows join the rollout; a full rollout is learned
   // from at once and published as the next version, so the rest of a batch that filled it is
-  // stale too.
+  // stale too. The episodes that ended in a current batch count towards its rollout's
+  // figures (PPO-Lag's J_C, CPO's episode length) and are fed before its rows, as the local
+  // trainer feeds an episode's end before the update its last row may trigger; a stale
+  // batch's episodes are logged but not learned from.
   const bool on_policy = loop_->rollout() != nullptr;
+  const bool current = !on_policy || b.policy_version() == version_;
+  if (on_policy) UBSRL_RETURN_IF_ERROR(EndEpisodes(b, /*learn=*/current));
   int stored = 0;
   for (int r = 0; r < b.count(); ++r) {
     if (on_policy && b.policy_version() != version_) {
@@ -124,6 +129,11 @@ absl::Status Learner::Ingest(const IngestItem& item) {
     }
   }
   counters_.Stored(stored);
+  if (!on_policy) UBSRL_RETURN_IF_ERROR(EndEpisodes(b, /*learn=*/true));
+  return absl::OkStatus();
+}
+
+absl::Status Learner::EndEpisodes(const v1::TransitionBatch& b, bool learn) {
   for (const v1::EpisodeEnd& e : b.episodes()) {
     for (int i = 0; i < e.robot_costs_size(); ++i) robot_costs_[i] = e.robot_costs(i);
     UBSRL_RETURN_IF_ERROR(loop_->EndEpisode(
@@ -132,7 +142,8 @@ absl::Status Learner::Ingest(const IngestItem& item) {
          .steps = e.steps(),
          .outcome = trainer::OutcomeNamed(e.outcome()).value_or(sim::Outcome::kTimeout),
          .robot_costs = robot_costs_,
-         .wall_seconds = e.wall_seconds()}));
+         .wall_seconds = e.wall_seconds(),
+         .learn = learn}));
   }
   return absl::OkStatus();
 }

@@ -11,6 +11,9 @@
 //   - runs one update round when one is due (rate_limiter.h: the local trainer's ratio);
 //   - every `snapshot_every_rounds` rounds publishes a parameter snapshot (serialized once,
 //     pushed down every stream);
+//   - on-policy algorithms (ppo_lag, cpo) instead take every batch, keep the rows acted with
+//     the current version in the rollout (the others are counted stale), and learn from a
+//     full rollout at once, publishing it as the next version (no rate limiter);
 //   - evaluates and checkpoints on the local trainer's schedule (AfterSteps);
 //   - when there is nothing to do, sleeps on the queue (no spinning).
 // It stops at the step budget, or when StopRequested() (SIGINT/SIGTERM): then it tells the
@@ -80,6 +83,8 @@ class Learner final : public LearnerCore {
           std::shared_ptr<std::atomic<uint64_t>> version);
 
   absl::Status Ingest(const IngestItem& item);
+  // The batch's episode ends into episodes.csv and, with `learn`, the algorithm.
+  absl::Status EndEpisodes(const v1::TransitionBatch& batch, bool learn);
   void Publish();
   void RefreshBoard(const char* state);
 

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "absl/strings/str_format.h"
+#include "common/algo/config_validation.h"
 #include "common/cli/cli_app.h"
 #include "common/log/log.h"
 #include "common/net/security.h"
@@ -161,7 +162,7 @@ int Serve(Flags f) {
     return cli::kExitFailure;
   }
   const std::string updates =
-      result->rollout_updates > 0
+      algo::AlgorithmIsOnPolicy(c.algorithm().algo())
           ? absl::StrFormat("%d rollout updates", result->rollout_updates)
           : absl::StrFormat("%d + %d updates", result->safe_updates, result->unsafe_updates);
   Log(absl::StrFormat("%s at env step %d: %d episodes, %s in %.1f s; checkpoint in %s",

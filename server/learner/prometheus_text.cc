@@ -88,6 +88,14 @@ std::string PrometheusText(const v1::LearnerStatus& s) {
       .Sample(static_cast<double>(s.unsafe_update_rounds()), {{"tier", "recovery"}});
   Family(&out, "ubsrl_parameter_version", "gauge", "The newest parameter snapshot's version.")
       .Sample(static_cast<double>(s.parameter_version()));
+  if (s.has_rollout()) {
+    Family(&out, "ubsrl_rollout_size_transitions", "gauge",
+           "Transitions in the rollout being collected (on-policy algorithms).")
+        .Sample(static_cast<double>(s.rollout().size()));
+    Family(&out, "ubsrl_rollout_capacity_transitions", "gauge",
+           "Transitions per rollout (algorithm.rollout_steps).")
+        .Sample(static_cast<double>(s.rollout().capacity()));
+  }
 
   std::vector<std::pair<std::string, const v1::StoreStatus*>> stores;
   if (s.has_safe_store()) stores.push_back({"safe", &s.safe_store()});

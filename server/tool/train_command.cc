@@ -49,13 +49,13 @@ struct TrainOptions {
   std::optional<int64_t> tolerance_rounds;  // default kToleranceRounds
 };
 
-// The actor-lead window's defaults. The actors' transitions the learner has not yet stored
-// are at most, per actor, (max_unacked_batches + 1) * batch_transitions (sent and unacked,
-// plus the open batch), plus the learner's queue_batches * batch_transitions, plus
-// tolerance_rounds * update_every that the rate limiter lets in ahead of the update rounds:
-// about 7 * 32 + 16 * 2 = 256 env steps on the circle config with one actor, where the
-// standalone defaults allow (64 + 1 + 16) * 256 + 256 * 2 = 21,248 (docs/distributed.md, the
-// actor's lead).
+// The actor-lead window's defaults. The transitions an actor stepped that the learner has not
+// yet stored are at most (max_unacked_batches + 1) * batch_transitions (sent and unacked, plus
+// the open batch), plus the learner's queue_batches * batch_transitions and the batch a
+// stream holds back while the queue is full, plus tolerance_rounds * update_every that the
+// rate limiter lets in ahead of the update rounds: (5 + 2 + 1) * 32 + 16 * 2 = 288 env steps
+// on the circle config with one actor, where the standalone defaults allow
+// (64 + 1 + 16 + 1) * 256 + 256 * 2 = 21,504 (docs/distributed.md, the actor's lead).
 constexpr int kBatchTransitions = 32;
 constexpr int kQueueBatches = 2;
 constexpr int64_t kToleranceRounds = 16;
@@ -268,6 +268,19 @@ int RunDistributed(const TrainOptions& o) {
 }
 
 int RunTrain(const TrainOptions& o) {
+  // Checked up front, which the actors would otherwise each refuse after the learner started.
+  if (!o.local && o.max_unacked_batches) {
+    const int batch = o.batch_transitions.value_or(kBatchTransitions);
+    const int envs = o.envs.value_or(1);
+    const int per_step = (envs + batch - 1) / batch;
+    if (*o.max_unacked_batches < per_step) {
+      PrintError(absl::StrFormat(
+          "--max-unacked-batches %d cannot hold one step of %d envs in batches of %d rows; "
+          "give at least %d",
+          *o.max_unacked_batches, envs, batch, per_step));
+      return kExitUsage;
+    }
+  }
   if (!o.local) return RunDistributed(o);
   const std::pair<bool, const char*> distributed_only[] = {
       {o.actors.has_value(), "--actors"},

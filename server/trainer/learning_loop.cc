@@ -208,7 +208,7 @@ absl::Status LearningLoop::Insert(std::span<const float> row, std::optional<floa
 
 absl::Status LearningLoop::EndEpisode(const EpisodeRecord& e) {
   ++episodes_;
-  algorithm_->OnEpisodeEnd(e.robot_costs);
+  if (e.learn) algorithm_->OnEpisodeEnd(e.robot_costs);
   episodes_log_->Int(env_steps_)
       .Int(episodes_)
       .Num(e.episode_return)

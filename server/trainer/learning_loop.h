@@ -82,6 +82,9 @@ struct EpisodeRecord {
   sim::Outcome outcome = sim::Outcome::kTimeout;
   std::span<const double> robot_costs;  // one per robot
   double wall_seconds = 0.0;
+  // False: logged and counted, but not passed to the algorithm (Algorithm::OnEpisodeEnd): an
+  // on-policy learner's episode acted with an older policy than its rollout's.
+  bool learn = true;
 };
 
 struct TrainResult {

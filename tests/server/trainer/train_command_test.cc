@@ -32,6 +32,13 @@ const char* kTinyConfig = R"pb(
   }
 )pb";
 
+// A shell snippet: waits (at most 30 s) until the learner of the backgrounded $pid wrote its
+// port to `port`, or $pid ended.
+std::string WaitForPort(const std::string& port) {
+  return "for i in $(seq 1500); do [ -s '" + port +
+         "' ] && break; kill -0 $pid 2>/dev/null || break; sleep 0.02; done; ";
+}
+
 using testing::CliRun;
 using testing::Has;
 using testing::RequireUsageError;
@@ -79,6 +86,9 @@ TEST_CASE("train rejects bad input with exit code 2 and one line naming the caus
       {"--actors 0" + out, {"--actors", "0"}},
       {"--queue-batches 1" + out, {"--queue-batches", "1"}},
       {"--batch-transitions 0" + out, {"--batch-transitions", "0"}},
+      {"--envs 100 --max-unacked-batches 3" + out,
+       {"--max-unacked-batches 3 cannot hold one step of 100 envs in batches of 32 rows",
+        "at least 4"}},
       {"--local --scenario circle", {"train", "--out is required"}},
       {"--local extra" + out, {"train", "not expected", "extra"}},
       {"--local --algo ppo" + out, {"--algo", "ppo"}},
@@ -147,10 +157,9 @@ TEST_CASE("train trains an on-policy algorithm through the learner, one version 
   const std::string port = t.out() + "/.learner.port";
   const CliRun r = t.Shell(
       "\"$BIN\" train --config '" + t.cli().path("rollout.pbtxt") + "' --steps 60000 --actors 1 " +
-      "--out '" + t.out() + "' > '" + t.out() + ".log' 2>&1 & pid=$!; until [ -s '" + port +
-      "' ]; do sleep 0.02; done; for i in $(seq 40); do \"$BIN\" status --learner " +
-      "127.0.0.1:$(cat '" + port + "') --json 2>/dev/null && echo '@@'; sleep 0.05; done; " +
-      "wait $pid");
+      "--out '" + t.out() + "' > '" + t.out() + ".log' 2>&1 & pid=$!; " + WaitForPort(port) +
+      "for i in $(seq 40); do \"$BIN\" status --learner " + "127.0.0.1:$(cat '" + port +
+      "') --json 2>/dev/null && echo '@@'; sleep 0.05; done; " + "wait $pid");
   const std::string log = testing::ReadText(t.out() + ".log");
   INFO(log);
   REQUIRE(r.code == 0);
@@ -305,23 +314,25 @@ TEST_CASE("train without --local runs a learner and actor processes on loopback"
 }
 
 // `ubsrl train` keeps its actors close behind the learner (train_command.cc): an actor's
-// transitions not yet stored are at most (4 unacked + 1 open) batches of 32 plus the queue's
-// 2 batches, and the rate limiter lets 16 rounds of 2 env steps in ahead, about 256 env steps
-// or 128 update rounds: with a snapshot every 20 rounds, a version lag of at most 7 (8 with
-// the snapshot in flight). The actor-lead window of the standalone binaries' defaults (with
-// --batch-transitions 256 --max-unacked-batches 64 --queue-batches 16 --tolerance-rounds
-// 256) showed lags of 17-179 on this config.
+// transitions not yet stored are at most (4 unacked + 1 open) batches of 32, one its stream
+// holds back and the queue's 2, and the rate limiter lets 16 rounds of 2 env steps in ahead:
+// about 290 env steps or 145 update rounds, with a snapshot every 20 rounds a lag of at most 8
+// versions, 9 with the snapshot in flight, 10 with the warm-up's extra version. The
+// standalone binaries' window (--batch-transitions 256 --max-unacked-batches 64
+// --queue-batches 16 --tolerance-rounds 256) showed lags of 87-240 on this config.
 TEST_CASE("train's actors act within a few parameter versions of the learner",
           "[trainer][cli][distributed]") {
   TrainCli t;
   const std::string port = t.out() + "/.learner.port";
+  // Status until 10 samples show the actor (at most ~60 s), then Ctrl-C.
   const CliRun r = t.Shell(
-      "\"$BIN\" train --config '" + t.config() + "' --steps 200000 --actors 1 --out '" + t.out() +
-      "' >/dev/null 2>&1 & pid=$!; until [ -s '" + port + "' ]; do sleep 0.02; done; " +
-      "for i in $(seq 12); do \"$BIN\" status --learner 127.0.0.1:$(cat '" + port +
-      "') --json 2>/dev/null; sleep 0.1; done; wait $pid");
+      "\"$BIN\" train --config '" + t.config() + "' --steps 100000000 --actors 1 --out '" +
+      t.out() + "' >/dev/null 2>&1 & pid=$!; " + WaitForPort(port) +
+      "n=0; for i in $(seq 600); do s=$(\"$BIN\" status --learner 127.0.0.1:$(cat '" + port +
+      "') --json 2>/dev/null); case \"$s\" in *versionLag*) echo \"$s\"; n=$((n+1));; esac; "
+      "[ $n -ge 10 ] && break; sleep 0.05; done; kill -INT $pid; wait $pid");
   INFO(r.both());
-  REQUIRE(r.code == 0);
+  REQUIRE(r.code == 3);  // stopped
   int samples = 0;
   int64_t worst = 0;
   for (size_t at = r.out.find("\"versionLag\": \""); at != std::string::npos;
@@ -331,8 +342,8 @@ TEST_CASE("train's actors act within a few parameter versions of the learner",
     worst = std::max(worst, lag);
     ++samples;
   }
-  CHECK(samples >= 5);
-  CHECK(worst <= 8);
+  CHECK(samples == 10);
+  CHECK(worst <= 10);
 }
 
 TEST_CASE("Ctrl-C stops a distributed train with a checkpoint and exit code 3",
