@@ -9,7 +9,9 @@
 #
 # A repeat of one mode: UBSRL_BENCH_MODES=distributed UBSRL_BENCH_TAG=-run2 (rows and run folders
 # named distributed-run2; the distributed path is not reproducible from the seed, since acting
-# and updating interleave by timing).
+# and updating interleave by timing). The distributed-window rows were written with
+# UBSRL_BENCH_MODES=distributed UBSRL_BENCH_TAG=-window after `ubsrl train` got its small
+# actor-lead window.
 #
 # Resumable: a finished run is skipped; a run stopped part way (Ctrl-C, the end of a session)
 # continues with --resume, and its wall time adds up over the pieces. Each finished run
@@ -51,6 +53,13 @@ write_table() {
     echo "with \`ubsrl train --local\` and with \`ubsrl train --actors 1\`; the final"
     echo "deterministic evaluation (10 episodes) of each run. Load is the mean 1-minute load"
     echo "average while the run went (2.0 or more on 2 cores means another job shared them)."
+    echo
+    echo "Modes: \`local\` is \`ubsrl train --local\` (reproducible from the seed); \`distributed\`"
+    echo "and its repeat \`distributed-run2\` ran before 2026-12-22 with the standalone binaries'"
+    echo "actor-lead window (up to ~20,000 env steps ahead of the learner); \`distributed-window\`"
+    echo "with the small window \`ubsrl train\` passes since then (about 290 env steps,"
+    echo "[distributed.md](../distributed.md#the-learner-and-the-actors)). A distributed run is not"
+    echo "reproducible from its seed: acting and updating interleave by timing."
     echo
     echo "| mode | seed | final return | final cost | success | wall time | mean load | CPU |"
     echo "|---|---:|---:|---:|---:|---:|---:|---|"

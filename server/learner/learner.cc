@@ -270,6 +270,7 @@ void Learner::RefreshBoard(const char* state) {
     b.set_safe_update_rounds(loop_->update_rounds());
     b.mutable_rollout()->set_size(rollout->size());
     b.mutable_rollout()->set_capacity(rollout->capacity());
+    b.mutable_rollout()->set_version(version_);
   } else {
     b.set_safe_update_rounds(loop_->safe_store().updates());
   }

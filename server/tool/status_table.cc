@@ -54,7 +54,7 @@ std::string StatusTable(const v1::LearnerStatus& st) {
                           "dropped)\n",
                           static_cast<long long>(st.rollout().size()),
                           static_cast<long long>(st.rollout().capacity()),
-                          static_cast<unsigned long long>(st.parameter_version()),
+                          static_cast<unsigned long long>(st.rollout().version()),
                           static_cast<long long>(st.ingest().stale_transitions()));
   } else {
     out += Store("U_S", st.safe_store());

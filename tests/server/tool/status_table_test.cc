@@ -62,11 +62,12 @@ TEST_CASE("the status table shows an on-policy run's rollout instead of stores",
   s.set_safe_update_rounds(7);
   s.mutable_rollout()->set_size(1920);
   s.mutable_rollout()->set_capacity(20000);
+  s.mutable_rollout()->set_version(41);  // the board's, a moment older than the live 42
   s.mutable_ingest()->set_stale_transitions(64);
   const std::string t = StatusTable(s);
   INFO(t);
   CHECK(Has(t, "300 episodes, 7 rollout updates, parameter version 42\n"));
-  CHECK(Has(t, "rollout  1920 / 20000 transitions of parameter version 42 (64 stale dropped)\n"));
+  CHECK(Has(t, "rollout  1920 / 20000 transitions of parameter version 41 (64 stale dropped)\n"));
   CHECK_FALSE(Has(t, "U_S"));
   CHECK_FALSE(Has(t, "limiter"));
   CHECK(Has(t, "ingest   10 batches, 320 transitions received, 300 stored"));
