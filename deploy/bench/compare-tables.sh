@@ -17,7 +17,12 @@
 # seed 1001. Resumable: rerun the same command to continue (finished runs are not redone, an
 # interrupted one resumes); Ctrl-C stops after a checkpoint. Runs go to runs/compare/TABLE; the
 # small result files (results.md, results.csv, curves-*.svg) are copied to
-# docs/results/TABLE/ after every invocation, finished or not.
+# docs/results/TABLE/ after every invocation, finished or not, and so are the finished runs'
+# own small files (config.pbtxt, eval.csv, episodes.csv, heldout.json, and the scripted
+# evaluations) as docs/results/TABLE/runs.tar.xz: on a machine without runs/compare/TABLE (a
+# new clone) they are unpacked first, and `ubsrl compare` counts those runs as done (archived,
+# without their checkpoints), so a comparison carries on across machines. Runs that were
+# still training when the machine went are lost and start again.
 set -uo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 ubsrl="$here/build/bin/ubsrl"
@@ -33,6 +38,11 @@ esac
 out="${UBSRL_BENCH_RUNS:-$here/runs/compare}/$table"
 results="${UBSRL_BENCH_RESULTS:-$here/docs/results}/$table"
 mkdir -p "$out" "$results"
+archive="$results/runs.tar.xz"
+if [ ! -d "$out/runs" ] && [ -f "$archive" ]; then
+  echo "compare-tables: restoring the finished runs of $archive into $out" >&2
+  tar -xJf "$archive" -C "$out" || exit 1
+fi
 "$ubsrl" compare --scenarios "$scenarios" --algos "$algos" --seeds 3 \
   --budget ppo_lag=10000000 --budget cpo=10000000 \
   --config-dir "$here/deploy/configs" --out "$out" --eval-episodes 50 --eval-seed 1001
@@ -40,5 +50,22 @@ code=$?
 for f in "$out"/results.md "$out"/results.csv "$out"/curves-*.svg; do
   [ -f "$f" ] && cp "$f" "$results/"
 done
+# The finished runs (those with a held-out evaluation): their small files, no checkpoints.
+(
+  cd "$out" || exit 1
+  files=()
+  for h in runs/*/*/*/heldout.json; do
+    [ -f "$h" ] || continue
+    d=$(dirname "$h")
+    for f in config.pbtxt eval.csv episodes.csv heldout.json; do
+      [ -f "$d/$f" ] && files+=("$d/$f")
+    done
+  done
+  for f in scripted/*.json; do [ -f "$f" ] && files+=("$f"); done
+  if [ ${#files[@]} -gt 0 ]; then
+    tar -cJf "$archive.tmp" --sort=name --owner=0 --group=0 --mtime=@0 "${files[@]}" &&
+      mv "$archive.tmp" "$archive"
+  fi
+)
 echo "compare-tables: $table exited $code; tables in $results" >&2
 exit $code

@@ -220,6 +220,13 @@ absl::Status Comparison::EnsureHeldout(const PlannedRun& run) {
     std::printf("  held-out evaluation present (%s)\n", path.c_str());
     return absl::OkStatus();
   }
+  if (run.archived) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "'%s' is archived without its checkpoint and its heldout.json is not of %d episodes "
+        "from seed %d; keep the archive's --eval-episodes and --eval-seed, or move the run "
+        "folder away to redo the run",
+        run.dir, o_.eval_episodes, o_.eval_seed));
+  }
   auto r = EvaluateRunHeldout(run.dir, o_.eval_episodes, o_.eval_seed);
   if (!r.ok()) {  // the run was just trained or checked: a failure, not bad input
     return absl::InternalError(absl::StrCat(run.dir, ": ", r.status().message()));

@@ -19,6 +19,7 @@
 #include "google/protobuf/descriptor.h"
 #include "google/protobuf/message.h"
 #include "server/tool/config_flags.h"
+#include "server/tool/heldout_eval.h"
 #include "server/trainer/checkpoint_policy.h"
 #include "server/trainer/memory_budget.h"
 #include "server/trainer/run_config.h"
@@ -169,12 +170,61 @@ void TakeFilledIn(const google::protobuf::Message& filled, google::protobuf::Mes
   }
 }
 
+// A run archived without its checkpoint (config.pbtxt, eval.csv, episodes.csv and
+// heldout.json kept, as deploy/bench/compare-tables.sh keeps them in docs/results/): done when
+// its config is the requested one and heldout.json evaluates the checkpoint at the budget;
+// refused when either differs (it cannot be resumed or evaluated again); nullopt when the
+// folder is not such an archive.
+absl::StatusOr<std::optional<int64_t>> ArchivedSteps(const PlannedRun& run) {
+  const trainer::RunDir dir(run.dir);
+  const std::string heldout_path = run.dir + "/heldout.json";
+  std::error_code error;
+  if (!std::filesystem::exists(heldout_path, error) ||
+      !std::filesystem::exists(dir.config(), error)) {
+    return std::nullopt;
+  }
+  const std::string redo = "; move the run folder away to redo the run";
+  absl::StatusOr<std::string> text = io::ReadFile(heldout_path);
+  if (!text.ok()) return absl::InvalidArgumentError(absl::StrCat(text.status().message(), redo));
+  absl::StatusOr<HeldoutResult> heldout = ParseHeldoutJson(*text);
+  if (!heldout.ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(heldout_path, ": ", heldout.status().message(), redo));
+  }
+  absl::StatusOr<proto::TrainConfig> config = algo::LoadTrainConfig(dir.config());
+  if (!config.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat(config.status().message(), redo));
+  }
+  const proto::TrainConfig archived = trainer::ResolveConfig(*config, run.resolved.robots());
+  proto::TrainConfig requested = run.resolved;
+  TakeFilledIn(archived, &requested);
+  if (absl::Status s = trainer::CheckResumable(archived, requested); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "'", run.dir, "' holds an archived run (no checkpoint) of another config: ", s.message(),
+        redo));
+  }
+  if (heldout->checkpoint_env_steps != run.budget) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "'%s' holds a run archived at env step %d without its checkpoint, which cannot go on to "
+        "a budget of %d%s",
+        run.dir, heldout->checkpoint_env_steps, run.budget, redo));
+  }
+  return heldout->checkpoint_env_steps;
+}
+
 // Where `run`'s folder stands (state, checkpoint step), or why it cannot be continued.
 absl::Status Inspect(PlannedRun* run) {
   const trainer::RunDir dir(run->dir);
   absl::StatusOr<proto::Checkpoint> checkpoint = trainer::ReadCheckpoint(dir.checkpoint());
   std::error_code error;
   if (absl::IsNotFound(checkpoint.status())) {
+    UBSRL_ASSIGN_OR_RETURN(const std::optional<int64_t> archived, ArchivedSteps(*run));
+    if (archived) {
+      run->state = RunState::kDone;
+      run->archived = true;
+      run->checkpoint_steps = *archived;
+      return absl::OkStatus();
+    }
     run->state = RunState::kNew;
     run->clear_dir =
         std::filesystem::exists(run->dir, error) && !std::filesystem::is_empty(run->dir, error);
@@ -257,7 +307,8 @@ std::string DescribeState(const PlannedRun& run) {
     case RunState::kResume:
       return absl::StrFormat("resume at %d of %d", run.checkpoint_steps, run.budget);
     case RunState::kDone:
-      return absl::StrFormat("done at %d of %d", run.checkpoint_steps, run.budget);
+      return absl::StrFormat("done at %d of %d%s", run.checkpoint_steps, run.budget,
+                             run.archived ? " (archived, without its checkpoint)" : "");
   }
   return "";
 }

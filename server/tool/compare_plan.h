@@ -14,8 +14,13 @@
 //   resume  when its checkpoint is below the budget (`ubsrl train --resume` semantics, also
 //           after the budget was raised);
 //   done    when its checkpoint is at the budget (eval.csv's last row then is too, unless the
-//           process died between the two writes: `final_eval_missing`).
-// A checkpoint past the budget, a damaged one, or one of another config is refused.
+//           process died between the two writes: `final_eval_missing`), or, `archived`,
+//           when the folder has no checkpoint but keeps a finished run's small files
+//           (config.pbtxt, eval.csv, episodes.csv, heldout.json: what
+//           deploy/bench/compare-tables.sh commits, so that a comparison goes on on another
+//           machine) and heldout.json evaluates the checkpoint at the budget.
+// A checkpoint past the budget, a damaged one, or one of another config is refused; so is an
+// archived run of another config or budget (it cannot be resumed).
 #ifndef UBSRL_SERVER_TOOL_COMPARE_PLAN_H_
 #define UBSRL_SERVER_TOOL_COMPARE_PLAN_H_
 
@@ -56,6 +61,7 @@ struct PlannedRun {
   int64_t checkpoint_steps = 0;  // the checkpoint's env step (0 for a new run)
   bool clear_dir = false;        // new, in a folder that holds files
   bool final_eval_missing = false;
+  bool archived = false;  // done, its folder kept without checkpoint.pb (see above)
 };
 
 struct ComparePlan {

@@ -199,6 +199,47 @@ TEST_CASE("compare: a tiny comparison to the end, a rerun that does nothing, a r
   RequireUsageError(cli(args + " --steps 900"), {"td3/s2/checkpoint.pb' is damaged"});
 }
 
+// What deploy/bench/compare-tables.sh commits of a finished run (no checkpoint) lets the
+// comparison go on elsewhere: the run counts as done, its tables come out the same.
+TEST_CASE("compare: a run archived without its checkpoint counts as done", "[compare]") {
+  Cli cli;
+  const std::string configs = WriteConfigs(cli);
+  const std::string args = "compare --scenarios circle --algos td3 --seeds 1 --config-dir " +
+                           configs + " --eval-episodes 2 --out ";
+  const CliRun first = cli(args + cli.path("out"));
+  INFO(first.both());
+  REQUIRE(first.code == 0);
+  // The archive: the run's small files and the scripted evaluation, in a fresh folder.
+  const std::string from = cli.path("out"), to = cli.path("elsewhere");
+  std::filesystem::create_directories(to + "/runs/circle/td3/s1");
+  std::filesystem::create_directories(to + "/scripted");
+  for (const char* f : {"config.pbtxt", "eval.csv", "episodes.csv", "heldout.json"}) {
+    std::filesystem::copy_file(from + "/runs/circle/td3/s1/" + f, to + "/runs/circle/td3/s1/" + f);
+  }
+  std::filesystem::copy_file(from + "/scripted/circle.json", to + "/scripted/circle.json");
+  const CliRun plan = cli(args + to + " --dry-run");
+  INFO(plan.both());
+  CHECK(Has(plan.out,
+            "[1/1] circle td3 seed 1: done at 600 of 600 (archived, without its "
+            "checkpoint)"));
+  const CliRun again = cli(args + to);
+  INFO(again.both());
+  REQUIRE(again.code == 0);
+  CHECK(Has(again.out, "held-out evaluation present"));
+  CHECK_FALSE(Has(again.out, "trained at"));
+  CHECK_FALSE(std::filesystem::exists(to + "/runs/circle/td3/s1/checkpoint.pb"));
+  CHECK(ReadText(to + "/results.csv") == ReadText(from + "/results.csv"));
+  CHECK(Has(ReadText(to + "/curves-circle.svg"), "<svg"));
+  // It cannot be resumed to a larger budget or evaluated on other episodes: refused.
+  RequireUsageError(cli(args + to + " --steps 900"),
+                    {"archived at env step 600 without its checkpoint", "budget of 900"});
+  const CliRun other = cli("compare --scenarios circle --algos td3 --seeds 1 --config-dir " +
+                           configs + " --eval-episodes 3 --out " + to);
+  CHECK(other.code == 2);
+  CHECK(Has(other.err, "is archived without its checkpoint"));
+  CHECK(Has(ReadText(to + "/runs/circle/td3/s1/heldout.json"), "\"episodes\": 2"));
+}
+
 TEST_CASE("compare: SIGINT checkpoints the current run and exits 3, a rerun finishes",
           "[compare]") {
   Cli cli;
