@@ -18,7 +18,8 @@
 # appends one row to docs/results/same-learning.csv: the final evaluation (return, cost,
 # success, risk), the run's wall time, the mean 1-minute load average while it ran (another
 # job on the machine shows there) and the CPU. Runs go to runs/same-learning/MODE-sSEED.
-# docs/results/same-learning.md is rewritten from the CSV after each run.
+# docs/results/same-learning.md is rewritten from the CSV after each run, and the run's eval.csv
+# is copied to docs/results/same-learning/MODE-sSEED.eval.csv.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 ubsrl="$here/build/bin/ubsrl"
@@ -58,8 +59,10 @@ write_table() {
     echo "and its repeat \`distributed-run2\` ran before 2026-12-22 with the standalone binaries'"
     echo "actor-lead window (up to ~20,000 env steps ahead of the learner); \`distributed-window\`"
     echo "with the small window \`ubsrl train\` passes since then (about 290 env steps,"
-    echo "[distributed.md](../distributed.md#the-learner-and-the-actors)). A distributed run is not"
-    echo "reproducible from its seed: acting and updating interleave by timing."
+    echo "[distributed.md](../distributed.md#the-learner-and-the-actors)); \`distributed-snap1\` that"
+    echo "window and a parameter snapshot after every update round (\`--snapshot-every 1\`, not 20)."
+    echo "A distributed run is not reproducible from its seed: acting and updating interleave by"
+    echo "timing."
     echo
     echo "| mode | seed | final return | final cost | success | wall time | mean load | CPU |"
     echo "|---|---:|---:|---:|---:|---:|---:|---|"
@@ -82,6 +85,12 @@ for seed in "${seeds[@]}"; do
     [ -f "$out/checkpoint.pb" ] && args+=(--resume)
     # A shorter budget, for trying the script out (with UBSRL_BENCH_RUNS/RESULTS elsewhere).
     [ -n "${UBSRL_BENCH_STEPS:-}" ] && args+=(--steps "$UBSRL_BENCH_STEPS")
+    # Extra flags of the distributed mode, e.g. UBSRL_BENCH_ARGS="--snapshot-every 1" (with a
+    # UBSRL_BENCH_TAG to name its rows).
+    if [ "$path" != local ] && [ -n "${UBSRL_BENCH_ARGS:-}" ]; then
+      read -r -a extra <<< "$UBSRL_BENCH_ARGS"
+      args+=("${extra[@]}")
+    fi
     mkdir -p "$out"
     echo "same-learning: $mode seed $seed: ubsrl ${args[*]}"
     # The load average every 10 s while the run goes.
@@ -102,6 +111,9 @@ for seed in "${seeds[@]}"; do
     fi
     read -r step ret cost success risk <<< "$(final_eval "$out")"
     load=$({ cat "$out/.bench-load" 2>/dev/null || true; } | awk '{ s += $1; n++ } END { printf "%.2f", n ? s / n : 0 }')
+    # The run's evaluations (its learning curve), kept beside the table: runs/ stays on the machine.
+    mkdir -p "$results/same-learning"
+    cp "$out/eval.csv" "$results/same-learning/$mode-s$seed.eval.csv"
     printf '%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s\n' "$mode" "$seed" "$step" "$ret" "$cost" \
       "$success" "$risk" "$(cat "$out/.bench-seconds")" "$load" "$cpu" "$cores" >> "$csv"
     write_table

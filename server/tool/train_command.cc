@@ -47,6 +47,7 @@ struct TrainOptions {
   std::optional<int> max_unacked_batches;   // default: MaxUnackedBatches()
   std::optional<int> queue_batches;         // default kQueueBatches
   std::optional<int64_t> tolerance_rounds;  // default kToleranceRounds
+  std::optional<int> snapshot_every;        // default: ubsrl-learner's (20 update rounds)
 };
 
 // The actor-lead window's defaults. The transitions an actor stepped that the learner has not
@@ -160,6 +161,10 @@ int RunDistributed(const TrainOptions& o) {
       "--tolerance-rounds",
       std::to_string(o.tolerance_rounds.value_or(kToleranceRounds))};
   if (o.resume) learner_args.push_back("--resume");
+  if (o.snapshot_every) {
+    learner_args.insert(learner_args.end(),
+                        {"--snapshot-every", std::to_string(*o.snapshot_every)});
+  }
   for (std::string& a : ConfigArgs(o.config)) learner_args.push_back(std::move(a));
 
   StopSignalScope signals;
@@ -288,7 +293,8 @@ int RunTrain(const TrainOptions& o) {
       {o.batch_transitions.has_value(), "--batch-transitions"},
       {o.max_unacked_batches.has_value(), "--max-unacked-batches"},
       {o.queue_batches.has_value(), "--queue-batches"},
-      {o.tolerance_rounds.has_value(), "--tolerance-rounds"}};
+      {o.tolerance_rounds.has_value(), "--tolerance-rounds"},
+      {o.snapshot_every.has_value(), "--snapshot-every"}};
   for (const auto& [set, flag] : distributed_only) {
     if (!set) continue;
     PrintError(std::string(flag) +
@@ -358,6 +364,10 @@ void AddTrainCommand(CLI::App& app, int* exit_code) {
                                 "--local; default %d)",
                                 kToleranceRounds))
       ->check(CLI::Range(int64_t{0}, int64_t{1} << 30));
+  c->add_option("--snapshot-every", o->snapshot_every,
+                "update rounds between parameter snapshots (not with --local; default: "
+                "ubsrl-learner's, 20)")
+      ->check(CLI::Range(1, 1 << 20));
   c->callback([o, exit_code] { *exit_code = RunTrain(*o); });
 }
 
