@@ -11,7 +11,7 @@ ubsrl_library(ubsrl_actor
     inbox.cc
     learner_link.cc
     unacked_buffer.cc
-  DEPS ubsrl_policy ubsrl_transition ubsrl_sim ubsrl_cli ubsrl_net ubsrl_log ubsrl_common ubsrl_proto_v1
+  DEPS ubsrl_policy ubsrl_transition ubsrl_update_schedule ubsrl_sim ubsrl_cli ubsrl_net ubsrl_log ubsrl_common ubsrl_proto_v1
        gRPC::grpc++ absl::status absl::statusor absl::str_format absl::strings
        absl::synchronization absl::time Threads::Threads)
 ubsrl_binary(ubsrl-actor SOURCES main.cc DEPS ubsrl_actor)

@@ -20,6 +20,7 @@
 #include "actors/handshake.h"
 #include "actors/learner_link.h"
 #include "actors/unacked_buffer.h"
+#include "common/algo/update_schedule.h"
 #include "common/cli/cli_app.h"
 #include "common/policy/policy.h"
 #include "common/rng.h"
@@ -95,6 +96,9 @@ class Actor {
   MaybeExit Absorb();
   MaybeExit ApplySnapshot();
   MaybeExit OnStreamEnd();
+  // Lockstep (Experiment.lockstep): the policy changes after the step just taken, so the
+  // rows go to the learner and stepping waits for the snapshot of this step.
+  bool AtLockstepPoint() const;
   bool CanStep() const;
   void StepOnce();
   void Push(std::unique_ptr<v1::ActorMessage> batch);
@@ -125,7 +129,9 @@ class Actor {
 
   std::unique_ptr<EnvBatch> envs_;
   std::unique_ptr<policy::Policy> policy_;
-  bool uniform_ = true;  // the newest snapshot's uniform_random: the learner's warm-up
+  bool uniform_ = true;           // the newest snapshot's uniform_random: the learner's warm-up
+  int64_t policy_env_steps_ = 0;  // the applied snapshot's env_steps
+  uint64_t stream_seed_ = 0;      // lockstep: the run's stream seed the acting stream is from
   Rng act_rng_;
   std::unique_ptr<BatchPool> pool_;
   std::unique_ptr<Batcher> batcher_;
@@ -161,6 +167,10 @@ int Actor::Run() {
       if (MaybeExit e = ApplySnapshot()) return *e;
     }
     if (batcher_->Due(Clock::now()) && !buffer_->full()) Push(batcher_->Seal());
+    // Lockstep: what the learner needs for the update after this step goes now.
+    if (AtLockstepPoint() && batcher_->open_rows() > 0 && !buffer_->full()) {
+      Push(batcher_->Seal());
+    }
     const bool stepped = CanStep();
     if (stepped) StepOnce();
     if (link_.is_open() && !write_failed_) SendUnsent();
@@ -230,6 +240,7 @@ Actor::MaybeExit Actor::Setup(const v1::Experiment& experiment) {
   const int index = experiment.actor_index();
   envs_->Start(config.seed(), index);
   act_rng_.Seed(options_.seed ? *options_.seed : ActingSeed(config.seed(), index));
+  stream_seed_ = config.seed();
   pool_ = std::make_unique<BatchPool>(dims_.transition_width, max_rows,
                                       options_.max_unacked_batches + 1);
   batcher_ =
@@ -334,11 +345,24 @@ Actor::MaybeExit Actor::ApplySnapshot() {
     log_("policy version %d: the warm-up is over, acting with the policy", policy_->version());
   }
   uniform_ = snapshot_.uniform_random();
+  policy_env_steps_ = snapshot_.env_steps();
+  // Lockstep: the acting stream follows the run's stream seed, re-drawn at each checkpoint,
+  // as the local trainer's does (LearningLoopOptions.on_reseed).
+  if (experiment_.lockstep() && snapshot_.stream_seed() != stream_seed_) {
+    stream_seed_ = snapshot_.stream_seed();
+    act_rng_.Seed(ActingSeed(stream_seed_, experiment_.actor_index()));
+  }
   return std::nullopt;
+}
+
+bool Actor::AtLockstepPoint() const {
+  return experiment_.lockstep() && algo::ActingChangesAfter(experiment_.config(), env_steps_);
 }
 
 bool Actor::CanStep() const {
   if (policy_ == nullptr) return false;
+  // Lockstep: after a step at which the policy changes, only with that step's policy.
+  if (AtLockstepPoint() && policy_env_steps_ < env_steps_) return false;
   if (link_.is_open()) return buffer_->free() >= batcher_->SealsAfter(envs_->size());
   return !buffer_->full();
 }

@@ -27,7 +27,11 @@ std::unique_ptr<v1::ActorMessage> Batcher::Add(std::span<const float> row,
   v1::TransitionBatch* batch = open_->mutable_batch();
   batch->mutable_rows()->append(reinterpret_cast<const char*>(row.data()),
                                 row.size() * sizeof(float));
-  if (episode != nullptr) *batch->add_episodes() = *episode;
+  if (episode != nullptr) {
+    v1::EpisodeEnd* end = batch->add_episodes();
+    *end = *episode;
+    end->set_row(open_rows_);
+  }
   ++open_rows_;
   if (open_rows_ < options_.max_rows) return nullptr;
   return Seal();

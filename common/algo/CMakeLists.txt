@@ -1,6 +1,8 @@
 # The transition row layout (transition.h): what actors pack and the stores hold. A library
 # of its own so the actor links it without the learner code of ubsrl_algo.
 ubsrl_library(ubsrl_transition SOURCES transition.cc DEPS ubsrl_common Eigen3::Eigen)
+# When the policy changes (update_schedule.h): the learning loop and a lockstep actor.
+ubsrl_library(ubsrl_update_schedule SOURCES update_schedule.cc DEPS ubsrl_proto)
 
 ubsrl_library(ubsrl_algo
   SOURCES
@@ -16,7 +18,7 @@ ubsrl_library(ubsrl_algo
     on_policy_tier.cc
     recovery_tier.cc
     sac_tier.cc
-  DEPS ubsrl_nn ubsrl_policy ubsrl_transition ubsrl_proto absl::cleanup absl::status
+  DEPS ubsrl_nn ubsrl_policy ubsrl_transition ubsrl_update_schedule ubsrl_proto absl::cleanup absl::status
        absl::statusor absl::str_format absl::strings)
 target_sources(ubsrl_algo PRIVATE config_validation.cc)
 

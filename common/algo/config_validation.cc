@@ -233,8 +233,6 @@ const std::vector<std::string>& AlgorithmNames() {
   return *names;
 }
 
-bool AlgorithmIsOnPolicy(std::string_view algo) { return algo == "ppo_lag" || algo == "cpo"; }
-
 bool AlgorithmUsesUnsafeStore(std::string_view algo) {
   return algo == "ubsrl" || algo == "simplified_ubsrl";
 }

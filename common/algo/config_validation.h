@@ -14,6 +14,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "common/algo/transition.h"
+#include "common/algo/update_schedule.h"
 #include "ubsrl/config.pb.h"
 
 namespace ubsrl::algo {
@@ -22,8 +23,7 @@ namespace ubsrl::algo {
 // ubsrl, simplified_ubsrl, td3, sac, td3_lag, sac_lag, ppo_lag, cpo, cvpo.
 const std::vector<std::string>& AlgorithmNames();
 
-// Whether algorithm `algo` learns on-policy from rollouts (ppo_lag, cpo): no replay store.
-bool AlgorithmIsOnPolicy(std::string_view algo);
+// AlgorithmIsOnPolicy(algo): common/algo/update_schedule.h.
 
 // Whether algorithm `algo` keeps the unsafe store U_D (the two UBSRL variants), so that
 // `algorithm.unsafe_replay` matters.

@@ -11,7 +11,9 @@
 # named distributed-run2; the distributed path is not reproducible from the seed, since acting
 # and updating interleave by timing). The distributed-window rows were written with
 # UBSRL_BENCH_MODES=distributed UBSRL_BENCH_TAG=-window after `ubsrl train` got its small
-# actor-lead window.
+# actor-lead window; distributed-snap1 with UBSRL_BENCH_TAG=-snap1
+# UBSRL_BENCH_ARGS="--snapshot-every 1"; distributed-lockstep with UBSRL_BENCH_TAG=-lockstep
+# UBSRL_BENCH_ARGS="--lockstep" (a lockstep run cannot --resume: rerun it from the start).
 #
 # Resumable: a finished run is skipped; a run stopped part way (Ctrl-C, the end of a session)
 # continues with --resume, and its wall time adds up over the pieces. Each finished run
@@ -60,9 +62,12 @@ write_table() {
     echo "actor-lead window (up to ~20,000 env steps ahead of the learner); \`distributed-window\`"
     echo "with the small window \`ubsrl train\` passes since then (about 290 env steps,"
     echo "[distributed.md](../distributed.md#the-learner-and-the-actors)); \`distributed-snap1\` that"
-    echo "window and a parameter snapshot after every update round (\`--snapshot-every 1\`, not 20)."
-    echo "A distributed run is not reproducible from its seed: acting and updating interleave by"
-    echo "timing."
+    echo "window and a parameter snapshot after every update round (\`--snapshot-every 1\`, not 20);"
+    echo "\`distributed-lockstep\` \`ubsrl train --lockstep\`: the actor waits for the snapshot of every"
+    echo "update, so the run is the \`--local\` one, update for update (its rows must equal the"
+    echo "local rows of the same seed)."
+    echo "A free-running distributed run (every mode but lockstep) is not reproducible from its seed:"
+    echo "acting and updating interleave by timing."
     echo
     echo "| mode | seed | final return | final cost | success | wall time | mean load | CPU |"
     echo "|---|---:|---:|---:|---:|---:|---:|---|"

@@ -32,8 +32,12 @@ SequenceVerdict CheckSequence(uint64_t sequence, uint64_t previous_on_stream,
   return SequenceVerdict::kAccept;
 }
 
-ActorRegistry::Attached ActorRegistry::Attach(const v1::Hello& hello) {
+ActorRegistry::Attached ActorRegistry::Attach(const v1::Hello& hello, int max_actors) {
   MutexLock lock(&mu_);
+  if (max_actors > 0 && static_cast<int>(actors_.size()) >= max_actors &&
+      !actors_.contains(hello.actor_id())) {
+    return {};
+  }
   Entry& e = actors_[hello.actor_id()];
   if (e.record == nullptr) {
     e.record =

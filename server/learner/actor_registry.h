@@ -59,8 +59,8 @@ class ActorRegistry {
   // sequence space at hello.next_sequence (a new actor process, or this learner restarted);
   // the same epoch continues it (a reconnect) and acked_sequence says what is held. The newest
   // stream of an actor wins: an older one still open is superseded (Superseded() turns true for
-  // it).
-  Attached Attach(const v1::Hello& hello);
+  // it). With max_actors > 0, a new actor id beyond that many is not attached (record null).
+  Attached Attach(const v1::Hello& hello, int max_actors = 0);
   // The stream ended.
   void Detach(const ActorRecord& record, uint64_t stream_serial);
   // Whether a newer stream of the same actor has attached since.

@@ -175,6 +175,13 @@ absl::Status ValidateBatch(const v1::TransitionBatch& b, const std::string& expe
                           b.sequence(), e, d.robots, ep.robot_costs_size(), ep.episode_return(),
                           ep.episode_cost(), ep.steps(), absl::CHexEscape(o)));
     }
+    const int first_row = e > 0 ? b.episodes(e - 1).row() : 0;
+    if (ep.row() < first_row || ep.row() >= b.count()) {
+      return Refuse(StatusCode::kInvalidArgument, "episode",
+                    absl::StrFormat("batch %d episode %d ends at row %d; must be in [%d, %d) "
+                                    "(the batch's rows, not before the previous episode's end)",
+                                    b.sequence(), e, ep.row(), first_row, b.count()));
+    }
     for (double c : ep.robot_costs()) {
       if (!std::isfinite(c) || c < 0) {
         return Refuse(StatusCode::kInvalidArgument, "episode",

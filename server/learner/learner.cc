@@ -76,6 +76,7 @@ Learner::Learner(const LearnerOptions& options, std::unique_ptr<trainer::Learnin
   experiment_.set_action_dim(d.action);
   experiment_.set_transition_width(loop_->layout().width);
   experiment_.set_max_batch_transitions(options.limits.max_transitions);
+  experiment_.set_lockstep(options.lockstep);
   version_ = loop_->resumed_parameter_version();
   checkpoint_version_->store(version_);
   robot_costs_.resize(d.robots);
@@ -103,16 +104,14 @@ absl::Status Learner::Ingest(const IngestItem& item) {
     std::memcpy(aligned_.data(), b.rows().data(), b.rows().size());
     rows = aligned_;
   }
-  // On-policy: only the current version's rows join the rollout; a full rollout is learned
-  // from at once and published as the next version, so the rest of a batch that filled it is
-  // stale too. The episodes that ended in a current batch count towards its rollout's
-  // figures (PPO-Lag's J_C, CPO's episode length) and are fed before its rows, as the local
-  // trainer feeds an episode's end before the update its last row may trigger; a stale
-  // batch's episodes are logged but not learned from.
+  // Each episode end is fed right after the row that ended it (EpisodeEnd.row), before the
+  // update that row may call for, as the local trainer feeds it. On-policy: only the current
+  // version's rows join the rollout; a full rollout is learned from at once and published as
+  // the next version, so the rest of a batch that filled it is stale too. The episodes that
+  // end in the stale rows are logged but not learned from (PPO-Lag's J_C, CPO's episode
+  // length count the current rollout's episodes only).
   const bool on_policy = loop_->rollout() != nullptr;
-  const bool current = !on_policy || b.policy_version() == version_;
-  if (on_policy) UBSRL_RETURN_IF_ERROR(EndEpisodes(b, /*learn=*/current));
-  int stored = 0;
+  int stored = 0, episode = 0;
   for (int r = 0; r < b.count(); ++r) {
     if (on_policy && b.policy_version() != version_) {
       counters_.Stale(b.count() - r);
@@ -122,30 +121,50 @@ absl::Status Learner::Ingest(const IngestItem& item) {
     if (priorities) td = b.priorities(r);
     UBSRL_RETURN_IF_ERROR(loop_->Insert(rows.subspan(static_cast<size_t>(r) * width, width), td));
     ++stored;
-    if (on_policy && loop_->RoundDue()) {
-      UBSRL_RETURN_IF_ERROR(loop_->UpdateRound());
+    for (; episode < b.episodes_size() && b.episodes(episode).row() == r; ++episode) {
+      UBSRL_RETURN_IF_ERROR(EndEpisode(b.episodes(episode), /*learn=*/true));
+    }
+    const bool update = on_policy && loop_->RoundDue();
+    if (update) UBSRL_RETURN_IF_ERROR(loop_->UpdateRound());
+    if (options_.lockstep) {
+      UBSRL_RETURN_IF_ERROR(AfterLockstepRow(update));
+    } else if (update) {
       ++version_;
       Publish();
     }
   }
   counters_.Stored(stored);
-  if (!on_policy) UBSRL_RETURN_IF_ERROR(EndEpisodes(b, /*learn=*/true));
+  for (; episode < b.episodes_size(); ++episode) {
+    UBSRL_RETURN_IF_ERROR(EndEpisode(b.episodes(episode), /*learn=*/false));
+  }
   return absl::OkStatus();
 }
 
-absl::Status Learner::EndEpisodes(const v1::TransitionBatch& b, bool learn) {
-  for (const v1::EpisodeEnd& e : b.episodes()) {
-    for (int i = 0; i < e.robot_costs_size(); ++i) robot_costs_[i] = e.robot_costs(i);
-    UBSRL_RETURN_IF_ERROR(loop_->EndEpisode(
-        {.episode_return = e.episode_return(),
-         .episode_cost = e.episode_cost(),
-         .steps = e.steps(),
-         .outcome = trainer::OutcomeNamed(e.outcome()).value_or(sim::Outcome::kTimeout),
-         .robot_costs = robot_costs_,
-         .wall_seconds = e.wall_seconds(),
-         .learn = learn}));
+absl::Status Learner::AfterLockstepRow(bool updated) {
+  const bool on_policy = loop_->rollout() != nullptr;
+  while (!on_policy && rate_.CanUpdate(loop_->env_steps(), loop_->update_rounds())) {
+    UBSRL_RETURN_IF_ERROR(loop_->UpdateRound());
+    updated = true;
+  }
+  UBSRL_RETURN_IF_ERROR(loop_->AfterSteps());
+  const bool warmed_up = published_uniform_ && loop_->env_steps() >= loop_->config().start_steps();
+  if (updated || warmed_up || loop_->stream_seed() != published_seed_) {
+    ++version_;
+    Publish();
   }
   return absl::OkStatus();
+}
+
+absl::Status Learner::EndEpisode(const v1::EpisodeEnd& e, bool learn) {
+  for (int i = 0; i < e.robot_costs_size(); ++i) robot_costs_[i] = e.robot_costs(i);
+  return loop_->EndEpisode(
+      {.episode_return = e.episode_return(),
+       .episode_cost = e.episode_cost(),
+       .steps = e.steps(),
+       .outcome = trainer::OutcomeNamed(e.outcome()).value_or(sim::Outcome::kTimeout),
+       .robot_costs = robot_costs_,
+       .wall_seconds = e.wall_seconds(),
+       .learn = learn});
 }
 
 void Learner::Publish() {
@@ -156,6 +175,8 @@ void Learner::Publish() {
   snapshot.set_env_steps(loop_->env_steps());
   published_uniform_ = loop_->env_steps() < loop_->config().start_steps();
   snapshot.set_uniform_random(published_uniform_);
+  published_seed_ = loop_->stream_seed();
+  snapshot.set_stream_seed(published_seed_);
   auto published = std::make_shared<PublishedSnapshot>();
   published->version = version_;
   snapshot.SerializeToString(&published->bytes);
@@ -171,7 +192,7 @@ absl::StatusOr<trainer::TrainResult> Learner::Run() {
   const bool on_policy = loop_->rollout() != nullptr;
   Publish();
   RefreshBoard("training");
-  bool failed = false;
+  bool failed = false, ingested = false;
   absl::Status error;
   while (loop_->env_steps() < c.steps() && !StopRequested()) {
     bool worked = false;
@@ -183,13 +204,8 @@ absl::StatusOr<trainer::TrainResult> Learner::Run() {
           failed = true;
           break;
         }
-        worked = true;
+        worked = ingested = true;
         if (service_ != nullptr) service_->ResumeParked();
-        if (absl::Status s = loop_->AfterSteps(); !s.ok()) {
-          error = s;
-          failed = true;
-          break;
-        }
       } else if (service_ != nullptr) {
         // A stream that found the queue full may have parked after the last take's
         // ResumeParked(): with the queue empty nothing else would resume it.
@@ -206,6 +222,16 @@ absl::StatusOr<trainer::TrainResult> Learner::Run() {
       if (loop_->update_rounds() - rounds_at_publish_ >= options_.snapshot_every_rounds) {
         ++version_;
         Publish();
+      }
+    }
+    // The evaluation and checkpoint schedules after the round the new data called for, as
+    // the local trainer evaluates after a step's round (in lockstep, the same policy).
+    if (ingested && !options_.lockstep) {  // lockstep: after each row (AfterLockstepRow)
+      ingested = false;
+      if (absl::Status s = loop_->AfterSteps(); !s.ok()) {
+        error = s;
+        failed = true;
+        break;
       }
     }
     if (published_uniform_ && loop_->env_steps() >= c.start_steps()) {

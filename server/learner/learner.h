@@ -51,6 +51,10 @@ struct LearnerOptions {
   int64_t tolerance_rounds = 256;  // rate limiter slack, in update rounds
   int snapshot_every_rounds = 20;  // P: update rounds between parameter snapshots
   BatchLimits limits;
+  // One actor of one env, told so in the Experiment: it waits after each step at which the
+  // policy changes for that step's snapshot (common/algo/update_schedule.h), so with
+  // snapshot_every_rounds 1 and tolerance_rounds 0 the run is the local trainer's.
+  bool lockstep = false;
   // Called on the learner thread when training ends (budget, stop request or failure),
   // before the actors are told and the checkpoint is written: e.g. health to NOT_SERVING.
   std::function<void()> on_stopping;
@@ -83,9 +87,13 @@ class Learner final : public LearnerCore {
           std::shared_ptr<std::atomic<uint64_t>> version);
 
   absl::Status Ingest(const IngestItem& item);
-  // The batch's episode ends into episodes.csv and, with `learn`, the algorithm.
-  absl::Status EndEpisodes(const v1::TransitionBatch& batch, bool learn);
+  // An episode end into episodes.csv and, with `learn`, the algorithm.
+  absl::Status EndEpisode(const v1::EpisodeEnd& end, bool learn);
   void Publish();
+  // Lockstep, after each stored row: the round it calls for, the evaluation and checkpoint
+  // schedules, then one snapshot if acting changed (an update, `updated` already, the
+  // warm-up's end or a re-drawn stream seed), as the local trainer does after each step.
+  absl::Status AfterLockstepRow(bool updated);
   void RefreshBoard(const char* state);
 
   LearnerOptions options_;
@@ -103,6 +111,7 @@ class Learner final : public LearnerCore {
   uint64_t version_ = 0;
   bool published_uniform_ = true;
   int64_t rounds_at_publish_ = 0;
+  uint64_t published_seed_ = 0;  // the stream seed of the last snapshot
   double learner_wait_ = 0, actors_wait_ = 0;
   std::vector<double> robot_costs_;
   std::vector<float> aligned_;  // a batch's rows when its bytes are not float-aligned

@@ -46,6 +46,7 @@ struct Flags {
   int snapshot_every = 20;
   int64_t tolerance_rounds = 256;
   int max_batch_transitions = 4096;
+  bool lockstep = false;
   net::ServerSecurityFlags security;
 };
 
@@ -81,9 +82,12 @@ int Serve(Flags f) {
                          .resume = f.resume,
                          .progress = stderr,
                          .queue_batches = f.queue_batches,
-                         .tolerance_rounds = f.tolerance_rounds,
-                         .snapshot_every_rounds = f.snapshot_every,
+                         // Lockstep: a snapshot after every round, and no data before the
+                         // round it calls for (LearnerOptions.lockstep).
+                         .tolerance_rounds = f.lockstep ? 0 : f.tolerance_rounds,
+                         .snapshot_every_rounds = f.lockstep ? 1 : f.snapshot_every,
                          .limits = {.max_transitions = f.max_batch_transitions},
+                         .lockstep = f.lockstep,
                          .on_stopping = [&health] {
                            if (health == nullptr) return;
                            health->SetServingStatus(false);
@@ -198,11 +202,18 @@ int main(int argc, char** argv) {
                  "loopback unless told otherwise)");
   app.add_option("--queue-batches", f->queue_batches, "ingest queue capacity, in batches")
       ->check(CLI::Range(2, 1 << 16));
-  app.add_option("--snapshot-every", f->snapshot_every, "update rounds between parameter snapshots")
-      ->check(CLI::Range(1, 1 << 20));
-  app.add_option("--tolerance-rounds", f->tolerance_rounds,
-                 "rate limiter slack: update rounds data may run ahead of the learner")
-      ->check(CLI::Range(int64_t{0}, int64_t{1} << 30));
+  CLI::Option* snapshot_every = app.add_option("--snapshot-every", f->snapshot_every,
+                                               "update rounds between parameter snapshots")
+                                    ->check(CLI::Range(1, 1 << 20));
+  CLI::Option* tolerance =
+      app.add_option("--tolerance-rounds", f->tolerance_rounds,
+                     "rate limiter slack: update rounds data may run ahead of the learner")
+          ->check(CLI::Range(int64_t{0}, int64_t{1} << 30));
+  app.add_flag("--lockstep", f->lockstep,
+               "one actor of one env, which waits for the snapshot of every update: the run is "
+               "the one-process trainer's (ubsrl train --local), update for update")
+      ->excludes(snapshot_every)
+      ->excludes(tolerance);
   app.add_option("--max-batch-transitions", f->max_batch_transitions,
                  "the most transitions one actor batch may carry")
       ->check(CLI::Range(1, 1 << 16));

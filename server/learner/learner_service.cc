@@ -152,7 +152,26 @@ class LearnerService::ConnectReactor final
              0);
       return;
     }
-    const ActorRegistry::Attached a = service_->actors_.Attach(hello);
+    // Lockstep: one actor of one env, whose steps are the run's (Experiment.lockstep).
+    const bool lockstep = service_->core_->experiment().lockstep();
+    if (lockstep && hello.envs() != 1) {
+      Refuse("handshake",
+             absl::FailedPreconditionError(absl::StrFormat(
+                 "handshake: this learner runs in lockstep with one actor of one env; the "
+                 "actor has %d envs (--envs 1)",
+                 hello.envs())),
+             0);
+      return;
+    }
+    const ActorRegistry::Attached a = service_->actors_.Attach(hello, lockstep ? 1 : 0);
+    if (a.record == nullptr) {
+      Refuse("handshake",
+             absl::FailedPreconditionError(absl::StrFormat(
+                 "handshake: this learner runs in lockstep with one actor, which is not '%s'",
+                 hello.actor_id())),
+             0);
+      return;
+    }
     record_ = a.record;
     serial_ = a.stream_serial;
     epoch_ = hello.stream_epoch();

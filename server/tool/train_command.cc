@@ -48,6 +48,9 @@ struct TrainOptions {
   std::optional<int> queue_batches;         // default kQueueBatches
   std::optional<int64_t> tolerance_rounds;  // default kToleranceRounds
   std::optional<int> snapshot_every;        // default: ubsrl-learner's (20 update rounds)
+  // One actor of one env in lockstep with the learner (ubsrl-learner --lockstep): the
+  // --local run of the same config, update for update.
+  bool lockstep = false;
 };
 
 // The actor-lead window's defaults. The transitions an actor stepped that the learner has not
@@ -148,18 +151,22 @@ int RunDistributed(const TrainOptions& o) {
   const std::string bin = ExecutableDir();
   const std::string port_file = o.out + "/.learner.port";
   std::filesystem::remove(port_file, error);
-  std::vector<std::string> learner_args = {
-      bin + "/ubsrl-learner",
-      "--out",
-      o.out,
-      "--address",
-      "127.0.0.1:0",
-      "--port-file",
-      port_file,
-      "--queue-batches",
-      std::to_string(o.queue_batches.value_or(kQueueBatches)),
-      "--tolerance-rounds",
-      std::to_string(o.tolerance_rounds.value_or(kToleranceRounds))};
+  std::vector<std::string> learner_args = {bin + "/ubsrl-learner",
+                                           "--out",
+                                           o.out,
+                                           "--address",
+                                           "127.0.0.1:0",
+                                           "--port-file",
+                                           port_file,
+                                           "--queue-batches",
+                                           std::to_string(o.queue_batches.value_or(kQueueBatches))};
+  if (o.lockstep) {
+    learner_args.push_back("--lockstep");
+  } else {
+    learner_args.insert(
+        learner_args.end(),
+        {"--tolerance-rounds", std::to_string(o.tolerance_rounds.value_or(kToleranceRounds))});
+  }
   if (o.resume) learner_args.push_back("--resume");
   if (o.snapshot_every) {
     learner_args.insert(learner_args.end(),
@@ -188,7 +195,7 @@ int RunDistributed(const TrainOptions& o) {
     if (port == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   const std::string address = absl::StrFormat("127.0.0.1:%d", port);
-  const int count = o.actors.value_or(DefaultActors());
+  const int count = o.lockstep ? 1 : o.actors.value_or(DefaultActors());
   const int envs = o.envs.value_or(1);
   const int batch = o.batch_transitions.value_or(kBatchTransitions);
   const int unacked = o.max_unacked_batches.value_or(MaxUnackedBatches(envs, batch));
@@ -286,8 +293,26 @@ int RunTrain(const TrainOptions& o) {
       return kExitUsage;
     }
   }
+  if (!o.local && o.lockstep) {
+    // Lockstep reproduces the --local run: one actor stepping one env, from the run's start.
+    const std::pair<bool, const char*> not_with_lockstep[] = {
+        {o.actors.has_value() && *o.actors != 1, "--actors other than 1"},
+        {o.envs.has_value() && *o.envs != 1, "--envs other than 1"},
+        {o.tolerance_rounds.has_value(), "--tolerance-rounds"},
+        {o.snapshot_every.has_value(), "--snapshot-every"},
+        {o.resume, "--resume"}};
+    for (const auto& [set, what] : not_with_lockstep) {
+      if (!set) continue;
+      PrintError(absl::StrFormat(
+          "--lockstep runs one actor of one env in step with the learner from the run's start "
+          "(a snapshot after every update round); not with %s",
+          what));
+      return kExitUsage;
+    }
+  }
   if (!o.local) return RunDistributed(o);
   const std::pair<bool, const char*> distributed_only[] = {
+      {o.lockstep, "--lockstep"},
       {o.actors.has_value(), "--actors"},
       {o.envs.has_value(), "--envs"},
       {o.batch_transitions.has_value(), "--batch-transitions"},
@@ -368,6 +393,9 @@ void AddTrainCommand(CLI::App& app, int* exit_code) {
                 "update rounds between parameter snapshots (not with --local; default: "
                 "ubsrl-learner's, 20)")
       ->check(CLI::Range(1, 1 << 20));
+  c->add_flag("--lockstep", o->lockstep,
+              "one actor of one env that waits for the snapshot of every update round: the "
+              "--local run of the same config, update for update (not with --local)");
   c->callback([o, exit_code] { *exit_code = RunTrain(*o); });
 }
 

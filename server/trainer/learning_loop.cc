@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/algo/config_validation.h"
+#include "common/algo/update_schedule.h"
 #include "common/io/atomic_file.h"
 #include "common/seeds.h"
 #include "common/status.h"
@@ -181,6 +182,7 @@ absl::Status LearningLoop::Init(const proto::Checkpoint* checkpoint) {
 }
 
 void LearningLoop::Reseed(uint64_t seed) {
+  stream_seed_ = seed;
   learn_rng_.Seed(StreamSeed(seed, SeedStream::kLearning));
   if (options_.on_reseed) options_.on_reseed(seed);
 }
@@ -225,7 +227,7 @@ absl::Status LearningLoop::EndEpisode(const EpisodeRecord& e) {
 
 bool LearningLoop::RoundDue() const {
   if (rollout_ != nullptr) return rollout_->full();
-  return env_steps_ >= config_.update_after() && env_steps_ % config_.update_every() == 0;
+  return algo::UpdateDueAfter(config_, env_steps_);
 }
 
 absl::Status LearningLoop::UpdateRound() {

@@ -147,6 +147,9 @@ class LearningLoop {
   const RolloutBuffer* rollout() const { return rollout_.get(); }
   const StoreLearner* unsafe_store() const { return unsafe_.get(); }
   int64_t env_steps() const { return env_steps_; }
+  // The run's stream seed: the config's (or the checkpoint's on resume), re-drawn at each
+  // checkpoint (the acting stream follows it through on_reseed).
+  uint64_t stream_seed() const { return stream_seed_; }
   int64_t episodes() const { return episodes_; }
   int64_t update_rounds() const { return rounds_; }
   int64_t unsafe_transitions() const { return unsafe_transitions_; }
@@ -200,6 +203,7 @@ class LearningLoop {
   std::vector<algo::Metric> metrics_;
 
   Rng learn_rng_;
+  uint64_t stream_seed_ = 0;
   int64_t env_steps_ = 0, episodes_ = 0, unsafe_transitions_ = 0, rounds_ = 0;
   int64_t last_eval_step_ = -1, last_checkpoint_step_ = -1;
   int64_t next_eval_step_ = 0, next_checkpoint_step_ = 0;

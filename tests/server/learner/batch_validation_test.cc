@@ -306,6 +306,28 @@ TEST_CASE("ValidateBatch refuses an episode end with an unknown outcome", "[lear
                "-12.5, cost 0.25, 40 steps, 'crash'");
 }
 
+TEST_CASE("ValidateBatch refuses an episode end outside its batch's rows or out of order",
+          "[learner][validation]") {
+  v1::TransitionBatch past = Good();
+  past.mutable_episodes(0)->set_row(2);  // the batch has rows 0 and 1
+  CheckRefused(Validate(past), absl::StatusCode::kInvalidArgument, "episode",
+               "episode: batch 3 episode 0 ends at row 2; must be in [0, 2)"
+               " (the batch's rows, not before the previous episode's end)");
+  v1::TransitionBatch negative = Good();
+  negative.mutable_episodes(0)->set_row(-1);
+  CheckRefused(Validate(negative), absl::StatusCode::kInvalidArgument, "episode",
+               "episode: batch 3 episode 0 ends at row -1; must be in [0, 2)"
+               " (the batch's rows, not before the previous episode's end)");
+  v1::TransitionBatch order = Good();
+  order.mutable_episodes(0)->set_row(1);
+  *order.add_episodes() = order.episodes(0);
+  REQUIRE(Validate(order).ok());  // two ends at one row: not decreasing
+  order.mutable_episodes(1)->set_row(0);
+  CheckRefused(Validate(order), absl::StatusCode::kInvalidArgument, "episode",
+               "episode: batch 3 episode 1 ends at row 0; must be in [1, 2)"
+               " (the batch's rows, not before the previous episode's end)");
+}
+
 v1::Hello GoodHello() {
   v1::Hello h;
   h.set_actor_id("actor-1.a_B");

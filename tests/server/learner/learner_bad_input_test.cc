@@ -274,5 +274,48 @@ TEST_CASE("learner bad input: refused batches and handshakes end their stream, b
   CHECK(steady->Wait(seconds(30)) == 0);
 }
 
+TEST_CASE("a lockstep learner takes one actor of one env and says so in the experiment",
+          "[learner][bad_input]") {
+  Cli cli;
+  const std::string config = cli.Write("tiny.pbtxt", TinyLearnerConfig(10'000'000));
+  LearnerProcess learner = StartLearner(
+      cli, "learner.log",
+      {"--config", config, "--out", cli.path("run"), "--address", "127.0.0.1:0", "--lockstep"});
+  LearnerClient client(learner.address);
+  const std::string build = client
+                                .StatusWhen([](const v1::LearnerStatus&) { return true; },
+                                            seconds(30), "the learner answering")
+                                .build_version();
+  {  // More than one env: refused before it is registered.
+    ActorStream stream(client);
+    v1::ActorMessage m;
+    *m.mutable_hello() = TestHello("wide", 7, build);
+    m.mutable_hello()->set_envs(2);
+    stream.Send(m);
+    CheckRefusal(stream.Finish(), grpc::StatusCode::FAILED_PRECONDITION,
+                 {"handshake", "lockstep", "2 envs", "--envs 1"});
+  }
+  ActorStream first(client);
+  const v1::Experiment e = first.Handshake(TestHello("first", 8, build));
+  CHECK(e.lockstep());
+  CHECK(e.actor_index() == 0);
+  {  // A second actor while the first is attached.
+    ActorStream stream(client);
+    v1::ActorMessage m;
+    *m.mutable_hello() = TestHello("second", 9, build);
+    stream.Send(m);
+    CheckRefusal(stream.Finish(), grpc::StatusCode::FAILED_PRECONDITION,
+                 {"handshake", "lockstep with one actor", "'second'"});
+  }
+  {  // The first actor's reconnect is its own stream again.
+    ActorStream again(client);
+    CHECK(again.Handshake(TestHello("first", 8, build)).actor_index() == 0);
+  }
+  const v1::LearnerStatus status =
+      client.StatusWhen([](const v1::LearnerStatus& s) { return s.actors_size() == 1; },
+                        seconds(30), "one actor registered");
+  CHECK(status.actors(0).actor_id() == "first");
+}
+
 }  // namespace
 }  // namespace ubsrl::testing

@@ -86,6 +86,12 @@ TEST_CASE("train rejects bad input with exit code 2 and one line naming the caus
       {"--local --snapshot-every 1" + out,
        {"--snapshot-every is for the learner and actor processes"}},
       {"--snapshot-every 0" + out, {"--snapshot-every", "0"}},
+      {"--local --lockstep" + out, {"--lockstep is for the learner and actor processes"}},
+      {"--lockstep --actors 2" + out, {"--lockstep", "not with --actors other than 1"}},
+      {"--lockstep --envs 4" + out, {"--lockstep", "not with --envs other than 1"}},
+      {"--lockstep --snapshot-every 2" + out, {"--lockstep", "not with --snapshot-every"}},
+      {"--lockstep --tolerance-rounds 2" + out, {"--lockstep", "not with --tolerance-rounds"}},
+      {"--lockstep --resume" + out, {"--lockstep", "not with --resume"}},
       {"--actors 0" + out, {"--actors", "0"}},
       {"--queue-batches 1" + out, {"--queue-batches", "1"}},
       {"--batch-transitions 0" + out, {"--batch-transitions", "0"}},
@@ -209,6 +215,81 @@ TEST_CASE("train trains an on-policy algorithm through the learner, one version 
   const CliRun eval = t.cli()("eval --run '" + t.out() + "' --episodes 1");
   INFO(eval.both());
   CHECK(eval.code == 0);
+}
+
+// episodes.csv without its last column (wall_seconds, the one figure timing may change).
+std::string EpisodesWithoutWallTime(const std::string& path) {
+  std::istringstream in(testing::ReadText(path));
+  std::string line, out;
+  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
+TEST_CASE("train --lockstep is the --local run, update for update", "[trainer][cli][distributed]") {
+  // Off-policy with both stores, the warm-up, concurrent tiers and a checkpoint (the acting
+  // stream re-seeded) inside the run; a Lagrangian with a stochastic policy, whose multiplier
+  // follows the episode ends; on-policy, a rollout per version.
+  const std::pair<const char*, const char*> configs[] = {
+      {"ubsrl", R"pb(scenario: "circle"
+                     steps: 3000
+                     start_steps: 700
+                     update_after: 900
+                     eval_every: 1000
+                     eval_episodes: 1
+                     checkpoint_every: 1100
+                     algorithm {
+                       algo: "ubsrl"
+                       batch_size: 32
+                       concurrent_tiers: true
+                       actor { hidden: [ 16 ] }
+                       critic { hidden: [ 16 ] }
+                       lyapunov { hidden: [ 16 ] }
+                     })pb"},
+      {"sac_lag", R"pb(scenario: "circle"
+                       steps: 2500
+                       start_steps: 500
+                       update_after: 500
+                       update_every: 3
+                       eval_every: 1250
+                       eval_episodes: 1
+                       checkpoint_every: 1000
+                       algorithm {
+                         algo: "sac_lag"
+                         batch_size: 32
+                         actor { hidden: [ 16 ] }
+                         critic { hidden: [ 16 ] }
+                       })pb"},
+      {"ppo_lag", R"pb(scenario: "circle"
+                       steps: 1800
+                       eval_every: 900
+                       eval_episodes: 1
+                       checkpoint_every: 700
+                       algorithm {
+                         algo: "ppo_lag"
+                         rollout_steps: 300
+                         update_iters: 1
+                         actor { hidden: [ 16 ] }
+                         critic { hidden: [ 16 ] }
+                       })pb"}};
+  for (const auto& [name, text] : configs) {
+    INFO(name);
+    TrainCli t;
+    const std::string config = t.cli().Write(std::string(name) + ".pbtxt", text);
+    const std::string local = t.cli().path("local"), lockstep = t.cli().path("lockstep");
+    const CliRun a = t.Train("--local --config '" + config + "' --out '" + local + "'");
+    INFO(a.both());
+    REQUIRE(a.code == 0);
+    const CliRun b = t.Train("--lockstep --config '" + config + "' --out '" + lockstep + "'");
+    INFO(b.both());
+    INFO(testing::ReadText(lockstep + "/actor-1.log"));
+    REQUIRE(b.code == 0);
+    const std::string evals = testing::ReadText(RunDir(local).eval());
+    REQUIRE(std::count(evals.begin(), evals.end(), '\n') >= 3);  // header and 2+ evaluations
+    CHECK(testing::ReadText(RunDir(lockstep).eval()) == evals);
+    const std::string episodes = EpisodesWithoutWallTime(RunDir(local).episodes());
+    REQUIRE(std::count(episodes.begin(), episodes.end(), '\n') >= 4);
+    CHECK(EpisodesWithoutWallTime(RunDir(lockstep).episodes()) == episodes);
+  }
 }
 
 TEST_CASE("train runs, refuses to overwrite, and resumes", "[trainer][cli]") {
