@@ -286,6 +286,11 @@ Actor::MaybeExit Actor::Reconnect() {
 
 Actor::MaybeExit Actor::Absorb() {
   Inbox& inbox = link_.inbox();
+  // The end is read before the rest: the reader puts every message (a Shutdown too) before it
+  // marks the end, so an end seen here comes with whatever preceded it, where reading the
+  // end last could see a Shutdown that arrived after the check for it and take the end for a
+  // lost connection (and retry, instead of stopping).
+  const bool ended = inbox.ended();
   AckThrough(inbox.acked());
   std::string reason;
   if (inbox.shutdown(&reason)) return StopOnShutdown(reason);
@@ -297,7 +302,7 @@ Actor::MaybeExit Actor::Absorb() {
     }
     snapshot_pending_ = true;
   }
-  if (inbox.ended()) return OnStreamEnd();
+  if (ended) return OnStreamEnd();
   return std::nullopt;
 }
 

@@ -25,7 +25,9 @@
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 ubsrl="$here/build/bin/ubsrl"
-config="$here/deploy/configs/circle_ubsrl.pbtxt"
+# Another config for an experiment (with a UBSRL_BENCH_TAG to name its rows), e.g.
+# docs/results/same-learning/circle_ubsrl_ckpt50k.pbtxt.
+config="${UBSRL_BENCH_CONFIG:-$here/deploy/configs/circle_ubsrl.pbtxt}"
 runs="${UBSRL_BENCH_RUNS:-$here/runs/same-learning}"
 results="${UBSRL_BENCH_RESULTS:-$here/docs/results}"
 csv="$results/same-learning.csv"

@@ -297,7 +297,7 @@ class LearnerService::ConnectReactor final
       writing_ = true;
       return true;
     }
-    if (record_ == nullptr) return false;  // no hello yet: nothing but a shutdown goes down
+    if (record_ == nullptr) return false;  // no hello yet: its status alone ends it
     if (!snapshot_sent_ || service_->snapshot_.version() > sent_version_ + 1) {
       std::shared_ptr<const PublishedSnapshot> snapshot = service_->snapshot_.Load();
       if (snapshot != nullptr && (!snapshot_sent_ || snapshot->version > sent_version_)) {

@@ -52,12 +52,15 @@ class TrainCli {
   testing::Cli& cli() { return cli_; }
   CliRun Train(const std::string& flags) const { return cli_("train " + flags); }
   CliRun Shell(const std::string& script) const { return cli_.Shell(script); }
-  // Runs `command` in the background as $pid, waits for its first logged episode (the run is
-  // training), then runs `signal` (e.g. "kill -INT $pid") and waits for it to end.
+  // Runs `command` in the background as $pid, waits (at most 120 s, or until it ended) for its
+  // first logged episode (the run is training), then runs `signal` (e.g. "kill -INT $pid") and
+  // waits for it to end.
   CliRun InterruptAfterFirstEpisode(const std::string& command, const std::string& signal) const {
-    return Shell(command + " & pid=$!; until [ \"$(wc -l < '" + RunDir(out()).episodes() +
-                 "' 2>/dev/null || echo 0)\" -ge 2 ]; do sleep 0.05; done; " + signal +
-                 "; wait $pid");
+    return Shell(command + " & pid=$!; for i in $(seq 2400); do [ \"$(wc -l < '" +
+                 RunDir(out()).episodes() +
+                 "' 2>/dev/null || echo 0)\" -ge 2 ] && break; kill -0 $pid 2>/dev/null || break; "
+                 "sleep 0.05; done; " +
+                 signal + "; wait $pid");
   }
 
  private:
