@@ -147,8 +147,7 @@ absl::Status Learner::AfterLockstepRow(bool updated) {
     updated = true;
   }
   UBSRL_RETURN_IF_ERROR(loop_->AfterSteps());
-  const bool warmed_up = published_uniform_ && loop_->env_steps() >= loop_->config().start_steps();
-  if (updated || warmed_up || loop_->stream_seed() != published_seed_) {
+  if (updated || WarmUpOver() || loop_->stream_seed() != published_seed_) {
     ++version_;
     Publish();
   }
@@ -204,7 +203,8 @@ absl::StatusOr<trainer::TrainResult> Learner::Run() {
           failed = true;
           break;
         }
-        worked = ingested = true;
+        worked = true;
+        ingested = !options_.lockstep;  // lockstep: the schedules ran after each row
         if (service_ != nullptr) service_->ResumeParked();
       } else if (service_ != nullptr) {
         // A stream that found the queue full may have parked after the last take's
@@ -226,7 +226,7 @@ absl::StatusOr<trainer::TrainResult> Learner::Run() {
     }
     // The evaluation and checkpoint schedules after the round the new data called for, as
     // the local trainer evaluates after a step's round (in lockstep, the same policy).
-    if (ingested && !options_.lockstep) {  // lockstep: after each row (AfterLockstepRow)
+    if (ingested) {
       ingested = false;
       if (absl::Status s = loop_->AfterSteps(); !s.ok()) {
         error = s;
@@ -234,7 +234,7 @@ absl::StatusOr<trainer::TrainResult> Learner::Run() {
         break;
       }
     }
-    if (published_uniform_ && loop_->env_steps() >= c.start_steps()) {
+    if (WarmUpOver()) {
       ++version_;
       Publish();  // the warm-up is over: actors switch to the policy
     }

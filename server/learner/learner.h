@@ -94,6 +94,11 @@ class Learner final : public LearnerCore {
   // schedules, then one snapshot if acting changed (an update, `updated` already, the
   // warm-up's end or a re-drawn stream seed), as the local trainer does after each step.
   absl::Status AfterLockstepRow(bool updated);
+  // The last snapshot was the warm-up's (uniform random actions) and start_steps env steps
+  // are in: the next snapshot tells the actors to act with the policy.
+  bool WarmUpOver() const {
+    return published_uniform_ && loop_->env_steps() >= loop_->config().start_steps();
+  }
   void RefreshBoard(const char* state);
 
   LearnerOptions options_;

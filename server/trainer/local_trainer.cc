@@ -30,7 +30,7 @@ absl::StatusOr<std::unique_ptr<LocalTrainer>> LocalTrainer::Create(
                                     .resume = options.resume,
                                     .progress = options.progress,
                                     .on_reseed = [self](uint64_t seed) {
-                                      self->act_rng_.Seed(StreamSeed(seed, SeedStream::kActing));
+                                      self->act_rng_.Seed(ActingSeed(seed, /*actor_index=*/0));
                                     }}));
   const LearningLoop& loop = *t->loop_;
   t->layout_ = &loop.layout();
