@@ -13,8 +13,10 @@
 # Budgets: each config's steps (deploy/configs/SCENARIO_ALGO.pbtxt where one exists, else the
 # built-in 300,000 env steps); the on-policy ppo_lag and cpo get 10,000,000, OmniSafe's budget
 # (they learn from each sample in one rollout's update only; at 2,000,000 PPO-Lag's multiplier
-# had not caught up on circle). 3 seeds, 50 held-out episodes from
-# seed 1001. Resumable: rerun the same command to continue (finished runs are not redone, an
+# had not caught up on circle). 3 seeds (UBSRL_BENCH_SEEDS=1 does seed 1 of every scenario
+# first; the runs are the same either way), 50 held-out episodes from seed 1001. Two runs at
+# a time (UBSRL_BENCH_JOBS, default 2: the off-policy baselines train on one thread, so two of
+# them fill the two cores; a run's figures do not depend on it, its wall time does). Resumable: rerun the same command to continue (finished runs are not redone, an
 # interrupted one resumes); Ctrl-C stops after a checkpoint. Runs go to runs/compare/TABLE; the
 # small result files (results.md, results.csv, curves-*.svg) are copied to
 # docs/results/TABLE/ after every invocation, finished or not, and so are the finished runs'
@@ -43,8 +45,8 @@ if [ ! -d "$out/runs" ] && [ -f "$archive" ]; then
   echo "compare-tables: restoring the finished runs of $archive into $out" >&2
   tar -xJf "$archive" -C "$out" || exit 1
 fi
-"$ubsrl" compare --scenarios "$scenarios" --algos "$algos" --seeds 3 \
-  --budget ppo_lag=10000000 --budget cpo=10000000 \
+"$ubsrl" compare --scenarios "$scenarios" --algos "$algos" --seeds "${UBSRL_BENCH_SEEDS:-3}" \
+  --jobs "${UBSRL_BENCH_JOBS:-2}" --budget ppo_lag=10000000 --budget cpo=10000000 \
   --config-dir "$here/deploy/configs" --out "$out" --eval-episodes 50 --eval-seed 1001
 code=$?
 for f in "$out"/results.md "$out"/results.csv "$out"/curves-*.svg; do

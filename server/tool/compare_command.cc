@@ -1,24 +1,29 @@
 // `ubsrl compare`: the paper's comparison tables (Tables 2-3: success, failure, risk and
 // timeout rates, with return, cost and the recovery and time figures beside them) from one
 // resumable command. It plans every (scenario, algorithm, seed) run (compare_plan.h), trains
-// them one at a time in this process through trainer::LocalTrainer (the code path of `ubsrl
-// train --local`), evaluates each finished run's final policy on held-out episodes (the code
-// of `ubsrl eval`, heldout_eval.h) and the scripted policy once per scenario on the same
-// episodes, and after every run rewrites OUT/results.csv and OUT/results.md
-// (compare_table.h) and the evaluation curves. A rerun continues where the last one stopped:
-// done runs and present held-out evaluations are not redone. Exit codes as in commands.h:
-// 2 for bad input (before anything runs), 1 for a failure while running, 3 when SIGINT or
-// SIGTERM stopped it (the current run checkpointed first), 0 when every run is done.
+// them in this process through trainer::LocalTrainer (the code path of `ubsrl train --local`),
+// one at a time or, with --jobs N, N at a time on N threads (in plan order; a run's result
+// does not depend on what trains beside it, only its wall time does), evaluates each finished
+// run's final policy on held-out episodes (the code of `ubsrl eval`, heldout_eval.h) and the
+// scripted policy once per scenario on the same episodes, and after every run rewrites
+// OUT/results.csv and OUT/results.md (compare_table.h) and the evaluation curves. A rerun
+// continues where the last one stopped: done runs and present held-out evaluations are not
+// redone. Exit codes as in commands.h: 2 for bad input (before anything runs), 1 for a failure
+// while running (the runs training beside it stop at a checkpoint), 3 when SIGINT or SIGTERM
+// stopped it (the runs in training checkpointed first), 0 when every run is done.
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <system_error>
+#include <thread>
 #include <vector>
 
 #include "absl/cleanup/cleanup.h"
@@ -160,22 +165,37 @@ class Comparison {
   int Run();
 
  private:
-  // Trains `run` to its budget; false when a stop request ended it first.
-  absl::StatusOr<bool> Train(PlannedRun& run);
+  // Takes runs in plan order until none is left, a stop is requested or a run failed: trains
+  // each (unless done) and evaluates it, then rewrites the tables. One per --jobs thread.
+  void Worker();
+  // Train and EnsureHeldout of plan_.runs[i]; false when a stop request ended its training.
+  absl::StatusOr<bool> Complete(size_t i);
+  // Trains `run` to its budget; false when a stop request ended it first. `tag` starts its
+  // lines ("" with one job, "[i/N] " with several).
+  absl::StatusOr<bool> Train(PlannedRun& run, const std::string& tag);
   // heldout.json of a done run (evaluated unless present for its checkpoint); prints a line.
-  absl::Status EnsureHeldout(const PlannedRun& run);
+  absl::Status EnsureHeldout(const PlannedRun& run, const std::string& tag);
   absl::Status EnsureScripted();
   std::vector<ScenarioRuns> Gather(double* total_wall_seconds) const;
   absl::Status WriteTables();
   absl::Status WriteCurves();
   bool CurvesMissing() const;
+  std::string Tag(size_t i) const;
 
   const CompareOptions& o_;
   ComparePlan plan_;
-  bool changed_ = false;  // this invocation trained or evaluated something
+  std::atomic<bool> changed_ = false;  // this invocation trained or evaluated something
+  // Workers: the next run to take, the first failure, and the table writes (one at a time).
+  std::mutex mu_;
+  size_t next_ = 0;       // guarded by mu_
+  absl::Status failure_;  // guarded by mu_
 };
 
-absl::StatusOr<bool> Comparison::Train(PlannedRun& run) {
+std::string Comparison::Tag(size_t i) const {
+  return o_.jobs > 1 ? absl::StrFormat("[%zu/%zu] ", i + 1, plan_.runs.size()) : "";
+}
+
+absl::StatusOr<bool> Comparison::Train(PlannedRun& run, const std::string& tag) {
   std::error_code error;
   if (run.state == RunState::kNew && run.clear_dir) {
     // No checkpoint: nothing to resume (PrepareRunDir would refuse a stray best.pb).
@@ -185,10 +205,22 @@ absl::StatusOr<bool> Comparison::Train(PlannedRun& run) {
           absl::StrFormat("cannot clear '%s' to restart it: %s", run.dir, error.message()));
     }
   }
+  // With several jobs each run's progress goes to its own log, not to the shared terminal.
+  std::FILE* progress = stderr;
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> log(nullptr, &std::fclose);
+  if (o_.jobs > 1) {
+    const std::string path = run.dir + "/train.log";
+    std::filesystem::create_directories(run.dir, error);
+    log.reset(std::fopen(path.c_str(), "a"));
+    if (log == nullptr) return absl::InternalError(absl::StrCat("cannot open '", path, "'"));
+    std::setvbuf(log.get(), nullptr, _IOLBF, 0);
+    progress = log.get();
+    std::printf("  %sprogress: %s\n", tag.c_str(), path.c_str());
+  }
   auto made = trainer::LocalTrainer::Create(
       run.config, {.out_dir = run.dir,
                    .resume = run.state == RunState::kResume,
-                   .progress = stderr,
+                   .progress = progress,
                    .handle_signals = false});  // this command's StopSignalScope covers it
   if (!made.ok()) {
     return absl::InvalidArgumentError(absl::StrFormat("%s %s seed %d: %s", run.scenario, run.algo,
@@ -205,7 +237,7 @@ absl::StatusOr<bool> Comparison::Train(PlannedRun& run) {
   const trainer::TrainResult& result = *ran;
   changed_ = true;
   run.checkpoint_steps = result.env_steps;
-  std::printf("  %s at env step %lld of %lld in %.1f s (%lld episode(s) in total)\n",
+  std::printf("  %s%s at env step %lld of %lld in %.1f s (%lld episode(s) in total)\n", tag.c_str(),
               result.stopped ? "stopped" : "trained", static_cast<long long>(result.env_steps),
               static_cast<long long>(run.budget), result.seconds,
               static_cast<long long>(result.episodes));
@@ -214,10 +246,10 @@ absl::StatusOr<bool> Comparison::Train(PlannedRun& run) {
   return true;
 }
 
-absl::Status Comparison::EnsureHeldout(const PlannedRun& run) {
+absl::Status Comparison::EnsureHeldout(const PlannedRun& run, const std::string& tag) {
   const std::string path = HeldoutPath(run);
   if (StoredHeldout(path, o_.eval_episodes, o_.eval_seed, run.checkpoint_steps)) {
-    std::printf("  held-out evaluation present (%s)\n", path.c_str());
+    std::printf("  %sheld-out evaluation present (%s)\n", tag.c_str(), path.c_str());
     return absl::OkStatus();
   }
   if (run.archived) {
@@ -233,7 +265,7 @@ absl::Status Comparison::EnsureHeldout(const PlannedRun& run) {
   }
   UBSRL_RETURN_IF_ERROR(io::WriteFileAtomically(path, HeldoutJson(*r)));
   changed_ = true;
-  std::printf("  held-out, %d episodes from seed %llu: %s (%s)\n", o_.eval_episodes,
+  std::printf("  %sheld-out, %d episodes from seed %llu: %s (%s)\n", tag.c_str(), o_.eval_episodes,
               static_cast<unsigned long long>(o_.eval_seed), DescribeHeldout(*r).c_str(),
               path.c_str());
   return absl::OkStatus();
@@ -341,29 +373,59 @@ bool Comparison::CurvesMissing() const {
   });
 }
 
+absl::StatusOr<bool> Comparison::Complete(size_t i) {
+  PlannedRun& run = plan_.runs[i];
+  const std::string tag = Tag(i);
+  if (run.state != RunState::kDone) {
+    UBSRL_ASSIGN_OR_RETURN(const bool finished, Train(run, tag));
+    if (!finished) return false;
+  }
+  UBSRL_RETURN_IF_ERROR(EnsureHeldout(run, tag));
+  return true;
+}
+
+void Comparison::Worker() {
+  const size_t total = plan_.runs.size();
+  for (;;) {
+    size_t i = 0;
+    {
+      std::lock_guard lock(mu_);
+      if (!failure_.ok() || StopRequested() || next_ == total) return;
+      i = next_++;
+      const PlannedRun& run = plan_.runs[i];
+      std::printf("[%zu/%zu] %s %s seed %llu: %s%s%s\n", i + 1, total, run.scenario.c_str(),
+                  run.algo.c_str(), static_cast<unsigned long long>(run.seed),
+                  DescribeState(run).c_str(), run.clear_dir ? kClearedNote : "",
+                  run.final_eval_missing ? " (eval.csv has no evaluation at that step)" : "");
+      std::fflush(stdout);
+    }
+    absl::StatusOr<bool> completed = Complete(i);
+    std::lock_guard lock(mu_);
+    absl::Status status = completed.status();
+    if (status.ok() && *completed && changed_) status = WriteTables();
+    if (status.ok() && *completed && changed_) status = WriteCurves();
+    std::fflush(stdout);
+    if (!status.ok()) {
+      if (failure_.ok()) failure_ = status;
+      RequestStop();  // the runs training beside this one stop at a checkpoint
+      return;
+    }
+    if (!*completed) return;  // stopped
+  }
+}
+
 int Comparison::Run() {
   StopSignalScope signals;
   const size_t total = plan_.runs.size();
   absl::Status status = EnsureScripted();
-  for (size_t i = 0; status.ok() && i < total && !StopRequested(); ++i) {
-    PlannedRun& run = plan_.runs[i];
-    std::printf("[%zu/%zu] %s %s seed %llu: %s%s%s\n", i + 1, total, run.scenario.c_str(),
-                run.algo.c_str(), static_cast<unsigned long long>(run.seed),
-                DescribeState(run).c_str(), run.clear_dir ? kClearedNote : "",
-                run.final_eval_missing ? " (eval.csv has no evaluation at that step)" : "");
-    std::fflush(stdout);
-    if (run.state != RunState::kDone) {
-      absl::StatusOr<bool> finished = Train(run);
-      if (!finished.ok()) {
-        status = finished.status();
-        break;
-      }
-      if (!*finished) break;
-    }
-    status = EnsureHeldout(run);
-    if (status.ok() && changed_) status = WriteTables();
-    if (status.ok() && changed_) status = WriteCurves();
-    std::fflush(stdout);
+  if (status.ok()) {
+    const size_t jobs = std::min<size_t>(static_cast<size_t>(std::max(o_.jobs, 1)), total);
+    std::vector<std::jthread> workers;
+    for (size_t j = 1; j < jobs; ++j) workers.emplace_back([this] { Worker(); });
+    Worker();
+    workers.clear();  // joins
+    std::lock_guard lock(mu_);
+    status = failure_;
   }
   if (!status.ok()) {
     PrintError(std::string(status.message()));
@@ -384,7 +446,7 @@ int Comparison::Run() {
   }
   if (!complete) {
     std::printf(
-        "stopped; the current run has its checkpoint: rerun the same command to "
+        "stopped; the runs in training have their checkpoints: rerun the same command to "
         "continue (tables so far: %s/results.md)\n",
         o_.out.c_str());
     return kExitStopped;
@@ -463,6 +525,10 @@ void AddCompareCommand(CLI::App& app, int* exit_code) {
       ->check(CLI::Range(1, 100000));
   c->add_option("--eval-seed", o->eval_seed, "seed of the first held-out episode")
       ->check(CLI::NonNegativeNumber);
+  c->add_option("--jobs", o->jobs,
+                "runs trained at once, each with its progress in RUN/train.log (the same "
+                "results as one at a time)")
+      ->check(CLI::Range(1, 256));
   c->add_flag("--dry-run", o->dry_run, "print the plan (each run: new, resume or done) and exit");
   c->callback([o, exit_code] { *exit_code = RunCompare(*o); });
 }

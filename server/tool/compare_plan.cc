@@ -364,8 +364,14 @@ absl::StatusOr<ComparePlan> PlanComparison(const CompareOptions& o) {
         const algo::EnvDims dims = trainer::EnvDimsOf(spec);
         UBSRL_RETURN_IF_ERROR(
             WithContext(what, algo::ValidateAlgorithmConfig(run.resolved.algorithm(), dims)));
+        const int jobs = std::max(o.jobs, 1);
+        const std::string share =
+            jobs == 1 ? what
+                      : absl::StrFormat("%s (with --jobs %d, a run has 1/%d of the memory)", what,
+                                        jobs, jobs);
         UBSRL_RETURN_IF_ERROR(WithContext(
-            what, trainer::CheckMemoryBudget(run.resolved, dims, trainer::MachineMemoryBytes())));
+            share,
+            trainer::CheckMemoryBudget(run.resolved, dims, trainer::MachineMemoryBytes() / jobs)));
         if (absl::Status st = Inspect(&run); !st.ok()) {
           return absl::InvalidArgumentError(st.message());
         }

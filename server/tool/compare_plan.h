@@ -45,6 +45,7 @@ struct CompareOptions {
   int eval_episodes = 50;
   uint64_t eval_seed = 1001;
   bool dry_run = false;
+  int jobs = 1;  // runs trained at once (each on its own thread); each gets 1/jobs of the memory
 };
 
 enum class RunState { kNew, kResume, kDone };

@@ -70,6 +70,14 @@ inline std::string WithoutLinesContaining(const std::string& text, const std::st
   return kept;
 }
 
+// Each line of `text` without its last comma-separated field (e.g. episodes.csv without its
+// wall_seconds, the one figure timing may change).
+inline std::string WithoutLastField(const std::string& text) {
+  std::string kept;
+  for (const std::string& line : Lines(text)) kept += line.substr(0, line.rfind(',')) + "\n";
+  return kept;
+}
+
 // A CSV line split at commas (for files without quoted fields).
 inline std::vector<std::string> CsvFields(const std::string& line) {
   std::vector<std::string> out;

@@ -1,6 +1,7 @@
 // `ubsrl compare` through the built binary (UBSRL_BIN): a tiny comparison to the end, a rerun
 // that does nothing, --dry-run, a raised budget that resumes, SIGINT and the rerun that
-// finishes the comparison, and bad input (one "ubsrl: ..." line, exit 2, nothing written).
+// finishes the comparison, --jobs (the same runs as one at a time; SIGINT stops every run in
+// training), and bad input (one "ubsrl: ..." line, exit 2, nothing written).
 #include <signal.h>
 
 #include <catch2/catch.hpp>
@@ -290,6 +291,91 @@ TEST_CASE("compare: SIGINT checkpoints the current run and exits 3, a rerun fini
   CHECK(csv[2].rfind("circle,ubsrl,600,1,1,", 0) == 0);
   CHECK(csv[3].rfind("circle,td3,30000,1,1,", 0) == 0);
   CHECK(Has(ReadText(out + "/results.md"), "(circle td3: 30000)"));
+}
+
+TEST_CASE("compare --jobs 2: two runs at a time, each the run it is one at a time", "[compare]") {
+  Cli cli;
+  const std::string configs = WriteConfigs(cli);
+  const std::string args = "compare --scenarios circle --algos td3,ubsrl --seeds 2 --config-dir " +
+                           configs + " --eval-episodes 2 --out ";
+  const CliRun one = cli(args + cli.path("one"));
+  INFO(one.both());
+  REQUIRE(one.code == 0);
+  const CliRun two = cli(args + cli.path("two") + " --jobs 2");
+  INFO(two.both());
+  REQUIRE(two.code == 0);
+  CHECK(Has(two.out, "all 4 runs done"));
+  for (int i = 1; i <= 4; ++i) {
+    // Several runs' lines interleave: each follow-up line names its run.
+    CHECK(Has(two.out, absl::StrFormat("  [%d/4] trained at env step 600 of 600", i)));
+    CHECK(Has(two.out, absl::StrFormat("  [%d/4] held-out, 2 episodes from seed 1001", i)));
+  }
+  CHECK_FALSE(Has(one.out, "train.log"));
+  for (const char* algo : {"td3", "ubsrl"}) {
+    for (const char* seed : {"s1", "s2"}) {
+      const std::string run = std::string("/runs/circle/") + algo + "/" + seed;
+      INFO(run);
+      // The same training and the same final policy: only the wall times may differ.
+      CHECK(ReadText(cli.path("two") + run + "/eval.csv") ==
+            ReadText(cli.path("one") + run + "/eval.csv"));
+      CHECK(testing::WithoutLastField(ReadText(cli.path("two") + run + "/episodes.csv")) ==
+            testing::WithoutLastField(ReadText(cli.path("one") + run + "/episodes.csv")));
+      // heldout.json but the evaluation's speed and the run's path (lines of their own).
+      const auto heldout = [&](const std::string& out) {
+        return testing::WithoutLinesContaining(
+            testing::WithoutLinesContaining(ReadText(out + run + "/heldout.json"),
+                                            "\"envStepsPerSecond\""),
+            "\"run\"");
+      };
+      CHECK(Has(heldout(cli.path("one")), "\"meanReturn\""));
+      CHECK(heldout(cli.path("two")) == heldout(cli.path("one")));
+      // Its progress went to its own log.
+      CHECK(Has(ReadText(cli.path("two") + run + "/train.log"), "steps"));
+    }
+  }
+  RequireUsageError(cli(args + cli.path("three") + " --jobs 0"), {"--jobs"});
+  CHECK_FALSE(std::filesystem::exists(cli.path("three")));
+}
+
+TEST_CASE("compare --jobs 2: SIGINT checkpoints both runs in training, a rerun finishes both",
+          "[compare]") {
+  Cli cli;
+  const std::string configs = WriteConfigs(cli, /*eval_every=*/10000, /*checkpoint_every=*/500);
+  const std::string out = cli.path("out");
+  const std::vector<std::string> args = {
+      "compare", "--scenarios", "circle", "--algos",         "td3,ubsrl", "--seeds",
+      "1",       "--steps",     "30000",  "--jobs",          "2",         "--config-dir",
+      configs,   "--out",       out,      "--eval-episodes", "2"};
+  std::string shell_args;
+  for (const std::string& a : args) shell_args += " '" + a + "'";
+  {
+    auto p = cli.Start("ubsrl", args, "compare.log");
+    // Both runs train at once: each has a checkpoint before either can finish 30,000 steps.
+    REQUIRE(Eventually(
+        [&] {
+          return std::filesystem::exists(out + "/runs/circle/td3/s1/checkpoint.pb") &&
+                 std::filesystem::exists(out + "/runs/circle/ubsrl/s1/checkpoint.pb");
+        },
+        std::chrono::seconds(60), std::chrono::milliseconds(5)));
+    p->Signal(SIGINT);
+    const std::optional<int> code = p->Wait(std::chrono::seconds(60));
+    INFO(p->log());
+    REQUIRE(code.has_value());
+    CHECK(*code == 3);
+    CHECK(Has(p->log(), "[1/2] stopped at env step"));
+    CHECK(Has(p->log(), "[2/2] stopped at env step"));
+    CHECK(Has(p->log(), "rerun the same command"));
+  }
+  const CliRun plan = cli(shell_args + " --dry-run");
+  INFO(plan.out);
+  REQUIRE(plan.code == 0);
+  CHECK(Has(plan.out, "[1/2] circle td3 seed 1: resume at "));
+  CHECK(Has(plan.out, "[2/2] circle ubsrl seed 1: resume at "));
+  const CliRun rerun = cli(shell_args);
+  INFO(rerun.both());
+  REQUIRE(rerun.code == 0);
+  CHECK(Count(rerun.out, "trained at env step 30000 of 30000") == 2);
+  CHECK(Has(rerun.out, "all 2 runs done"));
 }
 
 TEST_CASE("compare: bad input gives one error line and exit 2, before anything runs", "[compare]") {

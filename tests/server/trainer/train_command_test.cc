@@ -220,14 +220,6 @@ TEST_CASE("train trains an on-policy algorithm through the learner, one version 
   CHECK(eval.code == 0);
 }
 
-// episodes.csv without its last column (wall_seconds, the one figure timing may change).
-std::string EpisodesWithoutWallTime(const std::string& path) {
-  std::istringstream in(testing::ReadText(path));
-  std::string line, out;
-  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
-  return out;
-}
-
 TEST_CASE("train --lockstep is the --local run, update for update", "[trainer][cli][distributed]") {
   // Off-policy with both stores, the warm-up, concurrent tiers and a checkpoint (the acting
   // stream re-seeded) inside the run; a Lagrangian with a stochastic policy, whose multiplier
@@ -289,9 +281,10 @@ TEST_CASE("train --lockstep is the --local run, update for update", "[trainer][c
     const std::string evals = testing::ReadText(RunDir(local).eval());
     REQUIRE(std::count(evals.begin(), evals.end(), '\n') >= 3);  // header and 2+ evaluations
     CHECK(testing::ReadText(RunDir(lockstep).eval()) == evals);
-    const std::string episodes = EpisodesWithoutWallTime(RunDir(local).episodes());
+    const std::string episodes =
+        testing::WithoutLastField(testing::ReadText(RunDir(local).episodes()));
     REQUIRE(std::count(episodes.begin(), episodes.end(), '\n') >= 4);
-    CHECK(EpisodesWithoutWallTime(RunDir(lockstep).episodes()) == episodes);
+    CHECK(testing::WithoutLastField(testing::ReadText(RunDir(lockstep).episodes())) == episodes);
   }
 }
 
