@@ -22,11 +22,14 @@ function(ubsrl_benchmark name)
 endfunction()
 
 # ubsrl_test(name SOURCES ... DEPS ...): one Catch2 binary, each TEST_CASE a ctest entry.
-# Tests run from the build tree with UBSRL_BIN pointing at build/bin.
+# Tests run from the build tree with UBSRL_BIN pointing at build/bin. `--warn NoTests` fails an
+# entry whose name matches no test case (a name with ';' is cut there by CMake's lists, and the
+# entry would otherwise pass without running anything).
 function(ubsrl_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} Catch2::Catch2WithMain ubsrl_warnings)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  catch_discover_tests(${name} PROPERTIES ENVIRONMENT "UBSRL_BIN=${CMAKE_BINARY_DIR}/bin")
+  catch_discover_tests(${name} EXTRA_ARGS --warn NoTests
+                       PROPERTIES ENVIRONMENT "UBSRL_BIN=${CMAKE_BINARY_DIR}/bin")
 endfunction()

@@ -16,6 +16,8 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -44,6 +46,7 @@
 #include "server/tool/episode_report.h"
 #include "server/tool/heldout_eval.h"
 #include "server/trainer/local_trainer.h"
+#include "server/trainer/progress.h"
 
 namespace ubsrl::tool {
 namespace {
@@ -165,14 +168,19 @@ class Comparison {
   int Run();
 
  private:
+  using Clock = std::chrono::steady_clock;
+
   // Takes runs in plan order until none is left, a stop is requested or a run failed: trains
   // each (unless done) and evaluates it, then rewrites the tables. One per --jobs thread.
   void Worker();
+  // With several jobs, on the calling thread until the workers are done: every
+  // --progress-every seconds a line per run in training (env steps, speed, ETA).
+  void Watch();
   // Train and EnsureHeldout of plan_.runs[i]; false when a stop request ended its training.
   absl::StatusOr<bool> Complete(size_t i);
-  // Trains `run` to its budget; false when a stop request ended it first. `tag` starts its
-  // lines ("" with one job, "[i/N] " with several).
-  absl::StatusOr<bool> Train(PlannedRun& run, const std::string& tag);
+  // Trains plan_.runs[i] to its budget; false when a stop request ended it first. `tag`
+  // starts its lines ("" with one job, "[i/N] " with several).
+  absl::StatusOr<bool> Train(size_t i, const std::string& tag);
   // heldout.json of a done run (evaluated unless present for its checkpoint); prints a line.
   absl::Status EnsureHeldout(const PlannedRun& run, const std::string& tag);
   absl::Status EnsureScripted();
@@ -187,15 +195,26 @@ class Comparison {
   std::atomic<bool> changed_ = false;  // this invocation trained or evaluated something
   // Workers: the next run to take, the first failure, and the table writes (one at a time).
   std::mutex mu_;
+  std::condition_variable workers_done_;
   size_t next_ = 0;       // guarded by mu_
+  size_t running_ = 0;    // guarded by mu_: workers not yet returned (several jobs)
   absl::Status failure_;  // guarded by mu_
+  // Per planned run, what Watch() shows of it while it trains.
+  struct Live {
+    std::atomic<int64_t> env_steps = 0;  // stored by its trainer
+    bool training = false;               // guarded by mu_
+    int64_t sampled_steps = 0;           // guarded by mu_: at the last line or its start
+    Clock::time_point sampled_at;        // guarded by mu_
+  };
+  std::unique_ptr<Live[]> live_ = std::make_unique<Live[]>(plan_.runs.size());
 };
 
 std::string Comparison::Tag(size_t i) const {
   return o_.jobs > 1 ? absl::StrFormat("[%zu/%zu] ", i + 1, plan_.runs.size()) : "";
 }
 
-absl::StatusOr<bool> Comparison::Train(PlannedRun& run, const std::string& tag) {
+absl::StatusOr<bool> Comparison::Train(size_t i, const std::string& tag) {
+  PlannedRun& run = plan_.runs[i];
   std::error_code error;
   if (run.state == RunState::kNew && run.clear_dir) {
     // No checkpoint: nothing to resume (PrepareRunDir would refuse a stray best.pb).
@@ -221,7 +240,8 @@ absl::StatusOr<bool> Comparison::Train(PlannedRun& run, const std::string& tag) 
       run.config, {.out_dir = run.dir,
                    .resume = run.state == RunState::kResume,
                    .progress = progress,
-                   .handle_signals = false});  // this command's StopSignalScope covers it
+                   .handle_signals = false,  // this command's StopSignalScope covers it
+                   .env_steps = &live_[i].env_steps});
   if (!made.ok()) {
     return absl::InvalidArgumentError(absl::StrFormat("%s %s seed %d: %s", run.scenario, run.algo,
                                                       run.seed, made.status().message()));
@@ -377,7 +397,7 @@ absl::StatusOr<bool> Comparison::Complete(size_t i) {
   PlannedRun& run = plan_.runs[i];
   const std::string tag = Tag(i);
   if (run.state != RunState::kDone) {
-    UBSRL_ASSIGN_OR_RETURN(const bool finished, Train(run, tag));
+    UBSRL_ASSIGN_OR_RETURN(const bool finished, Train(i, tag));
     if (!finished) return false;
   }
   UBSRL_RETURN_IF_ERROR(EnsureHeldout(run, tag));
@@ -398,9 +418,15 @@ void Comparison::Worker() {
                   DescribeState(run).c_str(), run.clear_dir ? kClearedNote : "",
                   run.final_eval_missing ? " (eval.csv has no evaluation at that step)" : "");
       std::fflush(stdout);
+      Live& live = live_[i];
+      live.env_steps.store(run.checkpoint_steps, std::memory_order_relaxed);
+      live.training = run.state != RunState::kDone;
+      live.sampled_steps = run.checkpoint_steps;
+      live.sampled_at = Clock::now();
     }
     absl::StatusOr<bool> completed = Complete(i);
     std::lock_guard lock(mu_);
+    live_[i].training = false;
     absl::Status status = completed.status();
     if (status.ok() && *completed && changed_) status = WriteTables();
     if (status.ok() && *completed && changed_) status = WriteCurves();
@@ -414,16 +440,56 @@ void Comparison::Worker() {
   }
 }
 
+void Comparison::Watch() {
+  const auto every = std::chrono::duration<double>(o_.progress_every);
+  std::unique_lock lock(mu_);
+  while (!workers_done_.wait_for(lock, every, [this] { return running_ == 0; })) {
+    const Clock::time_point now = Clock::now();
+    for (size_t i = 0; i < plan_.runs.size(); ++i) {
+      Live& live = live_[i];
+      if (!live.training) continue;
+      const PlannedRun& run = plan_.runs[i];
+      const int64_t steps = live.env_steps.load(std::memory_order_relaxed);
+      const double seconds = std::chrono::duration<double>(now - live.sampled_at).count();
+      const double speed =
+          seconds > 0 ? static_cast<double>(steps - live.sampled_steps) / seconds : 0;
+      const std::string eta =
+          speed > 0
+              ? ", ETA " + trainer::FormatDuration(static_cast<double>(run.budget - steps) / speed)
+              : "";
+      std::printf(
+          "  %s%s %s seed %llu: env step %lld of %lld (%.1f%%), %.0f steps/s%s\n", Tag(i).c_str(),
+          run.scenario.c_str(), run.algo.c_str(), static_cast<unsigned long long>(run.seed),
+          static_cast<long long>(steps), static_cast<long long>(run.budget),
+          100.0 * static_cast<double>(steps) / static_cast<double>(run.budget), speed, eta.c_str());
+      live.sampled_steps = steps;
+      live.sampled_at = now;
+    }
+    std::fflush(stdout);
+  }
+}
+
 int Comparison::Run() {
   StopSignalScope signals;
   const size_t total = plan_.runs.size();
   absl::Status status = EnsureScripted();
   if (status.ok()) {
     const size_t jobs = std::min<size_t>(static_cast<size_t>(std::max(o_.jobs, 1)), total);
-    std::vector<std::jthread> workers;
-    for (size_t j = 1; j < jobs; ++j) workers.emplace_back([this] { Worker(); });
-    Worker();
-    workers.clear();  // joins
+    if (o_.jobs <= 1) {
+      Worker();  // the trainer's own progress line on stderr
+    } else {
+      running_ = jobs;
+      std::vector<std::jthread> workers;
+      for (size_t j = 0; j < jobs; ++j) {
+        workers.emplace_back([this] {
+          Worker();
+          std::lock_guard lock(mu_);
+          --running_;
+          workers_done_.notify_all();
+        });
+      }
+      Watch();
+    }  // joins the workers
     std::lock_guard lock(mu_);
     status = failure_;
   }
@@ -529,6 +595,9 @@ void AddCompareCommand(CLI::App& app, int* exit_code) {
                 "runs trained at once, each with its progress in RUN/train.log (the same "
                 "results as one at a time)")
       ->check(CLI::Range(1, 256));
+  c->add_option("--progress-every", o->progress_every,
+                "with --jobs 2 or more: seconds between the lines of the runs in training")
+      ->check(CLI::PositiveNumber);
   c->add_flag("--dry-run", o->dry_run, "print the plan (each run: new, resume or done) and exit");
   c->callback([o, exit_code] { *exit_code = RunCompare(*o); });
 }

@@ -46,6 +46,7 @@ struct CompareOptions {
   uint64_t eval_seed = 1001;
   bool dry_run = false;
   int jobs = 1;  // runs trained at once (each on its own thread); each gets 1/jobs of the memory
+  double progress_every = 60;  // seconds between the lines of the runs in training (jobs > 1)
 };
 
 enum class RunState { kNew, kResume, kDone };

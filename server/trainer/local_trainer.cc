@@ -68,6 +68,9 @@ absl::StatusOr<TrainResult> LocalTrainer::Run() {
     }
     UBSRL_RETURN_IF_ERROR(loop_->AfterSteps());
     loop_->PrintProgress();
+    if (options_.env_steps != nullptr) {
+      options_.env_steps->store(loop_->env_steps(), std::memory_order_relaxed);
+    }
   }
   const bool stopped = loop_->env_steps() < c.steps();
   UBSRL_RETURN_IF_ERROR(loop_->Finish(/*completed=*/!stopped));

@@ -18,6 +18,7 @@
 #ifndef UBSRL_SERVER_TRAINER_LOCAL_TRAINER_H_
 #define UBSRL_SERVER_TRAINER_LOCAL_TRAINER_H_
 
+#include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -44,6 +45,9 @@ struct LocalTrainerOptions {
   // Whether Run() turns SIGINT/SIGTERM into a clean stop (StopSignalScope). RequestStop()
   // stops the loop either way.
   bool handle_signals = true;
+  // When set, Run() stores the run's env steps here after every step (relaxed), for a watcher
+  // on another thread (`ubsrl compare --jobs`).
+  std::atomic<int64_t>* env_steps = nullptr;
 };
 
 class LocalTrainer {

@@ -32,7 +32,7 @@ TEST_CASE("TrainEpisodeSeed differs between actors and between episodes", "[seed
   CHECK(TrainEpisodeSeed(8, 1, 0) != TrainEpisodeSeed(7, 1, 0));
 }
 
-TEST_CASE("ActingSeed of actor 0 is the trainer's acting stream; actors differ", "[seeds]") {
+TEST_CASE("ActingSeed of actor 0 is the trainer's acting stream, actors differ", "[seeds]") {
   CHECK(ActingSeed(3, 0) == StreamSeed(3, SeedStream::kActing));
   CHECK(ActingSeed(3, 1) != ActingSeed(3, 0));
   CHECK(Rng(ActingSeed(3, 1)).NextU64() != Rng(ActingSeed(3, 2)).NextU64());

@@ -101,7 +101,7 @@ TEST_CASE("a kinematic body pushes a robot but ignores statics", "[world]") {
   CHECK(r.position().y == Approx(0.0).margin(1e-6));
 }
 
-TEST_CASE("worlds stepped in two threads do not crash; serial runs repeat exactly",
+TEST_CASE("worlds stepped in two threads do not crash, serial runs repeat exactly",
           "[world][threads]") {
   // Pitfall 1 of the build notes: this crashes with ODE's default threading.
   auto run = [](double* out) {

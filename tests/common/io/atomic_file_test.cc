@@ -75,7 +75,7 @@ TEST_CASE("an uncommitted writer leaves the old file untouched and no temp file"
   CHECK(dir.Entries() == std::vector<std::string>{"checkpoint.pb"});
 }
 
-TEST_CASE("two writers of one path never share a temp file; the last commit wins", "[io]") {
+TEST_CASE("two writers of one path never share a temp file, the last commit wins", "[io]") {
   TempDir dir;
   const std::string path = dir.File("best.pb");
   auto a = AtomicFileWriter::Open(path);
@@ -92,7 +92,7 @@ TEST_CASE("two writers of one path never share a temp file; the last commit wins
   CHECK(dir.Entries() == std::vector<std::string>{"best.pb"});
 }
 
-TEST_CASE("a moved writer keeps its temp file; the moved-from one owns nothing", "[io]") {
+TEST_CASE("a moved writer keeps its temp file, the moved-from one owns nothing", "[io]") {
   TempDir dir;
   const std::string path = dir.File("moved.bin");
   auto opened = AtomicFileWriter::Open(path);

@@ -134,7 +134,7 @@ TEST_CASE("a framed file of another kind, or an unframed protobuf, is refused", 
   CHECK(std::string(text.message()).find("unframed") == std::string::npos);
 }
 
-TEST_CASE("reading a missing frame is NotFound; a directory is not a frame", "[io]") {
+TEST_CASE("reading a missing frame is NotFound, a directory is not a frame", "[io]") {
   TempDir dir;
   const absl::Status missing = ReadFramedFile(dir.File("none.pb"), kMagic).status();
   CHECK(missing.code() == absl::StatusCode::kNotFound);

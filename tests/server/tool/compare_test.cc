@@ -337,26 +337,33 @@ TEST_CASE("compare --jobs 2: two runs at a time, each the run it is one at a tim
   CHECK_FALSE(std::filesystem::exists(cli.path("three")));
 }
 
-TEST_CASE("compare --jobs 2: SIGINT checkpoints both runs in training, a rerun finishes both",
-          "[compare]") {
+TEST_CASE(
+    "compare --jobs 2: a line per run in training, SIGINT checkpoints both, a rerun finishes both",
+    "[compare]") {
   Cli cli;
   const std::string configs = WriteConfigs(cli, /*eval_every=*/10000, /*checkpoint_every=*/500);
   const std::string out = cli.path("out");
   const std::vector<std::string> args = {
-      "compare", "--scenarios", "circle", "--algos",         "td3,ubsrl", "--seeds",
-      "1",       "--steps",     "30000",  "--jobs",          "2",         "--config-dir",
-      configs,   "--out",       out,      "--eval-episodes", "2"};
+      "compare", "--scenarios",  "circle", "--algos", "td3,ubsrl", "--seeds",
+      "1",       "--steps",      "100000", "--jobs",  "2",         "--progress-every",
+      "0.05",    "--config-dir", configs,  "--out",   out,         "--eval-episodes",
+      "2"};
   std::string shell_args;
   for (const std::string& a : args) shell_args += " '" + a + "'";
   {
     auto p = cli.Start("ubsrl", args, "compare.log");
-    // Both runs train at once: each has a checkpoint before either can finish 30,000 steps.
+    // Both runs train at once: each has a checkpoint and a line of its progress on stdout
+    // before either can finish 100,000 steps.
     REQUIRE(Eventually(
         [&] {
           return std::filesystem::exists(out + "/runs/circle/td3/s1/checkpoint.pb") &&
-                 std::filesystem::exists(out + "/runs/circle/ubsrl/s1/checkpoint.pb");
+                 std::filesystem::exists(out + "/runs/circle/ubsrl/s1/checkpoint.pb") &&
+                 Has(p->log(), "  [1/2] circle td3 seed 1: env step ") &&
+                 Has(p->log(), "  [2/2] circle ubsrl seed 1: env step ");
         },
         std::chrono::seconds(60), std::chrono::milliseconds(5)));
+    CHECK(Has(p->log(), " of 100000 ("));
+    CHECK(Has(p->log(), " steps/s"));
     p->Signal(SIGINT);
     const std::optional<int> code = p->Wait(std::chrono::seconds(60));
     INFO(p->log());
@@ -374,7 +381,7 @@ TEST_CASE("compare --jobs 2: SIGINT checkpoints both runs in training, a rerun f
   const CliRun rerun = cli(shell_args);
   INFO(rerun.both());
   REQUIRE(rerun.code == 0);
-  CHECK(Count(rerun.out, "trained at env step 30000 of 30000") == 2);
+  CHECK(Count(rerun.out, "trained at env step 100000 of 100000") == 2);
   CHECK(Has(rerun.out, "all 2 runs done"));
 }
 

@@ -220,7 +220,7 @@ TEST_CASE("button gremlins circle their layout points and cost on contact", "[bu
   CHECK(s->triggers()[0] < 1.0f);
 }
 
-TEST_CASE("button wrong button costs; nearing it only warns", "[button]") {
+TEST_CASE("button wrong button costs, nearing it only warns", "[button]") {
   auto s = MakeButton();
   int w = -1;
   Vec2 u;
