@@ -108,7 +108,7 @@ TEST_CASE("bad input gives one error line naming the problem and exit code 2", "
   CHECK_FALSE(std::filesystem::exists("f.svg"));
 }
 
-TEST_CASE("--help and --version print to stdout and exit 0", "[cli]") {
+TEST_CASE("ubsrl --help and --version print to stdout and exit 0", "[cli]") {
   Cli cli;
   const Run top = cli("--help");
   INFO(top.both());
