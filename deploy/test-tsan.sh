@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The distributed server's end-to-end and concurrency tests, and `ubsrl compare --jobs` (runs
-# trained on several threads), under ThreadSanitizer: a second
-# build tree (build-tsan/) of only the learner, actor and tool targets and those tests, so
-# it stays a few minutes on 2 cores. Run after deploy/test.sh (which installs the packages).
+# trained on several threads), under ThreadSanitizer: a second build tree (build-tsan/) of
+# only the learner, actor and tool targets and those tests, so it stays a few minutes on 2
+# cores. Run after deploy/test.sh (which installs the packages).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build="${UBSRL_TSAN_BUILD_DIR:-$here/build-tsan}"

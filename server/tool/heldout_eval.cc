@@ -10,7 +10,6 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
 #include "server/tool/episode_report.h"
 #include "server/trainer/run_dir.h"
@@ -21,16 +20,8 @@ namespace {
 
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
-using google::protobuf::Struct;
-
-// The number `key` of `s`: NaN for null; nullopt when missing or not a number.
-std::optional<double> NumberField(const Struct& s, const std::string& key) {
-  const auto it = s.fields().find(key);
-  if (it == s.fields().end()) return std::nullopt;
-  if (it->second.has_null_value()) return kNan;
-  if (!it->second.has_number_value()) return std::nullopt;
-  return it->second.number_value();
-}
+// A wrapper's value; NaN when unset (JSON null).
+double OrNan(const google::protobuf::DoubleValue& v, bool set) { return set ? v.value() : kNan; }
 
 // `snapshot` for `robots` robots: robot i gets trained robot (i mod count)'s actors.
 void ResizeSnapshot(int robots, proto::PolicySnapshot* snapshot) {
@@ -238,36 +229,28 @@ std::string HeldoutJson(const HeldoutResult& r) {
 }
 
 absl::StatusOr<HeldoutResult> ParseHeldoutJson(const std::string& text) {
-  Struct root;
-  if (!google::protobuf::util::JsonStringToMessage(text, &root).ok()) {
-    return absl::InvalidArgumentError("not a JSON object");
+  proto::HeldoutFile file;
+  if (const auto s = google::protobuf::util::JsonStringToMessage(text, &file); !s.ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("not a held-out evaluation: ", std::string(s.message())));
+  }
+  if (!file.has_checkpoint_env_steps() || !file.has_summary()) {
+    return absl::InvalidArgumentError("it lacks checkpointEnvSteps or summary");
   }
   HeldoutResult r;
-  const std::optional<double> steps = NumberField(root, "checkpointEnvSteps");
-  const std::optional<double> success_steps = NumberField(root, "meanSuccessSteps");
-  const auto summary = root.fields().find("summary");
-  const auto recovery = root.fields().find("recovery");
-  if (!steps || !success_steps || summary == root.fields().end() ||
-      recovery == root.fields().end()) {
-    return absl::InvalidArgumentError(
-        "it lacks checkpointEnvSteps, meanSuccessSteps, recovery or summary");
-  }
-  r.checkpoint_env_steps = static_cast<int64_t>(*steps);
-  r.mean_success_steps = *success_steps;
-  std::string summary_json;
-  (void)google::protobuf::util::MessageToJsonString(summary->second, &summary_json);
-  if (!google::protobuf::util::JsonStringToMessage(summary_json, &r.summary).ok()) {
-    return absl::InvalidArgumentError("its summary is not a simulation summary");
-  }
-  if (recovery->second.has_struct_value()) {
-    const Struct& g = recovery->second.struct_value();
+  r.summary = file.summary();
+  r.checkpoint_env_steps = file.checkpoint_env_steps();
+  r.mean_success_steps = OrNan(file.mean_success_steps(), file.has_mean_success_steps());
+  if (file.has_recovery()) {
+    const proto::HeldoutFile::Recovery& g = file.recovery();
     r.has_recovery_tier = true;
-    r.recovery.spells = static_cast<int64_t>(NumberField(g, "spells").value_or(0));
-    r.recovery.recovered = static_cast<int64_t>(NumberField(g, "recovered").value_or(0));
-    r.recovery.mean = NumberField(g, "mean").value_or(kNan);
-    r.recovery.p95 = NumberField(g, "p95").value_or(kNan);
-    r.recovery.max = NumberField(g, "max").value_or(kNan);
-    r.recovery.never_recovered_share = NumberField(g, "neverRecoveredShare").value_or(kNan);
+    r.recovery.spells = g.spells();
+    r.recovery.recovered = g.recovered();
+    r.recovery.mean = OrNan(g.mean(), g.has_mean());
+    r.recovery.p95 = OrNan(g.p95(), g.has_p95());
+    r.recovery.max = OrNan(g.max(), g.has_max());
+    r.recovery.never_recovered_share =
+        OrNan(g.never_recovered_share(), g.has_never_recovered_share());
   }
   return r;
 }

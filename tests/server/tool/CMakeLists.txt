@@ -27,3 +27,5 @@ add_dependencies(tool_compare_test ubsrl)
 # `ubsrl sim` / `ubsrl eval`, through the built binary.
 ubsrl_test(tool_eval_robots_test SOURCES eval_robots_test.cc DEPS ubsrl_test_cli)
 add_dependencies(tool_eval_robots_test ubsrl)
+# heldout.json written and read back (heldout_eval.h).
+ubsrl_test(tool_heldout_eval_test SOURCES heldout_eval_test.cc DEPS ubsrl_tool)
