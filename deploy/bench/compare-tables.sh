@@ -37,17 +37,20 @@ case "$table" in
   *) echo "usage: $0 table2|table3|table3-extra" >&2; exit 2 ;;
 esac
 [ -x "$ubsrl" ] || { echo "compare-tables: build first ($ubsrl is missing)" >&2; exit 2; }
-out="${UBSRL_BENCH_RUNS:-$here/runs/compare}/$table"
-results="${UBSRL_BENCH_RESULTS:-$here/docs/results}/$table"
+# From the checkout's root with relative paths, so that the tables' "Reproduce" line is a
+# command to run there.
+cd "$here" || exit 1
+out="${UBSRL_BENCH_RUNS:-runs/compare}/$table"
+results="${UBSRL_BENCH_RESULTS:-docs/results}/$table"
 mkdir -p "$out" "$results"
-archive="$results/runs.tar.xz"
+archive="$(cd "$results" && pwd)/runs.tar.xz"  # absolute: written from inside $out below
 if [ ! -d "$out/runs" ] && [ -f "$archive" ]; then
   echo "compare-tables: restoring the finished runs of $archive into $out" >&2
   tar -xJf "$archive" -C "$out" || exit 1
 fi
 "$ubsrl" compare --scenarios "$scenarios" --algos "$algos" --seeds "${UBSRL_BENCH_SEEDS:-3}" \
   --jobs "${UBSRL_BENCH_JOBS:-2}" --budget ppo_lag=10000000 --budget cpo=10000000 \
-  --config-dir "$here/deploy/configs" --out "$out" --eval-episodes 50 --eval-seed 1001
+  --config-dir deploy/configs --out "$out" --eval-episodes 50 --eval-seed 1001
 code=$?
 for f in "$out"/results.md "$out"/results.csv "$out"/curves-*.svg; do
   [ -f "$f" ] && cp "$f" "$results/"
