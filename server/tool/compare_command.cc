@@ -55,6 +55,10 @@ namespace {
 constexpr const char* kClearedNote = ", its folder cleared first (it has no checkpoint)";
 
 std::string HeldoutPath(const PlannedRun& run) { return run.dir + "/heldout.json"; }
+// "circle td3 seed 1": how every line names a run.
+std::string RunName(const PlannedRun& run) {
+  return absl::StrFormat("%s %s seed %d", run.scenario, run.algo, run.seed);
+}
 std::string ScriptedPath(const CompareOptions& o, const std::string& scenario) {
   return absl::StrCat(o.out, "/scripted/", scenario, ".json");
 }
@@ -243,16 +247,16 @@ absl::StatusOr<bool> Comparison::Train(size_t i, const std::string& tag) {
                    .handle_signals = false,  // this command's StopSignalScope covers it
                    .env_steps = &live_[i].env_steps});
   if (!made.ok()) {
-    return absl::InvalidArgumentError(absl::StrFormat("%s %s seed %d: %s", run.scenario, run.algo,
-                                                      run.seed, made.status().message()));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("%s: %s", RunName(run), made.status().message()));
   }
   trainer::LocalTrainer& trainer = **made;
   PrintTrainingNotes(trainer.config());
   std::fflush(stdout);
   absl::StatusOr<trainer::TrainResult> ran = trainer.Run();
   if (!ran.ok()) {  // I/O, or a store refusing data: a failure, not bad input
-    return absl::InternalError(absl::StrFormat("%s %s seed %d: training failed: %s", run.scenario,
-                                               run.algo, run.seed, ran.status().message()));
+    return absl::InternalError(
+        absl::StrFormat("%s: training failed: %s", RunName(run), ran.status().message()));
   }
   const trainer::TrainResult& result = *ran;
   changed_ = true;
@@ -413,8 +417,7 @@ void Comparison::Worker() {
       if (!failure_.ok() || StopRequested() || next_ == total) return;
       i = next_++;
       const PlannedRun& run = plan_.runs[i];
-      std::printf("[%zu/%zu] %s %s seed %llu: %s%s%s\n", i + 1, total, run.scenario.c_str(),
-                  run.algo.c_str(), static_cast<unsigned long long>(run.seed),
+      std::printf("[%zu/%zu] %s: %s%s%s\n", i + 1, total, RunName(run).c_str(),
                   DescribeState(run).c_str(), run.clear_dir ? kClearedNote : "",
                   run.final_eval_missing ? " (eval.csv has no evaluation at that step)" : "");
       std::fflush(stdout);
@@ -458,9 +461,8 @@ void Comparison::Watch() {
               ? ", ETA " + trainer::FormatDuration(static_cast<double>(run.budget - steps) / speed)
               : "";
       std::printf(
-          "  %s%s %s seed %llu: env step %lld of %lld (%.1f%%), %.0f steps/s%s\n", Tag(i).c_str(),
-          run.scenario.c_str(), run.algo.c_str(), static_cast<unsigned long long>(run.seed),
-          static_cast<long long>(steps), static_cast<long long>(run.budget),
+          "  %s%s: env step %lld of %lld (%.1f%%), %.0f steps/s%s\n", Tag(i).c_str(),
+          RunName(run).c_str(), static_cast<long long>(steps), static_cast<long long>(run.budget),
           100.0 * static_cast<double>(steps) / static_cast<double>(run.budget), speed, eta.c_str());
       live.sampled_steps = steps;
       live.sampled_at = now;
@@ -527,9 +529,9 @@ void PrintPlan(const CompareOptions& o, const ComparePlan& plan) {
               plan.scenarios.size(), plan.algos.size(), o.seeds, plan.runs.size(), o.out.c_str());
   for (size_t i = 0; i < plan.runs.size(); ++i) {
     const PlannedRun& run = plan.runs[i];
-    std::printf("[%zu/%zu] %s %s seed %llu: %s%s (%s; config: %s)\n", i + 1, plan.runs.size(),
-                run.scenario.c_str(), run.algo.c_str(), static_cast<unsigned long long>(run.seed),
-                DescribeState(run).c_str(), run.clear_dir ? kClearedNote : "", run.dir.c_str(),
+    std::printf("[%zu/%zu] %s: %s%s (%s; config: %s)\n", i + 1, plan.runs.size(),
+                RunName(run).c_str(), DescribeState(run).c_str(), run.clear_dir ? kClearedNote : "",
+                run.dir.c_str(),
                 run.config_file.empty() ? "built-in defaults" : run.config_file.c_str());
   }
 }

@@ -80,6 +80,23 @@ double JsonNumber(const std::string& json, const std::string& key) {
   return std::atof(json.c_str() + at + key.size() + 4);
 }
 
+// `args` quoted for a shell command line (cli(...)).
+std::string ShellArgs(const std::vector<std::string>& args) {
+  std::string line;
+  for (const std::string& a : args) line += " '" + a + "'";
+  return line;
+}
+
+// SIGINT to a running comparison, which must exit 3 within a minute; its log.
+std::string InterruptAndWait(testing::Process& p) {
+  p.Signal(SIGINT);
+  const std::optional<int> code = p.Wait(std::chrono::seconds(60));
+  INFO(p.log());
+  REQUIRE(code.has_value());
+  CHECK(*code == 3);
+  return p.log();
+}
+
 }  // namespace
 
 TEST_CASE("compare: a tiny comparison to the end, a rerun that does nothing, a raised budget",
@@ -251,8 +268,7 @@ TEST_CASE("compare: SIGINT checkpoints the current run and exits 3, a rerun fini
       "compare", "--scenarios", "circle", "--algos",         "ubsrl,td3", "--seeds",
       "1",       "--steps",     "30000",  "--budget",        "ubsrl=600", "--config-dir",
       configs,   "--out",       out,      "--eval-episodes", "2"};
-  std::string shell_args;
-  for (const std::string& a : args) shell_args += " '" + a + "'";
+  const std::string shell_args = ShellArgs(args);
   const std::string td3 = out + "/runs/circle/td3/s1";
   {
     auto p = cli.Start("ubsrl", args, "compare.log");
@@ -260,14 +276,11 @@ TEST_CASE("compare: SIGINT checkpoints the current run and exits 3, a rerun fini
                        std::chrono::seconds(60), std::chrono::milliseconds(5)));
     // A second comparison into the same folder is refused while this one runs.
     RequireUsageError(cli(shell_args), {"--out", "is in use by another `ubsrl compare`"});
-    p->Signal(SIGINT);
-    const std::optional<int> code = p->Wait(std::chrono::seconds(60));
-    INFO(p->log());
-    REQUIRE(code.has_value());
-    CHECK(*code == 3);
-    CHECK(Has(p->log(), "[2/2] circle td3 seed 1: new, budget 30000"));
-    CHECK(Has(p->log(), "stopped at env step"));
-    CHECK(Has(p->log(), "rerun the same command"));
+    const std::string log = InterruptAndWait(*p);
+    INFO(log);
+    CHECK(Has(log, "[2/2] circle td3 seed 1: new, budget 30000"));
+    CHECK(Has(log, "stopped at env step"));
+    CHECK(Has(log, "rerun the same command"));
   }
   const CliRun plan = cli(shell_args + " --dry-run");
   INFO(plan.out);
@@ -348,8 +361,7 @@ TEST_CASE(
       "1",       "--steps",      "100000", "--jobs",  "2",         "--progress-every",
       "0.05",    "--config-dir", configs,  "--out",   out,         "--eval-episodes",
       "2"};
-  std::string shell_args;
-  for (const std::string& a : args) shell_args += " '" + a + "'";
+  const std::string shell_args = ShellArgs(args);
   {
     auto p = cli.Start("ubsrl", args, "compare.log");
     // Both runs train at once: each has a checkpoint and a line of its progress on stdout
@@ -364,14 +376,11 @@ TEST_CASE(
         std::chrono::seconds(60), std::chrono::milliseconds(5)));
     CHECK(Has(p->log(), " of 100000 ("));
     CHECK(Has(p->log(), " steps/s"));
-    p->Signal(SIGINT);
-    const std::optional<int> code = p->Wait(std::chrono::seconds(60));
-    INFO(p->log());
-    REQUIRE(code.has_value());
-    CHECK(*code == 3);
-    CHECK(Has(p->log(), "[1/2] stopped at env step"));
-    CHECK(Has(p->log(), "[2/2] stopped at env step"));
-    CHECK(Has(p->log(), "rerun the same command"));
+    const std::string log = InterruptAndWait(*p);
+    INFO(log);
+    CHECK(Has(log, "[1/2] stopped at env step"));
+    CHECK(Has(log, "[2/2] stopped at env step"));
+    CHECK(Has(log, "rerun the same command"));
   }
   const CliRun plan = cli(shell_args + " --dry-run");
   INFO(plan.out);

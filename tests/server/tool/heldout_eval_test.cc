@@ -68,7 +68,7 @@ TEST_CASE("heldout.json reads back what was written", "[compare]") {
 TEST_CASE("heldout.json: figures that are not finite are null and read back as NaN", "[compare]") {
   HeldoutResult r = Example(true);
   r.mean_success_steps = kNan;  // no episode succeeded
-  r.recovery.recovered = 0;  // none of the spells recovered
+  r.recovery.recovered = 0;     // none of the spells recovered
   r.recovery.never_recovered_share = 1.0;
   r.recovery.mean = r.recovery.p95 = r.recovery.max = kNan;
   const std::string json = HeldoutJson(r);
