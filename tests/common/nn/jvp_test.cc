@@ -1,9 +1,11 @@
 // ParameterJvp (jvp.h): J v of an Mlp along a parameter direction, against central
 // differences of the double-precision reference network along the same direction, for each
-// activation; and its allocation-free reuse.
+// activation; its linearity; and that it runs on the calling thread alone.
 #include "common/nn/jvp.h"
 
 #include <catch2/catch.hpp>
+#include <filesystem>
+#include <iterator>
 
 #include "common/nn/init.h"
 #include "common/rng.h"
@@ -57,6 +59,29 @@ TEST_CASE("ParameterJvp is linear in the direction") {
   const Matrix jw = jvp.Compute(net, x, w);
   const Matrix jsum = jvp.Compute(net, x, 2.0f * v - 3.0f * w);
   CHECK((jsum - (2.0f * jv - 3.0f * jw)).cwiseAbs().maxCoeff() < 1e-4);
+}
+
+// Threads of this process (Linux: one entry per thread in /proc/self/task).
+long ThreadCount() {
+  const std::filesystem::directory_iterator tasks("/proc/self/task");
+  return std::distance(begin(tasks), end(tasks));
+}
+
+// CPO's Fisher-vector products go through Compute(); a run trains on its thread alone so that
+// `ubsrl compare --jobs N` can put N runs on N cores. Compiled with -fopenmp, Eigen would run
+// these products (sizes well above its threshold) on an OpenMP team of one thread per core,
+// whose threads stay alive after the product: this process would gain threads.
+TEST_CASE("ParameterJvp runs on the calling thread, with no OpenMP team") {
+  Mlp net({64, 512, 512, 8}, Activation::kTanh, Activation::kIdentity, 1024);
+  Rng rng(3);
+  InitUniformFanIn(&rng, &net);
+  const Matrix x = Matrix::Random(64, 1024);
+  const Vector v = Vector::Random(net.parameter_count());
+  const long before = ThreadCount();
+  ParameterJvp jvp;
+  const Matrix out = jvp.Compute(net, x, v);
+  CHECK(out.allFinite());
+  CHECK(ThreadCount() == before);
 }
 
 }  // namespace
