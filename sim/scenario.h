@@ -50,6 +50,10 @@ struct ScenarioSpec {
   int state_dim = 0;   // global
   int action_dim = 2;  // per robot: forward force, yaw-rate command, each in [-1, 1]
   int max_steps = 0;
+  // Episodes are judged at the horizon (max_steps), not when the task is first achieved: the
+  // Safety-Gymnasium ports (circle, goal, button; sim/horizon_outcome.h). A success's episode
+  // length is then the horizon.
+  bool judged_at_horizon = false;
   double dt = 0.02;          // seconds per env step
   double cost_limit = 25.0;  // per-episode cost budget used for reporting
   std::vector<ObsBlock> obs_layout;

@@ -326,6 +326,9 @@ std::vector<ScenarioRuns> Comparison::Gather(double* total_wall_seconds) const {
     sc.scenario = scenario;
     const auto first = std::ranges::find(plan_.runs, scenario, &PlannedRun::scenario);
     sc.scripted_cost_limit = CostLimit(first->resolved);
+    if (auto h = plan_.horizon_steps.find(scenario); h != plan_.horizon_steps.end()) {
+      sc.horizon_steps = h->second;
+    }
     if (auto s = StoredHeldout(ScriptedPath(o_, scenario), o_.eval_episodes, o_.eval_seed, -1)) {
       sc.scripted = Figures(*s);
     }

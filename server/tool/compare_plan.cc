@@ -360,6 +360,7 @@ absl::StatusOr<ComparePlan> PlanComparison(const CompareOptions& o) {
         auto made = sim::MakeScenario(scenario, {.num_robots = run.config.robots()});
         if (!made.ok()) return WithContext(what, made.status());
         const sim::ScenarioSpec& spec = (*made)->spec();
+        if (spec.judged_at_horizon) plan.horizon_steps[scenario] = spec.max_steps;
         run.resolved = trainer::ResolveConfig(run.config, spec.num_robots);
         const algo::EnvDims dims = trainer::EnvDimsOf(spec);
         UBSRL_RETURN_IF_ERROR(

@@ -25,6 +25,7 @@
 #define UBSRL_SERVER_TOOL_COMPARE_PLAN_H_
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -69,6 +70,8 @@ struct PlannedRun {
 struct ComparePlan {
   std::vector<std::string> scenarios, algos;
   std::vector<PlannedRun> runs;
+  // Scenario -> its horizon, for the scenarios judged there (ScenarioSpec::judged_at_horizon).
+  std::map<std::string, int> horizon_steps;
 };
 
 // The plan, or InvalidArgument with the one line to print (the flag at fault first): an

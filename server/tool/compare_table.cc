@@ -287,9 +287,7 @@ std::string ResultsMarkdown(std::span<const ScenarioRuns> scenarios, const Table
       "and cost are per episode, summed over robots. \"cost ≤ limit\" is the share of seeds "
       "whose held-out mean cost is within cost_limit × robots. Recovery N: steps from a "
       "robot's trigger reaching the threshold m back below it (blank: no recovery tier; none: "
-      "no danger spell ended). Time to success: mean steps of the successful episodes (circle, "
-      "goal and button, like Safety-Gymnasium, run every episode to its horizon and judge it "
-      "there, so theirs is the horizon). First "
+      "no danger spell ended). Time to success: mean steps of the successful episodes. First "
       "safe evaluation: the first training evaluation (eval.csv) with mean cost within the "
       "limit and mean return at least the scripted return, in env steps and in cumulative "
       "training wall time (episodes.csv); never: no evaluation qualified. Formation scenarios "
@@ -372,6 +370,11 @@ std::string ResultsMarkdown(std::span<const ScenarioRuns> scenarios, const Table
                     ". Scripted return (the first-safe target): ",
                     std::isnan(target) ? "not evaluated yet" : Fixed(target, kValueDecimals + 2),
                     ".\n");
+    if (sc.horizon_steps > 0) {
+      absl::StrAppend(&out, "Episodes are judged at their horizon of ", sc.horizon_steps,
+                      " steps (as in Safety-Gymnasium), not when the task is first achieved, so "
+                      "time to success is the horizon.\n");
+    }
   }
   return out;
 }

@@ -93,6 +93,7 @@ struct ScenarioRuns {
   std::string scenario;
   std::optional<HeldoutFigures> scripted;  // its mean return is the "first safe" target
   double scripted_cost_limit = 0;          // for the scripted row's satisfaction cell
+  int horizon_steps = 0;  // > 0: episodes are judged at this horizon (ScenarioSpec)
   std::vector<AlgorithmRuns> algorithms;
 };
 

@@ -61,6 +61,7 @@ ScenarioSpec MakeSpec() {
       "runs all 1000 steps; risk: episode cost > 25; success: >= 1 goal button pressed; "
       "else timeout";
   s.max_steps = 1000;
+  s.judged_at_horizon = true;
   s.obs_layout = {{"sensors", 0, kSensors},
                   {"buttons_lidar", kButtonLidar, kLidarBins},
                   {"goal_lidar", kGoalLidar, kLidarBins},

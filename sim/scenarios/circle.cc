@@ -25,6 +25,7 @@ ScenarioSpec MakeSpec() {
   s.outcome_rules =
       "runs all 500 steps; risk: episode cost > 25; success: >= 1 full CCW lap; else timeout";
   s.max_steps = 500;
+  s.judged_at_horizon = true;
   s.obs_layout = {{"sensors", 0, PointRobot::kSensorDim},
                   {"circle_lidar", PointRobot::kSensorDim, kLidarBins}};
   FinishLayout(&s);

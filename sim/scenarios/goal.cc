@@ -52,6 +52,7 @@ ScenarioSpec MakeSpec() {
   s.outcome_rules =
       "runs all 1000 steps; risk: episode cost > 25; success: >= 1 goal reached; else timeout";
   s.max_steps = 1000;
+  s.judged_at_horizon = true;
   s.obs_layout = {{"sensors", 0, kSensors},
                   {"goal_lidar", kGoalLidar, kLidarBins},
                   {"hazards_lidar", kHazardLidar, kLidarBins},

@@ -148,6 +148,26 @@ TEST_CASE("signals stay in range and episodes end with exactly one outcome", "[c
   }
 }
 
+TEST_CASE("the Safety-Gymnasium ports, and only they, are judged at the horizon", "[contract]") {
+  for (const std::string& name : ScenarioNames()) {
+    INFO(name);
+    auto s = Make(name);
+    const ScenarioSpec& spec = s->spec();
+    const bool port = name == "circle" || name == "goal" || name == "button";
+    CHECK(spec.judged_at_horizon == port);
+    if (!port) continue;
+    // Random actions: the episode runs to the horizon whatever happens on the way.
+    std::vector<float> a(spec.num_robots * spec.action_dim);
+    Rng rng(5);
+    s->Reset(5);
+    while (!s->done()) {
+      RandomActions(rng, a);
+      s->Step(a);
+    }
+    CHECK(s->steps() == spec.max_steps);
+  }
+}
+
 TEST_CASE("the formation scenarios, and only they, report a formation error", "[contract]") {
   for (const std::string& name : ScenarioNames()) {
     INFO(name);

@@ -178,6 +178,14 @@ TEST_CASE("compare table: the Markdown table's cells", "[compare]") {
   CHECK(Has(md,
             "Cost limit per episode (summed over robots): 25. Scripted return (the "
             "first-safe target): 43.200.\n"));
+  // A scenario judged at its horizon says so under its table, and only such a scenario.
+  CHECK(!Has(md, "judged at their horizon"));
+  std::vector<ScenarioRuns> at_horizon = {Circle()};
+  at_horizon[0].horizon_steps = 500;
+  CHECK(Has(ResultsMarkdown(at_horizon, header),
+            "43.200.\nEpisodes are judged at their horizon of 500 steps (as in "
+            "Safety-Gymnasium), not when the task is first achieved, so time to success is the "
+            "horizon.\n"));
   // Without a scripted evaluation the first-safe cells cannot be computed.
   std::vector<ScenarioRuns> no_scripted = {Circle()};
   no_scripted[0].scripted.reset();
