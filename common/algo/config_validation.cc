@@ -148,6 +148,9 @@ absl::Status ValidateAlgorithmFields(const proto::AlgorithmConfig& c) {
   UBSRL_RETURN_IF_ERROR(Positive("algorithm.lagrange_lr", c.lagrange_lr()));
   UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.lagrange_init", c.lagrange_init()));
   UBSRL_RETURN_IF_ERROR(InOpenClosedUnit("algorithm.gamma_cost_lag", c.gamma_cost_lag()));
+  if (!(c.lagrange_window() >= 1 && c.lagrange_window() <= 1000)) {
+    return Bad("algorithm.lagrange_window", "in [1, 1000] episodes", c.lagrange_window());
+  }
 
   if (c.algo() == "cvpo") {
     UBSRL_RETURN_IF_ERROR(AtLeast("algorithm.cvpo_samples", 1, c.cvpo_samples()));

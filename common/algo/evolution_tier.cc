@@ -48,7 +48,7 @@ EvolutionTier::EvolutionTier(const EnvDims& dims, const proto::AlgorithmConfig& 
       dy_(1, config.batch_size()),
       action_grad_(dims.action, config.batch_size()),
       mask_(dims.robots, config.batch_size()),
-      lambda_(config.lagrange_init()) {
+      multiplier_(config) {
   const int joint = dims.state + dims.robots * dims.action;
   for (int i = 0; i < dims.robots; ++i) {
     nets_.push_back(
@@ -69,7 +69,7 @@ EvolutionTier::EvolutionTier(const EnvDims& dims, const proto::AlgorithmConfig& 
       parts_.optimizers.push_back({p + "cost_opt", &r.cost_opt});
     }
   }
-  parts_.scalars.push_back({"evolution.lagrange", &lambda_});
+  multiplier_.AddTo("evolution.lagrange", cost_critic_, &parts_);
   SetPrecision(config, parts_);
 }
 
@@ -176,7 +176,8 @@ void EvolutionTier::UpdateActors(const Batch& batch) {
 
 void EvolutionTier::ActorSteps(const Batch& batch, bool masked) {
   const int n = batch.size();
-  const float scale = 1.0f / static_cast<float>(1.0 + (cost_critic_ ? lambda_ : 0.0));
+  const double lambda = cost_critic_ ? multiplier_.value() : 0.0;
+  const float scale = 1.0f / static_cast<float>(1.0 + lambda);
   double actor_loss = 0;
   in_.SetState(batch.state());
   for (int i = 0; i < dims_.robots; ++i) {
@@ -200,7 +201,7 @@ void EvolutionTier::ActorSteps(const Batch& batch, bool masked) {
       // OmniSafe's Lagrangian actor: (-Q_r + lambda Q_c) / (1 + lambda). (Never masked:
       // the Lagrangian variants have no unsafe store.)
       AddCostActionGradient(&r.qc, in_, i, dims_.action, n,
-                            static_cast<float>(lambda_) * scale / static_cast<float>(n), &dy_,
+                            static_cast<float>(lambda) * scale / static_cast<float>(n), &dy_,
                             &action_grad_);
     }
     r.actor.Backward(nn::ConstMatrixMap(action_grad_.data(), dims_.action, n),
@@ -217,6 +218,8 @@ void EvolutionTier::Update(const Batch& batch, std::span<float> priorities, Rng&
   // and with fraction 1 the actors were never updated).
   if (apply_) ++safe_updates_;
   if (safe_updates_ % config_.policy_delay() == 0) UpdateActors(batch);
+  // TD3-Lag: OmniSafe steps the multiplier after each update (td3_lag.py _update).
+  if (cost_critic_ && apply_) multiplier_.Step();
 }
 
 void EvolutionTier::SetRecoveryTargets(const std::vector<const nn::Mlp*>& rho_targets,
@@ -234,7 +237,7 @@ void EvolutionTier::SyncRecoveryTargets() {
 }
 
 void EvolutionTier::OnEpisodeEnd(std::span<const double> robot_costs) {
-  if (cost_critic_) lambda_ = LagrangeStep(lambda_, robot_costs, config_);
+  if (cost_critic_) multiplier_.RecordEpisode(robot_costs);
 }
 
 void EvolutionTier::AppendMetrics(std::vector<Metric>* out) const {
@@ -243,7 +246,7 @@ void EvolutionTier::AppendMetrics(std::vector<Metric>* out) const {
   out->push_back({"q_mean", q_mean_});
   if (cost_critic_) {
     out->push_back({"cost_critic_loss", cost_loss_});
-    out->push_back({"lagrange", lambda_});
+    out->push_back({"lagrange", multiplier_.value()});
   }
 }
 

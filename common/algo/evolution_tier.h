@@ -7,8 +7,8 @@
 //   targets soft update with tau                                          (Eq. 23)
 // With twin = false it is the single-critic ablation (Simplified-UBSRL, paper Table 2).
 // With a cost critic it is TD3-Lagrangian in OmniSafe's form: a cost critic Q_c,i trained
-// on c_i, and the actor loss (-Q_i^1 + lambda Q_c,i) / (1 + lambda), with lambda raised by
-// projected ascent on (episode cost - cost_limit) at every episode end.
+// on c_i, and the actor loss (-Q_i^1 + lambda Q_c,i) / (1 + lambda), with lambda stepped after
+// every update on the recent episode costs above cost_limit (LagrangeMultiplier).
 // For one robot this is plain TD3 (Fujimoto et al. 2018) on the global state.
 // In UBSRL the critic values the policy that actually acts: with recovery targets set, a'_k
 // at s' is robot k's target recovery actor rho_k' wherever its trigger at s' is >= m (the
@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "common/algo/algorithm.h"
+#include "common/algo/lagrangian.h"
 #include "common/algo/networks.h"
 #include "common/algo/transition.h"
 #include "common/nn/adam.h"
@@ -66,7 +67,7 @@ class EvolutionTier {
   nn::Mlp& cost_critic(int robot) { return nets_[robot]->qc; }
   nn::Mlp& actor(int robot) { return nets_[robot]->actor; }
   const nn::Mlp& actor(int robot) const { return nets_[robot]->actor; }
-  double lagrange() const { return lambda_; }
+  double lagrange() const { return multiplier_.value(); }
   // Loss values of the last update (critic: summed over the twin critics, mean over robots;
   // actor: mean over robots of -mean Q_i^1).
   double critic_loss() const { return critic_loss_; }
@@ -106,8 +107,8 @@ class EvolutionTier {
   CheckpointParts parts_;
   JointInput in_, next_in_;
   nn::Matrix target_, grad_, td_, dy_, action_grad_, mask_;
-  double lambda_;
-  int64_t safe_updates_ = 0;  // Update() calls, the clock of the delayed actor updates
+  LagrangeMultiplier multiplier_;  // TD3-Lag only (cost_critic); lambda 0 otherwise
+  int64_t safe_updates_ = 0;       // Update() calls, the clock of the delayed actor updates
   double critic_loss_ = 0, actor_loss_ = 0, cost_loss_ = 0, q_mean_ = 0;
 };
 

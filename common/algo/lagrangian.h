@@ -1,10 +1,13 @@
 // The Lagrangian pieces shared by TD3-Lagrangian and SAC-Lagrangian (OmniSafe's forms): the
-// cost critic's fit, its term in the actor's action gradient, and the multiplier step.
+// cost critic's fit, its term in the actor's action gradient, and the multiplier (whose Adam
+// step PPO-Lag shares).
 // The networks stay with the tier that owns them; these functions allocate nothing.
 #ifndef UBSRL_COMMON_ALGO_LAGRANGIAN_H_
 #define UBSRL_COMMON_ALGO_LAGRANGIAN_H_
 
 #include <span>
+#include <string>
+#include <vector>
 
 #include "common/algo/networks.h"
 #include "common/algo/transition.h"
@@ -27,10 +30,46 @@ float FitCostCritic(const Batch& batch, int robot, float gamma_c, const JointInp
 void AddCostActionGradient(nn::Mlp* qc, const JointInput& in, int robot, int action_dim, int n,
                            float weight, nn::Matrix* dy, nn::Matrix* action_grad);
 
-// Projected gradient ascent on lambda: clip(lambda + lagrange_lr (mean cost - cost_limit),
-// 0, lambda_max), with the mean over the robots' episode costs.
-double LagrangeStep(double lambda, std::span<const double> robot_costs,
-                    const proto::AlgorithmConfig& config);
+// One scalar parameter's Adam step, with PyTorch's defaults (betas 0.9 and 0.999, eps 1e-8),
+// as OmniSafe's Lagrange multipliers take theirs. The moments are doubles so that they are
+// checkpointed as scalars.
+struct ScalarAdam {
+  double m = 0, v = 0, t = 0;
+  // The change of the parameter for the gradient `grad` at the learning rate `lr`.
+  double Step(double grad, double lr);
+};
+
+// The multiplier of TD3-Lag and SAC-Lag in OmniSafe's form (its TD3Lag / SACLag step
+// omnisafe/common/lagrange.py at every update once learning has begun): at each Step() one
+// ScalarAdam step on the loss -lambda (J_C - d), with d = cost_limit and J_C the mean over
+// the last lagrange_window finished episodes of the robots' mean episode cost; then lambda is
+// projected onto [0, lambda_max]. Adam makes the step about lagrange_lr whatever the size of
+// J_C - d, so early episodes far over the limit do not throw lambda up at once. Until an
+// episode has been recorded Step() leaves lambda at lagrange_init. Allocation-free after
+// construction.
+class LagrangeMultiplier {
+ public:
+  explicit LagrangeMultiplier(const proto::AlgorithmConfig& config);
+
+  // A finished episode: the cost of each robot.
+  void RecordEpisode(std::span<const double> robot_costs);
+  void Step();
+
+  double value() const { return lambda_; }
+  // J_C: the mean cost over the window (0 before the first episode).
+  double window_cost() const;
+
+  // Adds lambda to `parts` as `name`, and with `with_schedule` also the Adam moments and the
+  // window (as name_m, name_v, name_t, name_episodes, name_window.k).
+  void AddTo(const std::string& name, bool with_schedule, CheckpointParts* parts);
+
+ private:
+  double lr_, limit_, max_;
+  double lambda_;
+  ScalarAdam adam_;
+  std::vector<double> window_;  // episode costs, the k-th recorded at k mod size
+  double episodes_ = 0;         // episodes recorded
+};
 
 }  // namespace ubsrl::algo
 

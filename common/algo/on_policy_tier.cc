@@ -91,9 +91,9 @@ OnPolicyTier::OnPolicyTier(const EnvDims& dims, const proto::AlgorithmConfig& co
                                                  {p + "last_cost", &last_robot_cost_[i]}});
   }
   parts_.scalars.insert(parts_.scalars.end(), {{"onpolicy.lambda", &lambda_},
-                                               {"onpolicy.lambda_m", &lambda_m_},
-                                               {"onpolicy.lambda_v", &lambda_v_},
-                                               {"onpolicy.lambda_t", &lambda_t_},
+                                               {"onpolicy.lambda_m", &lambda_adam_.m},
+                                               {"onpolicy.lambda_v", &lambda_adam_.v},
+                                               {"onpolicy.lambda_t", &lambda_adam_.t},
                                                {"onpolicy.episodes", &episodes_},
                                                {"onpolicy.last_length", &last_length_}});
   SetPrecision(config, parts_);
@@ -205,14 +205,7 @@ void OnPolicyTier::Update(const Rollout& rollout, Rng& rng) {
 void OnPolicyTier::UpdateMultiplier(double mean_cost) {
   if (!apply_) return;
   // Adam (PyTorch's defaults) on the loss -lambda (J_C - d), then lambda projected on [0, max].
-  const double grad = -(mean_cost - config_.cost_limit());
-  constexpr double b1 = 0.9, b2 = 0.999, eps = 1e-8;
-  lambda_t_ += 1;
-  lambda_m_ = b1 * lambda_m_ + (1 - b1) * grad;
-  lambda_v_ = b2 * lambda_v_ + (1 - b2) * grad * grad;
-  const double m_hat = lambda_m_ / (1 - std::pow(b1, lambda_t_));
-  const double v_hat = lambda_v_ / (1 - std::pow(b2, lambda_t_));
-  lambda_ -= config_.lagrange_lr() * m_hat / (std::sqrt(v_hat) + eps);
+  lambda_ += lambda_adam_.Step(-(mean_cost - config_.cost_limit()), config_.lagrange_lr());
   lambda_ = std::clamp(lambda_, 0.0, config_.lambda_max());
 }
 

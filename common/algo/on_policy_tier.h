@@ -30,6 +30,7 @@
 
 #include "common/algo/algorithm.h"
 #include "common/algo/conjugate_gradient.h"
+#include "common/algo/lagrangian.h"
 #include "common/algo/networks.h"
 #include "common/algo/rollout.h"
 #include "common/nn/adam.h"
@@ -142,7 +143,8 @@ class OnPolicyTier {
   std::vector<double> robot_cost_sum_, last_robot_cost_;
   double episodes_ = 0, last_length_ = 0;
   // Multiplier (PPO-Lag) with its Adam moments.
-  double lambda_, lambda_m_ = 0, lambda_v_ = 0, lambda_t_ = 0;
+  double lambda_;
+  ScalarAdam lambda_adam_;
   // Figures of the last update.
   double actor_loss_ = 0, value_loss_ = 0, cost_value_loss_ = 0, kl_ = 0, epochs_ = 0,
          mean_episode_cost_ = 0, accepted_fraction_ = 0;

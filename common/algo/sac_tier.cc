@@ -44,7 +44,7 @@ SacTier::SacTier(const EnvDims& dims, const proto::AlgorithmConfig& config, bool
       log_alpha_(std::log(config.sac_alpha_init())),
       target_entropy_(std::isnan(config.sac_target_entropy()) ? -dims.action
                                                               : config.sac_target_entropy()),
-      lambda_(config.lagrange_init()) {
+      multiplier_(config) {
   const int joint = dims.state + dims.robots * dims.action;
   for (int i = 0; i < dims.robots; ++i) {
     nets_.push_back(std::make_unique<RobotNets>(dims.obs, joint, dims.action, config,
@@ -64,8 +64,8 @@ SacTier::SacTier(const EnvDims& dims, const proto::AlgorithmConfig& config, bool
       parts_.optimizers.push_back({p + "cost_opt", &r.cost_opt});
     }
   }
-  parts_.scalars.insert(parts_.scalars.end(),
-                        {{"sac.log_alpha", &log_alpha_}, {"sac.lagrange", &lambda_}});
+  parts_.scalars.push_back({"sac.log_alpha", &log_alpha_});
+  multiplier_.AddTo("sac.lagrange", cost_critic_, &parts_);
   SetPrecision(config, parts_);
 }
 
@@ -142,7 +142,8 @@ void SacTier::Update(const Batch& batch, std::span<float> priorities, Rng& rng) 
   }
 
   // Actors: minimise alpha log pi - min(Q1, Q2) (+ lambda Q_c), reparameterised.
-  const float scale = 1.0f / static_cast<float>(1.0 + (cost_critic_ ? lambda_ : 0.0));
+  const double lambda = cost_critic_ ? multiplier_.value() : 0.0;
+  const float scale = 1.0f / static_cast<float>(1.0 + lambda);
   double actor_loss = 0, logp_sum = 0;
   for (int i = 0; i < dims_.robots; ++i) {
     RobotNets& r = *nets_[i];
@@ -164,7 +165,7 @@ void SacTier::Update(const Batch& batch, std::span<float> priorities, Rng& rng) 
     if (cost_critic_) {
       // OmniSafe's Lagrangian actor: (-Q_r + lambda Q_c) / (1 + lambda).
       AddCostActionGradient(&r.qc, in_, i, dims_.action, n,
-                            static_cast<float>(lambda_) * scale / static_cast<float>(n), &dy_,
+                            static_cast<float>(lambda) * scale / static_cast<float>(n), &dy_,
                             &action_grad_);
     }
     // Chain rule through a = tanh(u), u = mean + exp(log_std(raw)) eps, and the entropy term.
@@ -192,6 +193,8 @@ void SacTier::Update(const Batch& batch, std::span<float> priorities, Rng& rng) 
     log_alpha_ -= config_.actor_lr() * 10.0 * (-(mean_logp + target_entropy_));
     log_alpha_ = std::clamp(log_alpha_, -20.0, 2.0);
   }
+  // SAC-Lag: OmniSafe steps the multiplier at every update (sac_lag.py).
+  if (cost_critic_ && apply_) multiplier_.Step();
   const float tau = static_cast<float>(config_.tau());
   for (auto& r : nets_) {
     if (!apply_) break;
@@ -205,7 +208,7 @@ void SacTier::Update(const Batch& batch, std::span<float> priorities, Rng& rng) 
 }
 
 void SacTier::OnEpisodeEnd(std::span<const double> robot_costs) {
-  if (cost_critic_) lambda_ = LagrangeStep(lambda_, robot_costs, config_);
+  if (cost_critic_) multiplier_.RecordEpisode(robot_costs);
 }
 
 void SacTier::AppendMetrics(std::vector<Metric>* out) const {
@@ -213,7 +216,7 @@ void SacTier::AppendMetrics(std::vector<Metric>* out) const {
   out->push_back({"actor_loss", actor_loss_});
   out->push_back({"entropy", entropy_});
   out->push_back({"alpha", std::exp(log_alpha_)});
-  if (cost_critic_) out->push_back({"lagrange", lambda_});
+  if (cost_critic_) out->push_back({"lagrange", multiplier_.value()});
 }
 
 void SacTier::Save(proto::AlgorithmState* state) const { SaveParts(parts_, state); }

@@ -1,7 +1,8 @@
 // Soft actor-critic (Haarnoja et al. 2018) over decentralised actors and centralised twin
 // critics (multi-agent SAC; plain SAC for one robot), optionally with OmniSafe's
 // SAC-Lagrangian cost critic (actor loss (alpha log pi - Q + lambda Q_c) / (1 + lambda)
-// on the reward part, lambda raised on episode cost above the limit).
+// on the reward part, lambda stepped after every update on the recent episode costs above the
+// limit: LagrangeMultiplier).
 //   policy   a = tanh(u), u = mean + exp(log_std) * eps, eps ~ N(0, I); the actor outputs
 //            mean and a raw log-std squashed smoothly into [-5, 2]
 //   log pi   sum_j [ -eps_j^2 / 2 - log_std_j - log(2 pi) / 2 - log(1 - a_j^2 + 1e-6) ]
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "common/algo/algorithm.h"
+#include "common/algo/lagrangian.h"
 #include "common/algo/networks.h"
 #include "common/nn/adam.h"
 #include "common/nn/mlp.h"
@@ -67,7 +69,8 @@ class SacTier {
   CheckpointParts parts_;
   JointInput in_, next_in_;
   nn::Matrix a_, logp_, eps_, target_, grad_, td_, dy_, action_grad_, out_grad_;
-  double log_alpha_, target_entropy_, lambda_;
+  double log_alpha_, target_entropy_;
+  LagrangeMultiplier multiplier_;  // SAC-Lag only (cost_critic); lambda 0 otherwise
   double critic_loss_ = 0, actor_loss_ = 0, entropy_ = 0;
 };
 

@@ -88,6 +88,15 @@ void OnPolicyDefaults(proto::TrainConfig* c) {
   }
 }
 
+// OmniSafe's TD3Lag / SACLag multiplier values for the fields such a run leaves unset:
+// lambda_lr 0.001 at each of its updates, one per env step; ours come every update_every
+// (default 2) env steps, so 0.002 per round keeps its rate per env step.
+void LagrangianDefaults(proto::TrainConfig* c) {
+  proto::AlgorithmConfig* a = c->mutable_algorithm();
+  if (!a->has_lagrange_lr()) a->set_lagrange_lr(0.002);
+  if (!a->has_lagrange_init()) a->set_lagrange_init(0.001);
+}
+
 // FSRL's CVPO values for the fields a cvpo run leaves unset.
 void CvpoDefaults(proto::TrainConfig* c) {
   proto::AlgorithmConfig* a = c->mutable_algorithm();
@@ -111,6 +120,9 @@ proto::TrainConfig ResolveConfig(const proto::TrainConfig& config, int scenario_
   if (resolved.robots() == 0) resolved.set_robots(scenario_robots);
   if (algo::AlgorithmIsOnPolicy(resolved.algorithm().algo())) OnPolicyDefaults(&resolved);
   if (resolved.algorithm().algo() == "cvpo") CvpoDefaults(&resolved);
+  if (resolved.algorithm().algo() == "td3_lag" || resolved.algorithm().algo() == "sac_lag") {
+    LagrangianDefaults(&resolved);
+  }
   FillDefaults(&resolved);
   return resolved;
 }

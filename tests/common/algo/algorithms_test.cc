@@ -163,14 +163,15 @@ TEST_CASE("updates change the policy, checkpoints restore it exactly", "[algo]")
     const auto before = Actions(**a, obs, triggers, &tiers);
     std::vector<float> prio(kBatch);
     Rng rng(2);
+    // Mean episode cost 80/3 above the limit 25: the multipliers rise by one Adam step of
+    // lagrange_lr (0.05) at each of the six updates, to 0.3.
+    (*a)->OnEpisodeEnd(std::vector<double>{40.0, 10.0, 30.0});
     for (int k = 0; k < 6; ++k) {
       (*a)->UpdateSafe(data.batch(), prio, rng);
       (*a)->UpdateUnsafe(data.batch(), prio, rng);
     }
     // The last update wrote every sample's priority (a mean |TD error|: positive).
     for (float p : prio) CHECK((std::isfinite(p) && p > 0.0f));
-    // Mean episode cost 80/3 against the limit 25: lambda = 0.05 (80/3 - 25) = 1/12.
-    (*a)->OnEpisodeEnd(std::vector<double>{40.0, 10.0, 30.0});
     const auto after = Actions(**a, obs, triggers, &tiers);
     CheckEveryRobotMoved(before, after);
     // Six rounds: 6 critic steps per store (UBSRL also fits the evolution critic on every
@@ -208,7 +209,7 @@ TEST_CASE("updates change the policy, checkpoints restore it exactly", "[algo]")
     CHECK(MetricNamed(**a, "critic_loss") > 0.0);
     CHECK(MetricNamed(**a, "actor_loss") != 0.0);
     if (algo == "td3_lag") CHECK(MetricNamed(**a, "cost_critic_loss") > 0.0);
-    if (algo.ends_with("_lag")) CHECK(MetricNamed(**a, "lagrange") == Approx(1.0 / 12.0));
+    if (algo.ends_with("_lag")) CHECK(MetricNamed(**a, "lagrange") == Approx(0.3));
     if (algo.starts_with("sac")) CHECK(MetricNamed(**a, "alpha") != Approx(0.2));  // auto-tuned
     if (IsUbsrl(algo)) {
       CHECK(MetricNamed(**a, "lyapunov_loss") > 0.0);
@@ -301,22 +302,41 @@ TEST_CASE("evolution_actor_on_unsafe trains the evolution actors on U_D batches"
   }
 }
 
-TEST_CASE("Lagrangian multipliers rise on costly episodes and fall back to zero", "[algo]") {
-  // Projected ascent: lambda <- clip(lambda + 0.05 (mean cost - 25), 0, 100) (defaults).
+TEST_CASE("Lagrangian multipliers step at each update on the recent episodes' cost", "[algo]") {
+  // OmniSafe's TD3Lag / SACLag: one Adam step of lagrange_lr on -lambda (J_C - 25) per
+  // update, J_C over the last lagrange_window episodes; recording an episode moves nothing.
+  Data data;
   for (const char* name : {"td3_lag", "sac_lag"}) {
     INFO(name);
-    auto a = MakeAlgorithm(Config(name), kDims, 1);
+    proto::AlgorithmConfig c = Config(name);
+    c.set_lagrange_lr(0.01);
+    c.set_lagrange_window(2);
+    c.set_lambda_max(0.05);
+    auto a = MakeAlgorithm(c, kDims, 1);
     REQUIRE(a.ok());
+    std::vector<float> prio(kBatch);
+    Rng rng(2);
     auto lagrange = [&] { return MetricNamed(**a, "lagrange"); };
-    CHECK(lagrange() == 0.0);
+    auto update = [&](int times) {
+      for (int k = 0; k < times; ++k) (*a)->UpdateSafe(data.batch(), prio, rng);
+    };
+    update(1);
+    CHECK(lagrange() == 0.0);  // no episode yet: lagrange_init
     (*a)->OnEpisodeEnd(std::vector<double>{100.0, 100.0, 100.0});
-    CHECK(lagrange() == Approx(3.75));  // 0.05 (100 - 25)
-    (*a)->OnEpisodeEnd(std::vector<double>{0.0, 20.0, 10.0});
-    CHECK(lagrange() == Approx(3.0));  // mean 10: 3.75 - 0.05 * 15
-    for (int k = 0; k < 100; ++k) (*a)->OnEpisodeEnd(std::vector<double>{0.0, 0.0, 0.0});
+    CHECK(lagrange() == 0.0);
+    update(1);
+    CHECK(lagrange() == Approx(0.01));  // one step of lr, not 0.01 (100 - 25)
+    update(1);
+    CHECK(lagrange() == Approx(0.02));
+    (*a)->OnEpisodeEnd(std::vector<double>{0.0, 0.0, 0.0});  // J_C = (100 + 0) / 2 > 25
+    update(1);
+    CHECK(lagrange() > 0.02);
+    (*a)->OnEpisodeEnd(std::vector<double>{0.0, 10.0, 20.0});  // window {0, 10}: below
+    update(60);                // Adam's momentum carries lambda on for a few updates, then it falls
     CHECK(lagrange() == 0.0);  // projected: never negative
-    for (int k = 0; k < 3; ++k) (*a)->OnEpisodeEnd(std::vector<double>{1e4, 1e4, 1e4});
-    CHECK(lagrange() == 100.0);  // ... nor above lambda_max
+    (*a)->OnEpisodeEnd(std::vector<double>{1e4, 1e4, 1e4});
+    update(30);
+    CHECK(lagrange() == 0.05);  // ... nor above lambda_max
   }
   // The algorithms without a multiplier ignore episode costs.
   auto td3 = MakeAlgorithm(Config("td3"), kDims, 1);

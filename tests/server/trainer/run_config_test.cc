@@ -60,6 +60,41 @@ TEST_CASE("A resumed run may change only its length and bookkeeping", "[trainer]
   CHECK(m.find("ignored") == std::string::npos);
 }
 
+TEST_CASE("The Lagrangian baselines take OmniSafe's multiplier values where unset",
+          "[trainer][config]") {
+  for (const char* algo : {"td3_lag", "sac_lag"}) {
+    INFO(algo);
+    proto::TrainConfig c;
+    c.mutable_algorithm()->set_algo(algo);
+    const proto::TrainConfig r = ResolveConfig(c, 1);
+    CHECK(r.algorithm().lagrange_lr() == 0.002);
+    CHECK(r.algorithm().lagrange_init() == 0.001);
+    CHECK(r.algorithm().lagrange_window() == 10);
+    c.mutable_algorithm()->set_lagrange_lr(0.01);
+    CHECK(ResolveConfig(c, 1).algorithm().lagrange_lr() == 0.01);  // a given value is kept
+
+    // A run recorded under the per-episode schedule of before (its config says lagrange_lr
+    // 0.05, lagrange_init 0, and has no lagrange_window) is another config: not resumed.
+    proto::TrainConfig before = r;
+    before.mutable_algorithm()->set_lagrange_lr(0.05);
+    before.mutable_algorithm()->set_lagrange_init(0.0);
+    before.mutable_algorithm()->clear_lagrange_window();
+    const absl::Status s = CheckResumable(ResolveConfig(before, 1), r);
+    REQUIRE(absl::IsFailedPrecondition(s));
+    CHECK_THAT(std::string(s.message()), Catch::Contains("algorithm.lagrange_lr"));
+  }
+  // The other algorithms record the shared defaults unchanged (so their runs from before
+  // lagrange_window existed still resume).
+  proto::TrainConfig ubsrl;
+  ubsrl.mutable_algorithm()->set_algo("ubsrl");
+  const proto::TrainConfig r = ResolveConfig(ubsrl, 1);
+  CHECK(r.algorithm().lagrange_lr() == 0.05);
+  CHECK(r.algorithm().lagrange_init() == 0.0);
+  proto::TrainConfig old_ubsrl = r;
+  old_ubsrl.mutable_algorithm()->clear_lagrange_window();
+  CHECK(CheckResumable(ResolveConfig(old_ubsrl, 1), r).ok());
+}
+
 TEST_CASE("ConfigText reads back through LoadTrainConfig", "[trainer][config]") {
   proto::TrainConfig c;
   c.set_scenario("formation_circle");
