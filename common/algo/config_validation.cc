@@ -146,7 +146,11 @@ absl::Status ValidateAlgorithmFields(const proto::AlgorithmConfig& c) {
 
   UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.cost_limit", c.cost_limit()));
   UBSRL_RETURN_IF_ERROR(Positive("algorithm.lagrange_lr", c.lagrange_lr()));
-  UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.lagrange_init", c.lagrange_init()));
+  if (!(c.lagrange_init() >= 0.0 && c.lagrange_init() <= c.lambda_max())) {
+    return Bad("algorithm.lagrange_init",
+               absl::StrFormat("in [0, algorithm.lambda_max = %g]", c.lambda_max()),
+               c.lagrange_init());
+  }
   UBSRL_RETURN_IF_ERROR(InOpenClosedUnit("algorithm.gamma_cost_lag", c.gamma_cost_lag()));
   if (!(c.lagrange_window() >= 1 && c.lagrange_window() <= 1000)) {
     return Bad("algorithm.lagrange_window", "in [1, 1000] episodes", c.lagrange_window());

@@ -1,7 +1,8 @@
 // The Lagrangian pieces shared by TD3-Lagrangian and SAC-Lagrangian (OmniSafe's forms): the
 // cost critic's fit, its term in the actor's action gradient, and the multiplier (whose Adam
 // step PPO-Lag shares).
-// The networks stay with the tier that owns them; these functions allocate nothing.
+// The networks stay with the tier that owns them; these functions, and the multiplier after
+// its construction, allocate nothing.
 #ifndef UBSRL_COMMON_ALGO_LAGRANGIAN_H_
 #define UBSRL_COMMON_ALGO_LAGRANGIAN_H_
 
@@ -40,7 +41,8 @@ struct ScalarAdam {
 };
 
 // The multiplier of TD3-Lag and SAC-Lag in OmniSafe's form (its TD3Lag / SACLag step
-// omnisafe/common/lagrange.py at every update once learning has begun): at each Step() one
+// omnisafe/common/lagrange.py at every update once learning has begun; the tiers call Step()
+// after each of their gradient updates): at each Step() one
 // ScalarAdam step on the loss -lambda (J_C - d), with d = cost_limit and J_C the mean over
 // the last lagrange_window finished episodes of the robots' mean episode cost; then lambda is
 // projected onto [0, lambda_max]. Adam makes the step about lagrange_lr whatever the size of

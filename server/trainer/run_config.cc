@@ -89,8 +89,9 @@ void OnPolicyDefaults(proto::TrainConfig* c) {
 }
 
 // OmniSafe's TD3Lag / SACLag multiplier values for the fields such a run leaves unset:
-// lambda_lr 0.001 at each of its updates, one per env step; ours come every update_every
-// (default 2) env steps, so 0.002 per round keeps its rate per env step.
+// lambda_lr 0.001 at each of its updates, one per env step; ours come updates_per_round
+// (default 1) every update_every (default 2) env steps, so 0.002 per update keeps its rate
+// per env step at the defaults.
 void LagrangianDefaults(proto::TrainConfig* c) {
   proto::AlgorithmConfig* a = c->mutable_algorithm();
   if (!a->has_lagrange_lr()) a->set_lagrange_lr(0.002);

@@ -364,6 +364,9 @@ TEST_CASE("updates allocate nothing after warm-up", "[algo][alloc]") {
     std::vector<float> obs(kDims.robots * kDims.obs, 0.1f), trig = {0.0f, 0.9f, 0.2f};
     std::vector<Tier> tiers(kDims.robots);
     Rng rng(4);
+    // An episode over the cost limit, so that the Lagrangian multipliers step too.
+    const std::vector<double> costs = {40.0, 30.0, 50.0};
+    (*a)->OnEpisodeEnd(costs);
     for (int k = 0; k < 3; ++k) {
       (*a)->UpdateSafe(data.batch(), prio, rng);
       (*a)->UpdateUnsafe(data.batch(), prio, rng);
@@ -371,6 +374,7 @@ TEST_CASE("updates allocate nothing after warm-up", "[algo][alloc]") {
     }
     const uint64_t before = testing::AllocationCount();
     for (int k = 0; k < 5; ++k) {
+      (*a)->OnEpisodeEnd(costs);
       (*a)->UpdateSafe(data.batch(), prio, rng);
       (*a)->UpdateUnsafe(data.batch(), prio, rng);
       (*a)->Act(obs, trig, true, rng, act, tiers);
