@@ -54,6 +54,11 @@ absl::Status InClosedUnit(std::string_view field, double v) {  // [0, 1]
   if (v >= 0.0 && v <= 1.0) return absl::OkStatus();
   return Bad(field, "in [0, 1]", v);
 }
+// A multiplier's starting value: in [0, lambda_max].
+absl::Status InMultiplierRange(std::string_view field, double lambda_max, double v) {
+  if (v >= 0.0 && v <= lambda_max) return absl::OkStatus();
+  return Bad(field, absl::StrFormat("in [0, algorithm.lambda_max = %g]", lambda_max), v);
+}
 absl::Status AtLeast(std::string_view field, int64_t min, int64_t v) {
   if (v >= min) return absl::OkStatus();
   return Bad(field, absl::StrFormat(">= %d", min), absl::StrFormat("%d", v));
@@ -136,21 +141,15 @@ absl::Status ValidateAlgorithmFields(const proto::AlgorithmConfig& c) {
   UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.recovery_smoothness", c.recovery_smoothness()));
   UBSRL_RETURN_IF_ERROR(Positive("algorithm.lambda_lr", c.lambda_lr()));
   UBSRL_RETURN_IF_ERROR(Positive("algorithm.lambda_max", c.lambda_max()));
-  if (!(c.lambda_init() >= 0.0 && c.lambda_init() <= c.lambda_max())) {
-    return Bad("algorithm.lambda_init",
-               absl::StrFormat("in [0, algorithm.lambda_max = %g]", c.lambda_max()),
-               c.lambda_init());
-  }
+  UBSRL_RETURN_IF_ERROR(
+      InMultiplierRange("algorithm.lambda_init", c.lambda_max(), c.lambda_init()));
   UBSRL_RETURN_IF_ERROR(
       InClosedUnit("algorithm.critic_unsafe_fraction", c.critic_unsafe_fraction()));
 
   UBSRL_RETURN_IF_ERROR(NonNegative("algorithm.cost_limit", c.cost_limit()));
   UBSRL_RETURN_IF_ERROR(Positive("algorithm.lagrange_lr", c.lagrange_lr()));
-  if (!(c.lagrange_init() >= 0.0 && c.lagrange_init() <= c.lambda_max())) {
-    return Bad("algorithm.lagrange_init",
-               absl::StrFormat("in [0, algorithm.lambda_max = %g]", c.lambda_max()),
-               c.lagrange_init());
-  }
+  UBSRL_RETURN_IF_ERROR(
+      InMultiplierRange("algorithm.lagrange_init", c.lambda_max(), c.lagrange_init()));
   UBSRL_RETURN_IF_ERROR(InOpenClosedUnit("algorithm.gamma_cost_lag", c.gamma_cost_lag()));
   if (!(c.lagrange_window() >= 1 && c.lagrange_window() <= 1000)) {
     return Bad("algorithm.lagrange_window", "in [1, 1000] episodes", c.lagrange_window());

@@ -67,7 +67,6 @@ class EvolutionTier {
   nn::Mlp& cost_critic(int robot) { return nets_[robot]->qc; }
   nn::Mlp& actor(int robot) { return nets_[robot]->actor; }
   const nn::Mlp& actor(int robot) const { return nets_[robot]->actor; }
-  double lagrange() const { return multiplier_.value(); }
   // Loss values of the last update (critic: summed over the twin critics, mean over robots;
   // actor: mean over robots of -mean Q_i^1).
   double critic_loss() const { return critic_loss_; }
