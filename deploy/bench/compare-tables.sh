@@ -10,8 +10,10 @@
 #                 (the paper's Table 3: failure / risk / timeout rates against CPO and CVPO)
 #   table3-extra  crowd_search and pursuit (the paper's Figs. 15-17), the same algorithms
 #
-# Budgets: each config's steps (deploy/configs/SCENARIO_ALGO.pbtxt where one exists, else the
-# built-in 300,000 env steps); the on-policy ppo_lag and cpo get 10,000,000, OmniSafe's budget
+# Configs: deploy/configs/SCENARIO_ALGO.pbtxt where one exists, else deploy/configs/SCENARIO.pbtxt
+# (the multi-robot scenarios: one network size for every algorithm), else the built-in defaults.
+# Budgets: each config's steps (the built-in 300,000 env steps where none is set); the
+# on-policy ppo_lag and cpo get 10,000,000, OmniSafe's budget
 # (they learn from each sample in one rollout's update only; at 2,000,000 PPO-Lag's multiplier
 # had not caught up on circle). 3 seeds (UBSRL_BENCH_SEEDS=1 does seed 1 of every scenario
 # first; the runs are the same either way), 50 held-out episodes from seed 1001. Two runs at

@@ -589,8 +589,9 @@ void AddCompareCommand(CLI::App& app, int* exit_code) {
       ->type_name("ALGO=N")
       ->default_str("");
   c->add_option("--config-dir", o->config_dir,
-                "configs named SCENARIO_ALGO.pbtxt; without one, the built-in defaults (as "
-                "`ubsrl train --scenario S --algo A`)");
+                "configs named SCENARIO_ALGO.pbtxt, else SCENARIO.pbtxt for every algorithm "
+                "without its own; without either, the built-in defaults (as `ubsrl train "
+                "--scenario S --algo A`)");
   c->add_option("--out", o->out, "output: runs/SCENARIO/ALGO/sSEED, scripted/, results.csv/.md");
   c->add_option("--eval-episodes", o->eval_episodes, "held-out episodes per finished run")
       ->check(CLI::Range(1, 100000));

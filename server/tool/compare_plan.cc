@@ -93,16 +93,26 @@ absl::StatusOr<std::map<std::string, int64_t>> ParseBudgets(const std::vector<st
   return budgets;
 }
 
-// The config of every seed's run of `algo` on `scenario`, before its seed is set.
+// The config of every seed's run of `algo` on `scenario`, before its seed is set: from
+// --config-dir's SCENARIO_ALGO.pbtxt, else its SCENARIO.pbtxt (the settings that every algorithm
+// without a file of its own shares on that scenario, e.g. one network size for all), else the
+// built-in defaults; `file` names the one used (empty: the defaults).
 absl::StatusOr<proto::TrainConfig> BaseConfig(const CompareOptions& o, const std::string& scenario,
                                               const std::string& algo,
                                               const std::map<std::string, int64_t>& budgets,
                                               std::string* file) {
   file->clear();
+  bool shared = false;  // SCENARIO.pbtxt: the settings every algorithm takes on `scenario`
   if (!o.config_dir.empty()) {
-    const std::string path = absl::StrCat(o.config_dir, "/", scenario, "_", algo, ".pbtxt");
+    const std::string own = absl::StrCat(o.config_dir, "/", scenario, "_", algo, ".pbtxt");
+    const std::string common = absl::StrCat(o.config_dir, "/", scenario, ".pbtxt");
     std::error_code error;
-    if (std::filesystem::exists(path, error)) *file = path;
+    if (std::filesystem::exists(own, error)) {
+      *file = own;
+    } else if (std::filesystem::exists(common, error)) {
+      *file = common;
+      shared = true;
+    }
   }
   if (!file->empty()) {
     auto loaded = algo::LoadTrainConfig(*file);
@@ -111,6 +121,13 @@ absl::StatusOr<proto::TrainConfig> BaseConfig(const CompareOptions& o, const std
       return absl::InvalidArgumentError(
           absl::StrFormat("--config-dir: '%s' sets scenario '%s', but its name says '%s'", *file,
                           loaded->scenario(), scenario));
+    }
+    if (shared && loaded->algorithm().has_algo()) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "--config-dir: '%s' is the config of every algorithm on %s without a file of its own, "
+          "so it must leave algorithm.algo out (it sets '%s'; %s_%s.pbtxt would be %s's own)",
+          *file, scenario, loaded->algorithm().algo(), scenario, loaded->algorithm().algo(),
+          loaded->algorithm().algo()));
     }
     if (loaded->algorithm().has_algo() && loaded->algorithm().algo() != algo) {
       return absl::InvalidArgumentError(

@@ -1,7 +1,8 @@
 // `ubsrl compare` through the built binary (UBSRL_BIN): a tiny comparison to the end, a rerun
-// that does nothing, --dry-run, a raised budget that resumes, SIGINT and the rerun that
-// finishes the comparison, --jobs (the same runs as one at a time; SIGINT stops every run in
-// training), and bad input (one "ubsrl: ..." line, exit 2, nothing written).
+// that does nothing, --dry-run, SCENARIO.pbtxt for the algorithms without a config of their
+// own, a raised budget that resumes, SIGINT and the rerun that finishes the comparison, --jobs
+// (the same runs as one at a time; SIGINT stops every run in training), and bad input (one
+// "ubsrl: ..." line, exit 2, nothing written).
 #include <signal.h>
 
 #include <catch2/catch.hpp>
@@ -394,6 +395,27 @@ TEST_CASE(
   CHECK(Has(rerun.out, "all 2 runs done"));
 }
 
+TEST_CASE("compare: SCENARIO.pbtxt configures every algorithm without a file of its own",
+          "[compare]") {
+  Cli cli;
+  const std::string configs = WriteConfigs(cli);  // circle_td3.pbtxt, circle_ubsrl.pbtxt
+  cli.Write("configs/circle.pbtxt", "steps: 700\n");
+  const CliRun plan =
+      cli("compare --scenarios circle,goal --algos td3,ubsrl,sac --seeds 1 --config-dir " +
+          configs + " --out " + cli.path("out") + " --dry-run");
+  INFO(plan.both());
+  REQUIRE(plan.code == 0);
+  // Its own file first, then the scenario's, then the built-in defaults (300,000 steps).
+  CHECK(Has(plan.out, "circle td3 seed 1: new, budget 600 ("));
+  CHECK(Has(plan.out, "config: " + configs + "/circle_td3.pbtxt)"));
+  CHECK(Has(plan.out, "circle ubsrl seed 1: new, budget 600 ("));
+  CHECK(Has(plan.out, "circle sac seed 1: new, budget 700 ("));
+  CHECK(Has(plan.out, "config: " + configs + "/circle.pbtxt)"));
+  CHECK(Count(plan.out, "/circle.pbtxt)") == 1);
+  CHECK(Count(plan.out, "budget 300000") == 3);
+  CHECK(Count(plan.out, "config: built-in defaults") == 3);
+}
+
 TEST_CASE("compare: bad input gives one error line and exit 2, before anything runs", "[compare]") {
   Cli cli;
   const std::string configs = WriteConfigs(cli);
@@ -401,6 +423,7 @@ TEST_CASE("compare: bad input gives one error line and exit 2, before anything r
   std::filesystem::create_directories(cli.path("bad"));
   cli.Write("bad/circle_td3.pbtxt", "scenario: \"goal\"\n");
   cli.Write("bad/circle_sac.pbtxt", "frobnicate: 3\n");
+  cli.Write("bad/circle.pbtxt", "algorithm { algo: \"td3_lag\" }\n");
   const std::string out = " --out " + cli.path("out");
   const std::string base = "compare --scenarios circle --algos td3" + out;
   struct Case {
@@ -429,6 +452,9 @@ TEST_CASE("compare: bad input gives one error line and exit 2, before anything r
        {"--config-dir", "circle_td3.pbtxt' sets scenario 'goal', but its name says 'circle'"}},
       {"compare --scenarios circle --algos sac --config-dir " + cli.path("bad") + out,
        {"--config-dir", "circle_sac.pbtxt", "frobnicate"}},
+      {"compare --scenarios circle --algos cpo --config-dir " + cli.path("bad") + out,
+       {"--config-dir", "circle.pbtxt' is the config of every algorithm on circle",
+        "must leave algorithm.algo out (it sets 'td3_lag'; circle_td3_lag.pbtxt"}},
       {"compare --scenarios circle --algos td3 --config-dir " + configs + " --out " +
            cli.path("a_file") + "/sub",
        {"--out", "a_file' is not a directory"}},
