@@ -4,9 +4,10 @@
 // Order: scenario, then seed, then algorithm (as listed), so that a comparison stopped early
 // covers every algorithm. Run s = 1..K of ALGO on SCENARIO lives in OUT/runs/SCENARIO/ALGO/sK
 // and trains with seed K. Its config: DIR/SCENARIO_ALGO.pbtxt of --config-dir when that file
-// exists, else the defaults; either way built as `ubsrl train --local --config FILE --scenario
-// SCENARIO --algo ALGO --seed K` builds it (BuildConfig), with steps set to the budget:
-// --budget ALGO=N, else --steps N, else the config's steps.
+// exists, else DIR/SCENARIO.pbtxt (shared by every algorithm without a file of its own, so it
+// must not set algorithm.algo), else the defaults; either way built as `ubsrl train --local
+// --config FILE --scenario SCENARIO --algo ALGO --seed K` builds it (BuildConfig), with steps
+// set to the budget: --budget ALGO=N, else --steps N, else the config's steps.
 //
 // A run is
 //   new     when its folder holds no checkpoint (a folder with other files is cleared first:

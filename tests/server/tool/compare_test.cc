@@ -424,6 +424,8 @@ TEST_CASE("compare: bad input gives one error line and exit 2, before anything r
   cli.Write("bad/circle_td3.pbtxt", "scenario: \"goal\"\n");
   cli.Write("bad/circle_sac.pbtxt", "frobnicate: 3\n");
   cli.Write("bad/circle.pbtxt", "algorithm { algo: \"td3_lag\" }\n");
+  std::filesystem::create_directories(cli.path("elsewhere"));
+  cli.Write("elsewhere/circle.pbtxt", "scenario: \"goal\"\n");
   const std::string out = " --out " + cli.path("out");
   const std::string base = "compare --scenarios circle --algos td3" + out;
   struct Case {
@@ -455,6 +457,8 @@ TEST_CASE("compare: bad input gives one error line and exit 2, before anything r
       {"compare --scenarios circle --algos cpo --config-dir " + cli.path("bad") + out,
        {"--config-dir", "circle.pbtxt' is the config of every algorithm on circle",
         "must leave algorithm.algo out (it sets 'td3_lag'; circle_td3_lag.pbtxt"}},
+      {base + " --config-dir " + cli.path("elsewhere"),
+       {"--config-dir", "circle.pbtxt' sets scenario 'goal', but its name says 'circle'"}},
       {"compare --scenarios circle --algos td3 --config-dir " + configs + " --out " +
            cli.path("a_file") + "/sub",
        {"--out", "a_file' is not a directory"}},
