@@ -18,9 +18,11 @@
 # had not caught up on circle). 3 seeds (UBSRL_BENCH_SEEDS=1 does seed 1 of every scenario
 # first; the runs are the same either way), 50 held-out episodes from seed 1001. Two runs at
 # a time (UBSRL_BENCH_JOBS, default 2: the off-policy baselines train on one thread, so two of
-# them fill the two cores; a run's figures do not depend on it, its wall time does). Resumable: rerun the same command to continue (finished runs are not redone, an
-# interrupted one resumes); Ctrl-C stops after a checkpoint. Runs go to runs/compare/TABLE; the
-# small result files (results.md, results.csv, curves-*.svg) are copied to
+# them fill the two cores; a run's figures do not depend on it, its wall time does).
+# Resumable: rerun the same command to continue (finished runs are not redone, an interrupted
+# one resumes, with its replay stores: --checkpoint-replay, 0.3-0.7 GB of RUN/replay-*.bin per
+# off-policy run at ~1-2 KB a row); Ctrl-C stops after a checkpoint. Runs go to
+# runs/compare/TABLE; the small result files (results.md, results.csv, curves-*.svg) are copied to
 # docs/results/TABLE/ after every invocation, finished or not, and so are the finished runs'
 # own small files (config.pbtxt, eval.csv, episodes.csv, heldout.json, and the scripted
 # evaluations) as docs/results/TABLE/runs.tar.xz: on a machine without runs/compare/TABLE (a
@@ -52,7 +54,7 @@ if [ ! -d "$out/runs" ] && [ -f "$archive" ]; then
 fi
 "$ubsrl" compare --scenarios "$scenarios" --algos "$algos" --seeds "${UBSRL_BENCH_SEEDS:-3}" \
   --jobs "${UBSRL_BENCH_JOBS:-2}" --budget ppo_lag=10000000 --budget cpo=10000000 \
-  --config-dir deploy/configs --out "$out" --eval-episodes 50 --eval-seed 1001
+  --config-dir deploy/configs --checkpoint-replay --out "$out" --eval-episodes 50 --eval-seed 1001
 code=$?
 for f in "$out"/results.md "$out"/results.csv "$out"/curves-*.svg; do
   [ -f "$f" ] && cp "$f" "$results/"

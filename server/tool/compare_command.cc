@@ -604,6 +604,9 @@ void AddCompareCommand(CLI::App& app, int* exit_code) {
   c->add_option("--progress-every", o->progress_every,
                 "with --jobs 2 or more: seconds between the lines of the runs in training")
       ->check(CLI::PositiveNumber);
+  c->add_flag("--checkpoint-replay", o->checkpoint_replay,
+              "every run's replay stores go into its checkpoints, so that a stopped run resumes "
+              "with the data it had (disk: RUN/replay-*.bin, the size of the stores)");
   c->add_flag("--dry-run", o->dry_run, "print the plan (each run: new, resume or done) and exit");
   c->callback([o, exit_code] { *exit_code = RunCompare(*o); });
 }

@@ -143,6 +143,9 @@ absl::StatusOr<proto::TrainConfig> BaseConfig(const CompareOptions& o, const std
   }
   const auto budget = budgets.find(algo);
   config->set_steps(budget != budgets.end() ? budget->second : o.steps.value_or(config->steps()));
+  // Not a learning setting (it may differ on resume, trainer::CheckResumable): archived and
+  // checkpointed runs of either setting count as the same config.
+  if (o.checkpoint_replay) config->set_checkpoint_replay(true);
   return config;
 }
 
@@ -407,6 +410,7 @@ std::string ReproduceCommand(const CompareOptions& o, const ComparePlan& plan) {
   if (o.steps) absl::StrAppend(&c, " --steps ", *o.steps);
   for (const std::string& b : o.budgets) absl::StrAppend(&c, " --budget ", b);
   if (!o.config_dir.empty()) absl::StrAppend(&c, " --config-dir ", o.config_dir);
+  if (o.checkpoint_replay) absl::StrAppend(&c, " --checkpoint-replay");
   absl::StrAppend(&c, " --out ", o.out, " --eval-episodes ", o.eval_episodes, " --eval-seed ",
                   o.eval_seed);
   return c;

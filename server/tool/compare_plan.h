@@ -47,6 +47,7 @@ struct CompareOptions {
   int eval_episodes = 50;
   uint64_t eval_seed = 1001;
   bool dry_run = false;
+  bool checkpoint_replay = false;  // every run's replay stores go into its checkpoints
   int jobs = 1;  // runs trained at once (each on its own thread); each gets 1/jobs of the memory
   double progress_every = 60;  // seconds between the lines of the runs in training (jobs > 1)
 };

@@ -1,8 +1,8 @@
 // `ubsrl compare` through the built binary (UBSRL_BIN): a tiny comparison to the end, a rerun
 // that does nothing, --dry-run, SCENARIO.pbtxt for the algorithms without a config of their
-// own, a raised budget that resumes, SIGINT and the rerun that finishes the comparison, --jobs
-// (the same runs as one at a time; SIGINT stops every run in training), and bad input (one
-// "ubsrl: ..." line, exit 2, nothing written).
+// own, --checkpoint-replay, a raised budget that resumes, SIGINT and the rerun that finishes
+// the comparison, --jobs (the same runs as one at a time; SIGINT stops every run in training),
+// and bad input (one "ubsrl: ..." line, exit 2, nothing written).
 #include <signal.h>
 
 #include <catch2/catch.hpp>
@@ -414,6 +414,28 @@ TEST_CASE("compare: SCENARIO.pbtxt configures every algorithm without a file of 
   CHECK(Count(plan.out, "/circle.pbtxt)") == 1);
   CHECK(Count(plan.out, "budget 300000") == 3);
   CHECK(Count(plan.out, "config: built-in defaults") == 3);
+}
+
+TEST_CASE(
+    "compare --checkpoint-replay: the stores go into every checkpoint, the config is the same",
+    "[compare]") {
+  Cli cli;
+  const std::string configs = WriteConfigs(cli);
+  const std::string out = cli.path("out");
+  const std::string args = "compare --scenarios circle --algos td3 --seeds 1 --config-dir " +
+                           configs + " --out " + out + " --eval-episodes 1";
+  const CliRun run = cli(args + " --checkpoint-replay");
+  INFO(run.both());
+  REQUIRE(run.code == 0);
+  const std::string dir = out + "/runs/circle/td3/s1";
+  CHECK(std::filesystem::exists(dir + "/replay-safe-600.bin"));
+  CHECK(Has(ReadText(dir + "/config.pbtxt"), "checkpoint_replay: true"));
+  CHECK(Has(ReadText(out + "/results.md"), "--checkpoint-replay --out "));
+  // Not a learning setting: without the flag the run is the same config, done.
+  const CliRun plan = cli(args + " --dry-run");
+  INFO(plan.both());
+  REQUIRE(plan.code == 0);
+  CHECK(Has(plan.out, "[1/1] circle td3 seed 1: done at 600 of 600"));
 }
 
 TEST_CASE("compare: bad input gives one error line and exit 2, before anything runs", "[compare]") {
