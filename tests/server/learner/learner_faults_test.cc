@@ -107,7 +107,10 @@ TEST_CASE("learner faults: an actor killed mid-stream, then started again with i
 TEST_CASE("learner faults: the learner killed under two actors resumes on its port",
           "[learner][faults]") {
   Cli cli;
-  constexpr int64_t kSteps = 40000;
+  // Room after the restart for both actors to come back: one reconnected actor streams ~6k
+  // env steps/s, and the other may still be in a backoff of up to 5 s (actors/backoff.h) plus
+  // gRPC's own connect time; at 40,000 the resumed run once reached its budget on one actor.
+  constexpr int64_t kSteps = 120000;
   const std::string config =
       cli.Write("tiny.pbtxt", TinyLearnerConfig(kSteps, "checkpoint_every: 5000"));
   const std::string out = cli.path("run");
