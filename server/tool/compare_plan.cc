@@ -123,11 +123,11 @@ absl::StatusOr<proto::TrainConfig> BaseConfig(const CompareOptions& o, const std
                           loaded->scenario(), scenario));
     }
     if (shared && loaded->algorithm().has_algo()) {
+      const std::string& set = loaded->algorithm().algo();
       return absl::InvalidArgumentError(absl::StrFormat(
           "--config-dir: '%s' is the config of every algorithm on %s without a file of its own, "
           "so it must leave algorithm.algo out (it sets '%s'; %s_%s.pbtxt would be %s's own)",
-          *file, scenario, loaded->algorithm().algo(), scenario, loaded->algorithm().algo(),
-          loaded->algorithm().algo()));
+          *file, scenario, set, scenario, set, set));
     }
     if (loaded->algorithm().has_algo() && loaded->algorithm().algo() != algo) {
       return absl::InvalidArgumentError(
