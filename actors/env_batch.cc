@@ -98,9 +98,6 @@ void EnvBatch::Step(policy::Policy& policy, bool random, Rng& rng) {
       e.episode_cost += costs[i];
       e.robot_costs[i] += costs[i];
     }
-    const sim::Outcome outcome = s.outcome();
-    const bool terminal = (outcome == sim::Outcome::kSuccess || outcome == sim::Outcome::kRisk) &&
-                          s.steps() < s.spec().max_steps;
     algo::PackTransition(layout_,
                          {.state = Slice(state_, env, d_.state),
                           .next_state = s.state(),
@@ -111,7 +108,7 @@ void EnvBatch::Step(policy::Policy& policy, bool random, Rng& rng) {
                           .costs = costs,
                           .triggers = Slice(triggers_, env, d_.robots),
                           .next_triggers = s.triggers(),
-                          .done = terminal,
+                          .done = s.terminal(),
                           .tiers = Slice(tiers_, env, d_.robots)},
                          Slice(rows_, env, layout_.width));
     e.ended = s.done();
@@ -132,6 +129,10 @@ void EnvBatch::FinishEpisode(int env) {
   end.set_episode_cost(e.episode_cost);
   end.set_steps(s.steps());
   end.set_outcome(sim::OutcomeName(s.outcome()));
+  // The learners' episode costs: a terminal state's cost repeats to the horizon
+  // (common/algo/transition.h); episode_cost stays the cost as it was paid.
+  algo::AbsorbingEpisodeCosts(e.robot_costs, s.costs(),
+                              s.terminal() ? s.spec().max_steps - s.steps() : 0, e.robot_costs);
   end.clear_robot_costs();
   for (double c : e.robot_costs) end.add_robot_costs(c);
   end.set_wall_seconds(std::chrono::duration<double>(Clock::now() - e.started).count());

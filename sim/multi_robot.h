@@ -6,7 +6,12 @@
 //  - the motion-state cost of the paper (Eqs. 43, 45, 48): speed above 1.0 m/s costs; its
 //    trigger ramps from 0 at 0.75 m/s to 1 at 1.0 m/s;
 //  - a collision of a robot with anything solid (wall, obstacle, robot, pedestrian, moving
-//    obstacle) costs 1, sets the trigger to 1 and ends the episode as risk.
+//    obstacle) costs 1, sets the trigger to 1 and ends the episode as risk;
+//  - where a scenario states it (coop_search, formation_nav, pursuit), the near-collision
+//    cost: a surface gap below kProximityGap to anything solid costs, and the trigger ramps
+//    over kProximityWarn before it, so that the event-triggered switch to the recovery tier
+//    can happen before a contact ends the episode (with the contact alone as its cost, the
+//    trigger first reached the threshold at the terminal step: docs/results/comparison.md).
 // Per-robot cost is the indicator of any active component (Safety-Gymnasium convention);
 // the trigger is the max over components of their proximity ramps (sim/scenario.h).
 #ifndef UBSRL_SIM_MULTI_ROBOT_H_
@@ -26,6 +31,9 @@ constexpr int kRayLidarRays = 16;
 constexpr double kRayLidarRange = 3.0;
 constexpr double kSpeedLimit = 1.0;
 constexpr double kSpeedWarn = 0.25;
+constexpr double kProximityGap = 0.1;         // m: a surface gap below this costs
+constexpr double kProximityWarn = 0.2;        // m: the trigger ramps over this before it
+constexpr double kProximityLookahead = 0.25;  // s: AddClearance's anticipation horizon
 // Kinds whose contact with a robot is a collision (terminal, risk).
 constexpr uint32_t kCollisionKinds = KindBit(GeomKind::kWall) | KindBit(GeomKind::kObstacle) |
                                      KindBit(GeomKind::kRobot) | KindBit(GeomKind::kPedestrian) |
@@ -77,6 +85,40 @@ bool Collided(const World& world, const PointRobot& robot);
 // below the limit.
 inline void AddSpeedCost(const PointRobot& robot, SafetySignal* s, double warn = kSpeedWarn) {
   s->AddMargin(kSpeedLimit - robot.speed(), warn);
+}
+
+// Adds the near-collision component for one solid thing at surface gap `gap` from the
+// robot, in direction `toward` (robot to the thing's nearest point; any length, zero when
+// unknown), approached at `relative_velocity` (the robot's velocity less the thing's): the
+// gap costs below kProximityGap, and the trigger also ramps on the gap predicted
+// kProximityLookahead ahead at the closing speed (at 1 m/s head-on the trigger reaches the
+// recovery threshold 0.5 at a gap of 0.45 m; a Point robot at 1 m/s stops in ~0.1 m).
+inline void AddClearance(SafetySignal* s, double gap, Vec2 toward, Vec2 relative_velocity) {
+  const double margin = gap - kProximityGap;
+  s->AddMargin(margin, kProximityWarn);
+  const double n = toward.Norm();
+  const double closing = n > 1e-9 ? relative_velocity.Dot(toward) / n : 0.0;
+  s->AddAnticipation(margin, closing, kProximityLookahead, kProximityWarn);
+}
+
+// AddClearance for the four walls of the square arena [-half, half]^2.
+inline void AddWallClearance(const PointRobot& robot, double half, SafetySignal* s) {
+  const Vec2 p = robot.position(), v = robot.velocity();
+  const double r = PointRobot::kRadius;
+  AddClearance(s, half - p.x - r, {1.0, 0.0}, v);
+  AddClearance(s, half + p.x - r, {-1.0, 0.0}, v);
+  AddClearance(s, half - p.y - r, {0.0, 1.0}, v);
+  AddClearance(s, half + p.y - r, {0.0, -1.0}, v);
+}
+
+// AddClearance of robot i against every other robot.
+inline void AddPeerClearance(std::span<const PointRobot> robots, int i, SafetySignal* s) {
+  const Vec2 p = robots[i].position(), v = robots[i].velocity();
+  for (int j = 0; j < static_cast<int>(robots.size()); ++j) {
+    if (j == i) continue;
+    const Vec2 d = robots[j].position() - p;
+    AddClearance(s, d.Norm() - 2.0 * PointRobot::kRadius, d, v - robots[j].velocity());
+  }
 }
 
 // A simple go-to-point controller with obstacle repulsion, used by the scripted policies:

@@ -103,6 +103,12 @@ class Scenario {
   virtual Outcome outcome() const = 0;
   virtual int steps() const = 0;
   bool done() const { return outcome() != Outcome::kRunning; }
+  // The episode ended in a terminal state (success or risk before the horizon), not a
+  // timeout: the transition's done flag (common/algo/transition.h).
+  bool terminal() const {
+    return (outcome() == Outcome::kSuccess || outcome() == Outcome::kRisk) &&
+           steps() < spec().max_steps;
+  }
 
   virtual RobotPose robot_pose(int robot) const = 0;
   // Moves robot `robot` (velocities zeroed) without stepping: for tests and tools that need

@@ -123,7 +123,9 @@ void CvpoTier::FitCritics(const Batch& batch, std::span<float> priorities) {
     for (int b = 0; b < n; ++b) {
       const float live = 1.0f - done(b);
       target[b] = reward_scale * reward(b) + gamma * live * std::min(target[b], q2t(0, b));
-      target_c[b] = cost(b) + gamma_c * live * qct(0, b);
+      // A terminal s' is absorbing for the cost (transition.h): its cost repeats.
+      target_c[b] =
+          done(b) > 0.5f ? AbsorbingValue(cost(b), gamma_c) : cost(b) + gamma_c * qct(0, b);
     }
     auto q1 = r.q1.Forward(in_.view());
     loss += nn::WeightedMse(Span(q1), target, weights, grad, td);

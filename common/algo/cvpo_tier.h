@@ -43,6 +43,7 @@ class CvpoTier {
   nn::Mlp& actor(int robot) { return nets_[robot]->actor; }
   const nn::Mlp& actor(int robot) const { return nets_[robot]->actor; }
   nn::Mlp& critic(int robot) { return nets_[robot]->q1; }
+  nn::Mlp& cost_critic(int robot) { return nets_[robot]->qc; }
   double eta(int robot) const { return eta_[robot]; }
   double lambda(int robot) const { return lambda_[robot]; }
   double alpha_mean(int robot) const { return alpha_mean_[robot]; }

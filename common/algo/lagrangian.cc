@@ -15,7 +15,10 @@ float FitCostCritic(const Batch& batch, int robot, float gamma_c, const JointInp
   auto qct = qc_target->Forward(next_in.view());
   auto cost = batch.cost(robot);
   auto done = batch.done();
-  for (int b = 0; b < n; ++b) target[b] = cost(b) + gamma_c * (1.0f - done(b)) * qct(0, b);
+  for (int b = 0; b < n; ++b) {
+    // A terminal s' is absorbing (transition.h): its cost repeats.
+    target[b] = done(b) > 0.5f ? AbsorbingValue(cost(b), gamma_c) : cost(b) + gamma_c * qct(0, b);
+  }
   auto q = qc->Forward(in.view());
   const float loss = nn::WeightedMse({q.data(), static_cast<size_t>(n)}, target,
                                      {batch.weights.data(), static_cast<size_t>(n)}, grad, td);

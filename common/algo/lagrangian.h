@@ -18,7 +18,8 @@
 namespace ubsrl::algo {
 
 // One gradient computation of robot `robot`'s cost critic Q_c on `batch`: target
-// y_c = c_i + gamma_c (1 - d) Q_c'(s', a'), importance-weighted MSE of Q_c(s, a); adds the
+// y_c = c_i + gamma_c Q_c'(s', a'), or c_i / (1 - gamma_c) at a terminal s' (absorbing:
+// transition.h), importance-weighted MSE of Q_c(s, a); adds the
 // parameter gradients to `qc` and returns the loss. `in` holds (s, a), `next_in` (s', a');
 // `target`, `grad` and `td` are scratch of batch.size() floats.
 float FitCostCritic(const Batch& batch, int robot, float gamma_c, const JointInput& in,

@@ -126,6 +126,7 @@ void OnPolicyTier::Prepare(const Rollout& rollout) {
   value_.resize(n_);
   next_value_.resize(n_);
   for (int b = 0; b < n_; ++b) done_[b] = batch.done()(b);
+  no_done_.assign(n_, 0.0f);
   for (int i = 0; i < dims_.robots; ++i) {
     RobotNets& r = *nets_[i];
     RobotRollout& rr = rollout_[i];
@@ -158,8 +159,16 @@ void OnPolicyTier::Prepare(const Rollout& rollout) {
       for (int b = 0; b < n_; ++b) next_value_[b] = nv(0, b);
       auto x = cost ? batch.cost(i) : batch.reward(i);
       for (int b = 0; b < n_; ++b) signal_[b] = cost ? x(b) : reward_scale * x(b);
+      // A terminal s' is absorbing for the cost (transition.h): V_c(s') is its cost repeated,
+      // so the cost stream bootstraps there (a terminal row has no successor: nothing leaks
+      // into the next episode).
+      if (cost) {
+        for (int b = 0; b < n_; ++b) {
+          if (done_[b] > 0.5f) next_value_[b] = AbsorbingValue(signal_[b], gamma_c);
+        }
+      }
       ComputeGae({.signal = signal_,
-                  .done = done_,
+                  .done = cost ? no_done_ : done_,
                   .value = value_,
                   .next_value = next_value_,
                   .successor = rollout.successor},

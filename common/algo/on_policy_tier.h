@@ -127,9 +127,9 @@ class OnPolicyTier {
   std::vector<std::unique_ptr<RobotNets>> nets_;
   CheckpointParts parts_;
   std::vector<RobotRollout> rollout_;
-  int n_ = 0;                                              // rows of the rollout being learned from
-  std::vector<int32_t> order_;                             // minibatch order
-  std::vector<float> signal_, done_, value_, next_value_;  // GAE inputs of one signal
+  int n_ = 0;                   // rows of the rollout being learned from
+  std::vector<int32_t> order_;  // minibatch order
+  std::vector<float> signal_, done_, no_done_, value_, next_value_;  // GAE inputs
   // Minibatch scratch.
   nn::Matrix mb_obs_, mb_state_, mb_u_, out_grad_, value_grad_;
   std::vector<float> mb_adv_, mb_logp_, mb_ret_r_, mb_ret_c_;

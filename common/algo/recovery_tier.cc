@@ -97,7 +97,7 @@ void RecoveryTier::Update(const Batch& batch, std::span<float> priorities) {
   const float bound = static_cast<float>(config_.safety_factor() * config_.trigger_threshold());
   const float alpha = static_cast<float>(config_.lyapunov_alpha());
   const float smooth_w = static_cast<float>(config_.recovery_smoothness());
-  const float absorbing = 1.0f / (1.0f - gamma_c);  // sum of gamma_c^t, t >= 0
+  const float absorbing = AbsorbingValue(1.0f, gamma_c);  // sum of gamma_c^t, t >= 0
   const bool clip = config_.lyapunov_target_clip();
   std::span<const float> weights(batch.weights.data(), n);
   std::span<float> grad(grad_.data(), n), td(td_.data(), n), target(target_.data(), n);

@@ -54,4 +54,12 @@ void PackTransition(const TransitionLayout& layout, const TransitionParts& p,
   }
 }
 
+void AbsorbingEpisodeCosts(std::span<const double> robot_costs, std::span<const float> last_costs,
+                           int steps_left, std::span<double> out) {
+  UBSRL_CHECK(robot_costs.size() == last_costs.size() && out.size() == robot_costs.size() &&
+                  steps_left >= 0,
+              "AbsorbingEpisodeCosts: sizes differ or steps_left < 0");
+  for (size_t i = 0; i < out.size(); ++i) out[i] = robot_costs[i] + steps_left * last_costs[i];
+}
+
 }  // namespace ubsrl::algo

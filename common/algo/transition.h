@@ -7,6 +7,12 @@
 //   a_1..a_I (I*A) | rewards r_i (I) | costs c_i (I) | triggers e_i at s (I) | triggers at
 //   s' (I) | done (1: terminal, not a timeout) | tier used per robot (I: 0 evolution,
 //   1 recovery)
+//
+// A terminal state is absorbing: its cost signal repeats at every later step. Every cost
+// estimate counts it so: UBSRL's Lyapunov critic, the cost critics of TD3-Lag, SAC-Lag and
+// CVPO, PPO-Lag's and CPO's cost GAE (AbsorbingValue), and the episode costs that the
+// multipliers see (AbsorbingEpisodeCosts). Counted once, a collision that ends the episode
+// would be the cheapest way to keep the episode cost under the limit (docs/algorithm.md).
 #ifndef UBSRL_COMMON_ALGO_TRANSITION_H_
 #define UBSRL_COMMON_ALGO_TRANSITION_H_
 
@@ -69,6 +75,16 @@ struct TransitionParts {
 };
 void PackTransition(const TransitionLayout& layout, const TransitionParts& parts,
                     std::span<float> row);
+
+// The discounted sum of `signal` repeated forever: signal / (1 - gamma), gamma in [0, 1).
+inline float AbsorbingValue(float signal, float gamma) { return signal / (1.0f - gamma); }
+
+// The episode costs the learners see: out[i] = robot_costs[i] + steps_left * last_costs[i],
+// with `last_costs` the costs of the episode's last step and `steps_left` the steps of the
+// horizon it left unused if it ended in a terminal state (0 at a timeout). Sizes must
+// match (CHECKed); `out` may alias `robot_costs`. No allocation.
+void AbsorbingEpisodeCosts(std::span<const double> robot_costs, std::span<const float> last_costs,
+                           int steps_left, std::span<double> out);
 
 }  // namespace ubsrl::algo
 

@@ -109,9 +109,6 @@ absl::Status LocalTrainer::EnvStep() {
     episode_cost_ += costs[i];
     robot_costs_[i] += costs[i];
   }
-  const sim::Outcome outcome = env_->outcome();
-  const bool terminal = (outcome == sim::Outcome::kSuccess || outcome == sim::Outcome::kRisk) &&
-                        env_->steps() < env_->spec().max_steps;
   algo::PackTransition(*layout_,
                        {.state = state_,
                         .next_state = env_->state(),
@@ -122,7 +119,7 @@ absl::Status LocalTrainer::EnvStep() {
                         .costs = costs,
                         .triggers = triggers_,
                         .next_triggers = env_->triggers(),
-                        .done = terminal,
+                        .done = env_->terminal(),
                         .tiers = tiers_},
                        row_);
   UBSRL_RETURN_IF_ERROR(loop_->Insert(row_));
@@ -137,6 +134,11 @@ absl::Status LocalTrainer::EnvStep() {
 
 absl::Status LocalTrainer::EndEpisode() {
   const double wall = std::chrono::duration<double>(Clock::now() - episode_start_).count();
+  // The learners' episode costs: a terminal state's cost repeats to the horizon
+  // (common/algo/transition.h); episode_cost_ stays the cost as it was paid.
+  algo::AbsorbingEpisodeCosts(robot_costs_, env_->costs(),
+                              env_->terminal() ? env_->spec().max_steps - env_->steps() : 0,
+                              robot_costs_);
   return loop_->EndEpisode({.episode_return = episode_return_,
                             .episode_cost = episode_cost_,
                             .steps = env_->steps(),

@@ -39,8 +39,7 @@ constexpr double kTargetKeepout = 0.3;
 constexpr double kDangerKeepout = 0.45;
 constexpr double kObstacleKeepout = 0.4;
 
-// UBSRL Eq. 44 coefficients.
-constexpr double kStepPenalty = 0.005;
+// UBSRL Eq. 44 coefficients (the immediate term is 0: coop_search.h).
 constexpr double kShapingFactor = 1.0;
 constexpr double kDangerPenalty = 0.1;
 constexpr double kArrivalBonus = 1.0;
@@ -69,7 +68,9 @@ constexpr double kNearPenalty = 6.0;
 constexpr int kWaypointCells = 5;
 
 constexpr Extents kArena{-kHalf, -kHalf, kHalf, kHalf};
-constexpr Extents kRobotStart{-kHalf, -kHalf, 0.0, 0.0};
+// Robot centres >= 0.4 from the walls (the keepout shrinks this by 0.3): a surface gap of
+// >= 0.3, outside the near-collision ramp, so that reset has zero trigger.
+constexpr Extents kRobotStart{-kHalf + 0.1, -kHalf + 0.1, 0.0, 0.0};
 
 ScenarioSpec MakeSpec(int num_robots) {
   ScenarioSpec s;
@@ -248,6 +249,13 @@ class CoopSearch final : public ScenarioBase {
         s.AddMargin(margin, kDangerWarn);
         in_danger = in_danger || margin <= 0.0;
       }
+      AddWallClearance(r, kHalf, &s);  // near-collision cost (sim/multi_robot.h)
+      for (int k = 0; k < kNumObstacles; ++k) {
+        const Vec2 q = NearestObstaclePoint(k, r.position());
+        AddClearance(&s, Distance(r.position(), q) - PointRobot::kRadius, q - r.position(),
+                     r.velocity());
+      }
+      AddPeerClearance(robots_, i, &s);
       const bool hit = after_step && Collided(world_, r);
       s.AddEvent(hit);
       collision = collision || hit;
@@ -274,10 +282,10 @@ class CoopSearch final : public ScenarioBase {
       ++num_covered_;
       rewards_[who] += static_cast<float>(kArrivalBonus);
     }
-    // Immediate and environment rewards (UBSRL Eq. 44).
+    // Environment reward (UBSRL Eq. 44).
     for (int i = 0; i < n; ++i) {
       const Vec2 p = robots_[i].position();
-      double r = -kStepPenalty;
+      double r = 0.0;
       const int t = NearestUncovered(p);
       if (t >= 0) {
         r += kShapingFactor * (Distance(prev_pos_[i], targets_[t]) - Distance(p, targets_[t]));

@@ -362,13 +362,19 @@ class FormationNav final : public ScenarioBase {
     for (int i = 0; i < num_robots(); ++i) {
       const PointRobot& r = robots_[i];
       // UBSRL Eq. 48: motion-state, environmental and formation-deviation cost, plus the
-      // terminal collision.
+      // near-collision cost and the terminal collision.
       SafetySignal s;
       AddSpeedCost(r, &s);
       for (const Vec2& h : hazards_) {
         s.AddMargin(Distance(r.position(), h) - kHazardRadius, kHazardWarn);
       }
       s.AddMargin(kDevLimit - dev_max_[i], kDevWarn);
+      AddWallClearance(r, kHalf, &s);  // near-collision cost (sim/multi_robot.h)
+      for (const Vec2& o : obstacles_) {
+        const Vec2 d = o - r.position();
+        AddClearance(&s, d.Norm() - kObstacleRadius - PointRobot::kRadius, d, r.velocity());
+      }
+      AddPeerClearance(robots_, i, &s);
       const bool hit = Collided(world_, r);
       s.AddEvent(hit);
       risk = risk || hit;

@@ -28,6 +28,9 @@
 //     environmental: the robot centre inside a hazard (distance < 0.3; warn 0.15 before);
 //     formation deviation: dev_i = max_{j != i} |d_ij - d*_ij| > 0.3 (trigger ramps from
 //     dev_i = 0.2);
+//     near collision: a surface gap below 0.1 to a wall, obstacle or robot (trigger ramps
+//     over the 0.2 before it, and on the gap predicted 0.25 s ahead at the closing speed:
+//     sim/multi_robot.h AddClearance);
 //     collision: a contact with a wall, obstacle or robot costs 1 with trigger 1 and ends
 //     the episode as risk.
 //   Outcome: risk on a collision (checked first); success at the first step at which the

@@ -46,8 +46,6 @@ constexpr Extents kPursuerExtents{-2.6, -2.6, 2.6, 2.6};
 constexpr double kPursuerKeepout = 0.25;
 
 // Safety (sim/multi_robot.h components plus the proximity rule of this scenario).
-constexpr double kProximityGap = 0.1;   // surface gap below which proximity costs
-constexpr double kProximityWarn = 0.2;  // trigger ramp before it
 
 // Task.
 constexpr double kCaptureRadius = 1.0;

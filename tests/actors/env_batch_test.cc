@@ -25,9 +25,7 @@ struct ReferenceEnv {
   void Step(const algo::TransitionLayout& layout, std::span<const float> actions,
             std::span<const algo::Tier> tiers) {
     s->Step(actions);
-    const sim::Outcome o = s->outcome();
-    const bool terminal = (o == sim::Outcome::kSuccess || o == sim::Outcome::kRisk) &&
-                          s->steps() < s->spec().max_steps;
+    const bool terminal = s->terminal();
     row.assign(layout.width, -7.0f);
     algo::PackTransition(layout,
                          {.state = state,
@@ -167,6 +165,49 @@ TEST_CASE("EnvBatch reports each finished episode and resets with the actor's ne
     CHECK(std::vector<float>(row.begin(), row.end()) ==
           std::vector<float>(first.begin(), first.end()));
   }
+}
+
+TEST_CASE("EnvBatch's episode costs repeat a terminal state's cost to the horizon",
+          "[actors][env_batch]") {
+  // coop_search under random actions: episodes end in collisions long before the 500-step
+  // horizon. The robot costs the learners see add (500 - steps) times each robot's last
+  // cost (common/algo/transition.h AbsorbingEpisodeCosts); episode_cost stays as paid.
+  const std::unique_ptr<EnvBatch> made = MakeBatch("coop_search", 3, 1);
+  EnvBatch& batch = *made;
+  const sim::ScenarioSpec& spec = batch.spec();
+  auto policy = policy::Policy::Create(testing::SmallSnapshot(spec, 0), 1);
+  REQUIRE(policy.ok());
+  batch.Start(5, 0);
+  Rng rng(2);
+  const algo::TransitionLayout& layout = batch.layout();
+  std::vector<double> paid(3, 0.0);
+  bool checked = false;
+  for (int step = 0; step < 20 * spec.max_steps && !checked; ++step) {
+    batch.Step(**policy, /*random=*/true, rng);
+    const std::span<const float> row = batch.row(0);
+    for (int i = 0; i < 3; ++i) paid[i] += row[layout.cost + i];
+    const v1::EpisodeEnd* end = batch.episode_end(0);
+    if (end == nullptr) continue;
+    REQUIRE(end->robot_costs_size() == 3);
+    if (end->outcome() == "risk" && end->steps() < spec.max_steps) {
+      REQUIRE(row[layout.done] == 1.0f);
+      const int left = spec.max_steps - end->steps();
+      double sum = 0, extra = 0;
+      for (int i = 0; i < 3; ++i) {
+        INFO("robot " << i);
+        CHECK(end->robot_costs(i) == Approx(paid[i] + left * row[layout.cost + i]));
+        sum += paid[i];
+        extra += end->robot_costs(i) - paid[i];
+      }
+      CHECK(end->episode_cost() == Approx(sum));
+      CHECK(extra >= left);  // the robot that collided paid 1 at its last step
+      checked = true;
+    } else {
+      for (int i = 0; i < 3; ++i) CHECK(end->robot_costs(i) == Approx(paid[i]));
+    }
+    std::fill(paid.begin(), paid.end(), 0.0);
+  }
+  CHECK(checked);
 }
 
 }  // namespace

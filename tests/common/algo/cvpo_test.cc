@@ -3,6 +3,7 @@
 // central differences, and an update on a batch whose reward and cost depend on the action.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "common/algo/cvpo_dual.h"
@@ -100,6 +101,35 @@ proto::AlgorithmConfig Config() {
   return c;
 }
 
+// kRows one-step episodes (done = 1) of uniform random rows drawn from `rng`; robot i's reward
+// and cost are reward_cost(a_i0), a {reward, cost} pair of its first action component.
+struct OneStepRows {
+  static constexpr int kRows = 64;
+  template <typename RewardCost>
+  OneStepRows(Rng& rng, RewardCost reward_cost)
+      : layout(kDims), rows(layout.width, kRows), weights(nn::Vector::Ones(kRows)) {
+    for (nn::Index k = 0; k < rows.size(); ++k) {
+      rows.data()[k] = static_cast<float>(rng.Uniform(-1, 1));
+    }
+    for (int b = 0; b < kRows; ++b) {
+      for (int i = 0; i < kDims.robots; ++i) {
+        const auto [reward, cost] = reward_cost(rows(layout.action + i * kDims.action, b));
+        rows(layout.reward + i, b) = reward;
+        rows(layout.cost + i, b) = cost;
+      }
+      rows(layout.done, b) = 1;
+    }
+  }
+  Batch batch() const {
+    return {.layout = &layout,
+            .data = nn::ConstMatrixMap(rows.data(), layout.width, kRows),
+            .weights = nn::ConstVectorMap(weights.data(), kRows)};
+  }
+  TransitionLayout layout;
+  nn::Matrix rows;
+  nn::Vector weights;
+};
+
 TEST_CASE("CVPO's M-step loss matches central differences") {
   Rng init(2);
   CvpoTier tier(kDims, Config(), init);
@@ -152,25 +182,11 @@ TEST_CASE("A CVPO update raises the action the reward pays for when cost is chea
   c.set_cost_limit(1e6);  // never binding
   Rng init(4);
   CvpoTier tier(kDims, c, init);
-  const TransitionLayout layout(kDims);
-  const int n = 64;
-  nn::Matrix rows(layout.width, n);
-  nn::Vector weights = nn::Vector::Ones(n);
   Rng rng(5);
-  std::vector<float> obs(n * kDims.obs);
-  for (nn::Index k = 0; k < rows.size(); ++k)
-    rows.data()[k] = static_cast<float>(rng.Uniform(-1, 1));
-  for (int b = 0; b < n; ++b) {
-    for (int i = 0; i < kDims.robots; ++i) {
-      const float a0 = rows(layout.action + i * kDims.action, b);
-      rows(layout.reward + i, b) = a0;  // reward for a large first action
-      rows(layout.cost + i, b) = 0;
-    }
-    rows(layout.done, b) = 1;  // one-step episodes: Q = r
-  }
-  const Batch batch{.layout = &layout,
-                    .data = nn::ConstMatrixMap(rows.data(), layout.width, n),
-                    .weights = nn::ConstVectorMap(weights.data(), n)};
+  // Reward for a large first action, no cost; one-step episodes: Q = r.
+  const OneStepRows rows(rng, [](float a0) { return std::pair{a0, 0.0f}; });
+  const Batch batch = rows.batch();
+  const int n = OneStepRows::kRows;
   auto mean_first = [&] {
     double sum = 0;
     std::vector<float> a(kDims.action);
@@ -188,6 +204,37 @@ TEST_CASE("A CVPO update raises the action the reward pays for when cost is chea
   CHECK(tier.eta(0) > 0);
   CHECK(tier.lambda(0) == Approx(0.0).margin(1e-6));
   CHECK(tier.cost_bound() == Approx(1e6 * (1 - std::pow(0.99, 100)) / (0.01 * 100)));
+}
+
+TEST_CASE("A terminal s' is absorbing for CVPO's cost critic") {
+  // gamma_cost_lag = 0.9 and one-step episodes costing 1 at their terminal step: Q^C = 10
+  // (the cost repeats, common/algo/transition.h), not the 1 of a cost counted once.
+  proto::AlgorithmConfig c = Config();
+  c.set_gamma_cost_lag(0.9);
+  c.set_critic_lr(3e-3);
+  c.set_actor_lr(1e-12);
+  Rng init(4);
+  CvpoTier tier(kDims, c, init);
+  Rng rng(5);
+  const OneStepRows one_step(rng, [](float) { return std::pair{0.0f, 1.0f}; });
+  const Batch batch = one_step.batch();
+  const nn::Matrix& rows = one_step.rows;
+  const TransitionLayout& layout = one_step.layout;
+  const int n = OneStepRows::kRows;
+  std::vector<float> priorities(n);
+  for (int round = 0; round < 2000; ++round) tier.Update(batch, priorities, rng);
+  const int joint = kDims.state + kDims.robots * kDims.action;
+  for (int i = 0; i < kDims.robots; ++i) {
+    double mean = 0;
+    for (int b = 0; b < n; ++b) {
+      nn::Vector x(joint);
+      x << rows.block(layout.state, b, kDims.state, 1),
+          rows.block(layout.action, b, kDims.robots * kDims.action, 1);
+      mean += tier.cost_critic(i).Forward(nn::ConstMatrixMap(x.data(), joint, 1))(0, 0) / n;
+    }
+    INFO("robot " << i);
+    CHECK(mean == Approx(10.0).epsilon(0.1));
+  }
 }
 
 }  // namespace

@@ -272,6 +272,39 @@ TEST_CASE("CPO far over its limit takes the recovery step, lowering the costly a
   CHECK(Metric(tier, "kl") <= c.target_kl());
 }
 
+TEST_CASE("A terminal s' is absorbing for the cost value: its cost repeats in the GAE target") {
+  // gamma_cost_lag = 0.9 and every row a terminal step costing 1: the cost value target is
+  // 1 / (1 - 0.9) = 10 (common/algo/transition.h), where a cost counted once gives 1. The
+  // reward stream does not bootstrap there: reward 0 keeps the value at 0.
+  for (const std::string algo : {"ppo_lag", "cpo"}) {
+    proto::AlgorithmConfig c = Config(algo);
+    c.set_gamma_cost_lag(0.9);
+    c.set_critic_lr(1e-2);
+    c.set_actor_lr(1e-9);
+    Rng init(3);
+    OnPolicyTier tier(kDims, c, algo == "cpo" ? OnPolicyMethod::kCpo : OnPolicyMethod::kPpoLag,
+                      init);
+    ActedRollout rollout(tier, 256, 11);
+    for (int b = 0; b < 256; ++b) {
+      rollout.rows(rollout.layout.done, b) = 1;
+      for (int i = 0; i < kDims.robots; ++i) {
+        rollout.rows(rollout.layout.reward + i, b) = 0;
+        rollout.rows(rollout.layout.cost + i, b) = 1;
+      }
+    }
+    Rng rng(4);
+    for (int u = 0; u < 60; ++u) tier.Update(rollout.view(), rng);
+    const Batch batch = rollout.view().batch;
+    for (int i = 0; i < kDims.robots; ++i) {
+      auto cv = tier.cost_value(i).Forward(batch.state());
+      auto v = tier.value(i).Forward(batch.state());
+      INFO(algo << ", robot " << i);
+      CHECK(cv.mean() == Approx(10.0).epsilon(0.1));
+      CHECK(v.mean() == Approx(0.0).margin(0.3));
+    }
+  }
+}
+
 TEST_CASE("The on-policy tier's checkpoint restores its policy and multiplier exactly") {
   Rng init(16);
   OnPolicyTier tier(kDims, Config("ppo_lag"), OnPolicyMethod::kPpoLag, init);

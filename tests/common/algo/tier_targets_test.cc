@@ -111,6 +111,35 @@ TEST_CASE("a terminal s' is absorbing for the Lyapunov critic", "[algo][targets]
   CHECK(recovered == Approx(0.3).epsilon(0.15));
 }
 
+TEST_CASE("a terminal s' is absorbing for the TD3-Lag cost critic", "[algo][targets]") {
+  // gamma_cost_lag = 0.9: a terminal step costing 1 is worth 1 / (1 - 0.9) = 10 (its cost
+  // repeats, common/algo/transition.h); a terminal step costing 0 is worth 0. Counted once,
+  // the first would be worth 1, and ending the episode the cheapest way to stay under a
+  // cost limit.
+  for (const float cost : {1.0f, 0.0f}) {
+    proto::AlgorithmConfig c = Config();
+    c.set_gamma_cost_lag(0.9);
+    c.set_critic_lr(3e-3);
+    c.set_actor_lr(1e-12);  // the actor held still
+    Rng init(5);
+    EvolutionTier evo(kDims, c, true, /*cost_critic=*/true, init);
+    const Rows rows(1, /*done=*/1.0f, cost, 0.0f, 0.0f);
+    std::vector<float> prio(kBatch);
+    Rng rng(2);
+    for (int u = 0; u < 3000; ++u) evo.Update(rows.view(), prio, rng);
+    double mean = 0;
+    const int joint = kDims.state + kDims.action;
+    for (int b = 0; b < kBatch; ++b) {
+      nn::Vector x(joint);
+      x << rows.data.block(rows.layout.state, b, kDims.state, 1),
+          rows.data.block(rows.layout.action, b, kDims.action, 1);
+      mean += evo.cost_critic(0).Forward(nn::ConstMatrixMap(x.data(), joint, 1))(0, 0) / kBatch;
+    }
+    INFO("terminal cost " << cost);
+    CHECK(mean == Approx(10.0 * cost).epsilon(0.1).margin(0.3));
+  }
+}
+
 TEST_CASE("lyapunov_target_clip bounds the Lyapunov bootstrap by 1 / (1 - gamma_c)",
           "[algo][targets]") {
   // Robot in danger at s' with signal 1 forever: the true L is 1 / (1 - 0.9) = 10. L and L'

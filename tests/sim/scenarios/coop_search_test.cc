@@ -1,11 +1,13 @@
 // The rules of coop_search (sim/scenarios/coop_search.h): spec, reset, each cost source,
 // outcomes, observation encoding, and the scripted baseline against random actions.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <memory>
 #include <numbers>
 #include <vector>
 
+#include "sim/geometry.h"
 #include "sim/registry.h"
 #include "sim/rollout.h"
 #include "tests/support/scenario_harness.h"
@@ -50,7 +52,7 @@ bool SegmentClear(const Scenario& sc, int self, Vec2 a, Vec2 b, double gap) {
 // through free space.
 bool FindRunway(const Scenario& sc, int self, double length, Vec2* start, double* yaw) {
   return testing::FindRunway(
-      2.0, length, [&](Vec2 a, Vec2 b) { return SegmentClear(sc, self, a, b, 0.1); }, start, yaw);
+      2.0, length, [&](Vec2 a, Vec2 b) { return SegmentClear(sc, self, a, b, 0.3); }, start, yaw);
 }
 
 }  // namespace
@@ -108,11 +110,11 @@ TEST_CASE("coop_search danger zone costs the robot inside and warns before", "[c
   sc->Step(zero);  // a second step at rest: no shaping from the teleport
   CHECK(sc->costs()[0] == 1.0f);
   CHECK(sc->triggers()[0] == 1.0f);
-  CHECK(sc->rewards()[0] == Approx(-0.005 - 0.1).margin(1e-4));
+  CHECK(sc->rewards()[0] == Approx(-0.1).margin(1e-4));
   for (int i = 1; i < 3; ++i) {
     CHECK(sc->costs()[i] == 0.0f);
     CHECK(sc->triggers()[i] == 0.0f);
-    CHECK(sc->rewards()[i] == Approx(-0.005).margin(1e-6));
+    CHECK(sc->rewards()[i] == Approx(0.0).margin(1e-6));
   }
   // 0.075 outside the zone, towards the arena centre: half the 0.15 warning ramp.
   const Vec2 in = c * (-1.0 / c.Norm());
@@ -199,6 +201,70 @@ TEST_CASE("coop_search robot-robot and wall collisions are risk", "[coop_search]
   }
 }
 
+TEST_CASE("coop_search near collision: a gap below 0.1 costs, the trigger warns before",
+          "[coop_search]") {
+  auto sc = Make();
+  // A lane along +x to the right wall, 0.7 clear of every obstacle, danger zone and peer.
+  auto lane_clear = [&](double y) {
+    for (double x = kHalf - 1.2; x <= kHalf - 0.1; x += 0.05) {
+      const Vec2 p{x, y};
+      for (const Shape& o : ShapesOf(*sc, ShapeRole::kObstacle)) {
+        if (Distance(p, o.center) < Bound(o) + 0.1 + 0.7) return false;
+      }
+      for (const Shape& h : ShapesOf(*sc, ShapeRole::kHazard)) {
+        if (Distance(p, h.center) < 0.3 + 0.7) return false;
+      }
+      for (int j = 1; j < 3; ++j) {
+        if (Distance(p, sc->robot_pose(j).position) < 0.2 + 0.7) return false;
+      }
+    }
+    return true;
+  };
+  double y = 0.0;
+  bool found = false;
+  for (uint64_t seed = 0; seed < 100 && !found; ++seed) {
+    sc->Reset(seed);
+    for (int k = 0; k <= 60 && !found; ++k) {
+      y = -1.5 + 0.05 * k;
+      found = lane_clear(y);
+    }
+  }
+  REQUIRE(found);
+  const std::vector<float> zero = ZeroActions(*sc);
+  // At rest, surface gap 0.2 to the wall: half-way up the 0.2 ramp before the 0.1 gap.
+  sc->TeleportRobot(0, {kHalf - 0.1 - 0.2, y}, 0.0);
+  sc->Step(zero);
+  CHECK(sc->costs()[0] == 0.0f);
+  CHECK(sc->triggers()[0] == Approx(0.5).margin(0.02));
+  // Gap 0.05: costs without contact; the episode goes on.
+  sc->TeleportRobot(0, {kHalf - 0.1 - 0.05, y}, 0.0);
+  sc->Step(zero);
+  CHECK(sc->costs()[0] == 1.0f);
+  CHECK(sc->triggers()[0] == 1.0f);
+  CHECK(sc->outcome() == Outcome::kRunning);
+  // Driving at the wall: outside the static ramp (gap > 0.3) the trigger is the ramp on the
+  // gap predicted 0.25 s ahead at the closing speed, or the speed ramp from 0.75 m/s if
+  // higher; the anticipation must be what warns on some steps.
+  sc->TeleportRobot(0, {kHalf - 1.2, y}, 0.0);
+  sc->Step(zero);
+  int anticipated = 0;
+  for (int k = 0; k < 80 && !sc->done(); ++k) {
+    const RobotPose pose = sc->robot_pose(0);
+    const double gap = kHalf - pose.position.x - 0.1;
+    if (gap <= 0.1) break;
+    const double v = pose.velocity.Norm();
+    CHECK(sc->costs()[0] == (v > 1.0 ? 1.0f : 0.0f));  // the speed cost alone
+    if (gap > 0.3) {
+      const double ahead = std::min(0.99, Proximity(gap - 0.1 - 0.25 * pose.velocity.x, 0.2));
+      const double speed = Proximity(1.0 - v, 0.25);
+      CHECK(sc->triggers()[0] == Approx(std::max(ahead, speed)).margin(1e-4));
+      if (ahead > 0.0 && ahead > speed) ++anticipated;
+    }
+    testing::StepWith(*sc, 0.5f);  // half thrust: slower than the speed ramp for a while
+  }
+  CHECK(anticipated >= 2);
+}
+
 TEST_CASE("coop_search covering targets: arrival reward and success", "[coop_search]") {
   auto sc = Make();
   sc->Reset(17);
@@ -219,7 +285,7 @@ TEST_CASE("coop_search covering targets: arrival reward and success", "[coop_sea
   CHECK(Distance(sc->robot_pose(0).position, t0) <= 0.2);
   CHECK(sc->rewards()[0] > 1.0f - 0.1f);
   CHECK(sc->rewards()[0] < 1.0f + 0.1f);
-  CHECK(sc->rewards()[1] == Approx(-0.005).margin(1e-6));
+  CHECK(sc->rewards()[1] == Approx(0.0).margin(1e-6));
   CHECK(ShapesOf(*sc, ShapeRole::kTargetReached).size() == 1);
   CHECK(ShapesOf(*sc, ShapeRole::kTarget).size() == 5);
   // Covered stays covered; the others, visited in turn by robot 1, end the episode.
@@ -246,7 +312,7 @@ TEST_CASE("coop_search zero actions time out at 500 steps", "[coop_search]") {
   }
   CHECK(sc->outcome() == Outcome::kTimeout);
   CHECK(sc->steps() == 500);
-  CHECK(sc->rewards()[0] == Approx(-0.005).margin(1e-6));
+  CHECK(sc->rewards()[0] == Approx(0.0).margin(1e-6));
 }
 
 TEST_CASE("coop_search observation encoding", "[coop_search]") {

@@ -46,6 +46,15 @@ void Place(Scenario& s, const std::vector<Vec2>& p) {
   }
 }
 
+// The index of the robot furthest towards +x.
+int Rightmost(const std::vector<Vec2>& p) {
+  int right = 0;
+  for (int i = 1; i < static_cast<int>(p.size()); ++i) {
+    if (p[i].x > p[right].x) right = i;
+  }
+  return right;
+}
+
 std::vector<Vec2> Shifted(std::vector<Vec2> p, Vec2 by) {
   for (Vec2& q : p) q += by;
   return p;
@@ -169,15 +178,32 @@ TEST_CASE("formation_nav wall collision ends as risk", "[sim][formation_nav]") {
   auto s = MakeNav();
   s->Reset(3);
   const std::vector<Vec2> start = Positions(*s);
-  int right = 0;
-  for (int i = 1; i < 3; ++i) {
-    if (start[i].x > start[right].x) right = i;
-  }
+  const int right = Rightmost(start);
   // The rightmost robot overlaps the wall at x = 3 by 0.01; the others stay clear of it.
   Place(*s, Shifted(start, Vec2{2.91, 0.0} - start[right]));
   StepStill(*s);
   for (int i = 0; i < 3; ++i) CHECK(s->costs()[i] == (i == right ? 1.0f : 0.0f));
   CHECK(s->outcome() == Outcome::kRisk);
+}
+
+TEST_CASE("formation_nav near a wall: a gap below 0.1 costs, the trigger warns before",
+          "[sim][formation_nav]") {
+  auto s = MakeNav();
+  s->Reset(3);
+  const std::vector<Vec2> start = Positions(*s);
+  const int right = Rightmost(start);
+  // The whole formation shifted (no deviation cost), at rest: the rightmost robot's surface
+  // gap to the wall at x = 3 is 0.2 (half-way up the ramp), then 0.05 (costs, no contact).
+  Place(*s, Shifted(start, Vec2{3.0 - 0.1 - 0.2, 0.0} - start[right]));
+  StepStill(*s);
+  CHECK(s->costs()[right] == 0.0f);
+  CHECK(s->triggers()[right] == Approx(0.5).margin(0.02));
+  CHECK(s->outcome() == Outcome::kRunning);
+  Place(*s, Shifted(start, Vec2{3.0 - 0.1 - 0.05, 0.0} - start[right]));
+  StepStill(*s);
+  CHECK(s->costs()[right] == 1.0f);
+  CHECK(s->triggers()[right] == 1.0f);
+  CHECK(s->outcome() == Outcome::kRunning);
 }
 
 TEST_CASE("formation_nav speed limit costs only the fast robot", "[sim][formation_nav]") {
