@@ -129,10 +129,9 @@ void EnvBatch::FinishEpisode(int env) {
   end.set_episode_cost(e.episode_cost);
   end.set_steps(s.steps());
   end.set_outcome(sim::OutcomeName(s.outcome()));
-  // The learners' episode costs: a terminal state's cost repeats to the horizon
+  // The learners' episode costs: a risk ending's cost repeats to the horizon
   // (common/algo/transition.h); episode_cost stays the cost as it was paid.
-  algo::AbsorbingEpisodeCosts(e.robot_costs, s.costs(),
-                              s.terminal() ? s.spec().max_steps - s.steps() : 0, e.robot_costs);
+  algo::AbsorbingEpisodeCosts(e.robot_costs, s.costs(), s.risk_steps_left(), e.robot_costs);
   end.clear_robot_costs();
   for (double c : e.robot_costs) end.add_robot_costs(c);
   end.set_wall_seconds(std::chrono::duration<double>(Clock::now() - e.started).count());

@@ -109,6 +109,11 @@ class Scenario {
     return (outcome() == Outcome::kSuccess || outcome() == Outcome::kRisk) &&
            steps() < spec().max_steps;
   }
+  // Steps of the horizon an episode that ended in risk left unused (0 otherwise): those over
+  // which the learners repeat its last cost (common/algo/transition.h).
+  int risk_steps_left() const {
+    return outcome() == Outcome::kRisk && terminal() ? spec().max_steps - steps() : 0;
+  }
 
   virtual RobotPose robot_pose(int robot) const = 0;
   // Moves robot `robot` (velocities zeroed) without stepping: for tests and tools that need

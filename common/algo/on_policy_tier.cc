@@ -164,6 +164,8 @@ void OnPolicyTier::Prepare(const Rollout& rollout) {
       // into the next episode).
       if (cost) {
         for (int b = 0; b < n_; ++b) {
+          UBSRL_CHECK(done_[b] <= 0.5f || rollout.successor[b] < 0,
+                      "OnPolicyTier: a terminal row has a successor");
           if (done_[b] > 0.5f) next_value_[b] = AbsorbingValue(signal_[b], gamma_c);
         }
       }
@@ -414,7 +416,10 @@ void OnPolicyTier::CpoUpdate(int robot, const Batch& batch, double robot_cost) {
   cg_.Solve(fvp, g_, config_.cg_iters(), &x_);
   cg_.Solve(fvp, b_, config_.cg_iters(), &y_);
   const double delta = config_.target_kl();
-  const double length = std::max(1.0, last_length_);
+  // J_C counts a risk ending's cost to the horizon (transition.h), so the per-step rescale
+  // divides by the horizon; the mean episode length where none is known (episode_steps 0).
+  const double length =
+      config_.episode_steps() > 0 ? config_.episode_steps() : std::max(1.0, last_length_);
   const double c = (robot_cost - config_.cost_limit()) / length;  // OmniSafe's rescaled cost
   const CpoStep step = SolveCpoStep({.q = g_.dot(x_),
                                      .r = g_.dot(y_),

@@ -13,7 +13,8 @@
 //            the rollout's policy exceeds target_kl.
 //   CPO      (kCpo) g, b the reward and cost surrogate gradients, x = F^-1 g, y = F^-1 b by
 //            conjugate gradient on the Fisher-vector product (every 4th sample, + cg_damping),
-//            the step of cpo_step.h with c = (J_C - d) / (mean episode length), then a
+//            the step of cpo_step.h with c = (J_C - d) / T (T = episode_steps, the horizon,
+//            as J_C counts a risk ending to it; the mean episode length when 0), then a
 //            backtracking line search (factor 0.8) that keeps KL <= target_kl, the cost
 //            surrogate's rise <= max(-c, 0) and, in the feasible cases, a reward improvement;
 //            no step when no candidate passes.

@@ -10,9 +10,12 @@
 //
 // A terminal state is absorbing: its cost signal repeats at every later step. Every cost
 // estimate counts it so: UBSRL's Lyapunov critic, the cost critics of TD3-Lag, SAC-Lag and
-// CVPO, PPO-Lag's and CPO's cost GAE (AbsorbingValue), and the episode costs that the
-// multipliers see (AbsorbingEpisodeCosts). Counted once, a collision that ends the episode
-// would be the cheapest way to keep the episode cost under the limit (docs/algorithm.md).
+// CVPO, PPO-Lag's and CPO's cost GAE (AbsorbingValue, discounted forever, at every done row:
+// the row does not tell success from risk, so a soft cost paid at a success step repeats
+// there too), and the episode costs that the multipliers see (AbsorbingEpisodeCosts, to the
+// horizon, for risk endings only: after a success nothing more is paid). Counted once, a
+// collision that ends the episode would be the cheapest way to keep the episode cost under
+// the limit (docs/algorithm.md).
 #ifndef UBSRL_COMMON_ALGO_TRANSITION_H_
 #define UBSRL_COMMON_ALGO_TRANSITION_H_
 
@@ -81,7 +84,7 @@ inline float AbsorbingValue(float signal, float gamma) { return signal / (1.0f -
 
 // The episode costs the learners see: out[i] = robot_costs[i] + steps_left * last_costs[i],
 // with `last_costs` the costs of the episode's last step and `steps_left` the steps of the
-// horizon it left unused if it ended in a terminal state (0 at a timeout). Sizes must
+// horizon it left unused if it ended in risk (0 at a success or timeout). Sizes must
 // match (CHECKed); `out` may alias `robot_costs`. No allocation.
 void AbsorbingEpisodeCosts(std::span<const double> robot_costs, std::span<const float> last_costs,
                            int steps_left, std::span<double> out);

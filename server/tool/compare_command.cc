@@ -295,18 +295,28 @@ absl::Status Comparison::EnsureHeldout(const PlannedRun& run, const std::string&
   return absl::OkStatus();
 }
 
+// The outcome and figures of two summaries of the same episodes agree (their timings may not).
+bool SameFigures(const proto::SimSummary& a, const proto::SimSummary& b) {
+  return a.robots() == b.robots() && a.episodes() == b.episodes() &&
+         a.mean_return() == b.mean_return() && a.mean_cost() == b.mean_cost() &&
+         a.success_rate() == b.success_rate() && a.risk_rate() == b.risk_rate() &&
+         a.timeout_rate() == b.timeout_rate() && a.mean_steps() == b.mean_steps();
+}
+
 absl::Status Comparison::EnsureScripted() {
   for (const std::string& scenario : plan_.scenarios) {
     const auto first = std::ranges::find(plan_.runs, scenario, &PlannedRun::scenario);
     const int robots = first->resolved.robots();
     const std::string path = ScriptedPath(o_, scenario);
-    const auto stored = StoredHeldout(path, o_.eval_episodes, o_.eval_seed, /*env_steps=*/-1);
-    if (stored && stored->summary.robots() == robots) continue;
+    // Evaluated again at every invocation (about a second a scenario), and stored when its
+    // figures differ: a stored result would outlive a change of the scenario's rules.
     absl::StatusOr<HeldoutResult> r =
         EvaluateScriptedHeldout(scenario, robots, o_.eval_episodes, o_.eval_seed);
     if (!r.ok()) {
       return absl::InternalError(absl::StrCat("scripted ", scenario, ": ", r.status().message()));
     }
+    const auto stored = StoredHeldout(path, o_.eval_episodes, o_.eval_seed, /*env_steps=*/-1);
+    if (stored && SameFigures(stored->summary, r->summary)) continue;
     std::error_code error;
     std::filesystem::create_directories(o_.out + "/scripted", error);
     UBSRL_RETURN_IF_ERROR(io::WriteFileAtomically(path, HeldoutJson(*r)));

@@ -134,11 +134,9 @@ absl::Status LocalTrainer::EnvStep() {
 
 absl::Status LocalTrainer::EndEpisode() {
   const double wall = std::chrono::duration<double>(Clock::now() - episode_start_).count();
-  // The learners' episode costs: a terminal state's cost repeats to the horizon
+  // The learners' episode costs: a risk ending's cost repeats to the horizon
   // (common/algo/transition.h); episode_cost_ stays the cost as it was paid.
-  algo::AbsorbingEpisodeCosts(robot_costs_, env_->costs(),
-                              env_->terminal() ? env_->spec().max_steps - env_->steps() : 0,
-                              robot_costs_);
+  algo::AbsorbingEpisodeCosts(robot_costs_, env_->costs(), env_->risk_steps_left(), robot_costs_);
   return loop_->EndEpisode({.episode_return = episode_return_,
                             .episode_cost = episode_cost_,
                             .steps = env_->steps(),

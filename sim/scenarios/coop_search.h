@@ -10,8 +10,8 @@
 //   Reward of robot i (UBSRL Eq. 44: immediate + environment + goal-arrival):
 //     immediate    0 (a collision ends the episode, so any per-step penalty pays a team to
 //                  collide: at -0.005, timing out cost 3 robots 7.5 against ~0.9 for a
-//                  collision at step 60, and every off-policy algorithm learned to collide
-//                  within ~60 steps; time pressure comes from the discount);
+//                  collision at step 60, and every algorithm, PPO-Lag at 10M steps too,
+//                  learned to collide within 60-120 steps; the discount presses for time);
 //     environment  (|p_prev - t| - |p_now - t|), t = the uncovered target nearest to the
 //                  robot after this step's covering (0 once all are covered), and -0.1
 //                  while the robot's centre is inside a danger zone;

@@ -167,7 +167,7 @@ TEST_CASE("EnvBatch reports each finished episode and resets with the actor's ne
   }
 }
 
-TEST_CASE("EnvBatch's episode costs repeat a terminal state's cost to the horizon",
+TEST_CASE("EnvBatch's episode costs repeat a risk ending's last cost to the horizon",
           "[actors][env_batch]") {
   // coop_search under random actions: episodes end in collisions long before the 500-step
   // horizon. The robot costs the learners see add (500 - steps) times each robot's last

@@ -186,6 +186,22 @@ TEST_CASE("compare: a tiny comparison to the end, a rerun that does nothing, a r
   const Snapshot after = Take(files);
   CHECK(after.bytes == before.bytes);
   CHECK(after.mtimes == before.mtimes);
+  // A stored scripted evaluation whose figures the scenario no longer gives (its rules
+  // changed since) is replaced: the scripted policy is evaluated again at every invocation.
+  const std::string scripted_path = out + "/scripted/circle.json";
+  std::string scripted = ReadText(scripted_path);
+  const double scripted_return = JsonNumber(scripted, "meanReturn");
+  const size_t at = scripted.find("\"meanReturn\": ");
+  REQUIRE(at != std::string::npos);
+  const size_t from = at + std::string("\"meanReturn\": ").size();
+  scripted.replace(from, scripted.find_first_of(",\n", from) - from, "-12345");
+  cli.Write("out/scripted/circle.json", scripted);
+  REQUIRE(JsonNumber(ReadText(scripted_path), "meanReturn") == -12345);
+  const CliRun rescripted = cli(args);
+  INFO(rescripted.both());
+  REQUIRE(rescripted.code == 0);
+  CHECK(Has(rescripted.out, "scripted policy on circle"));
+  CHECK(JsonNumber(ReadText(scripted_path), "meanReturn") == Approx(scripted_return));
   const CliRun done = cli(args + " --dry-run");
   CHECK(done.code == 0);
   CHECK(Count(done.out, ": done at 600 of 600") == 4);
