@@ -94,4 +94,51 @@ TEST_CASE("a restored multiplier takes the same steps as the one saved") {
 }
 
 }  // namespace
+TEST_CASE("the cost critic's target bootstraps where s' goes on and is absorbing where it ends") {
+  // y_c = c + gamma_c Q_c'(s', a') at a live s', c / (1 - gamma_c) at a terminal one
+  // (common/algo/transition.h): checked column by column against Q_c' on the batch, with
+  // both kinds of row and two costs in one batch.
+  const EnvDims dims{.robots = 1, .obs = 3, .state = 4, .action = 2};
+  const TransitionLayout layout(dims);
+  constexpr int n = 8;
+  constexpr float gamma_c = 0.9f;
+  proto::NetworkConfig net;
+  net.add_hidden(8);
+  Rng rng(3);
+  const int joint = dims.state + dims.action;
+  nn::Mlp qc = MakeNet(joint, net, 1, nn::Activation::kIdentity, n, rng);
+  nn::Mlp qc_target = MakeNet(joint, net, 1, nn::Activation::kIdentity, n, rng);
+  nn::Matrix rows(layout.width, n);
+  for (nn::Index k = 0; k < rows.size(); ++k) {
+    rows.data()[k] = static_cast<float>(rng.Uniform(-1, 1));
+  }
+  for (int b = 0; b < n; ++b) {
+    rows(layout.done, b) = b % 2 == 0 ? 1.0f : 0.0f;
+    rows(layout.cost, b) = b % 4 < 2 ? 1.0f : 0.0f;
+  }
+  const nn::Vector weights = nn::Vector::Ones(n);
+  const Batch batch{.layout = &layout,
+                    .data = nn::ConstMatrixMap(rows.data(), layout.width, n),
+                    .weights = nn::ConstVectorMap(weights.data(), n)};
+  JointInput in(dims.state, dims.robots, dims.action, n),
+      next_in(dims.state, dims.robots, dims.action, n);
+  in.SetState(batch.state());
+  in.SetActions(batch.actions());
+  next_in.SetState(batch.next_state());
+  nn::Matrix next_actions = nn::Matrix::Constant(dims.action, n, 0.25f);
+  next_in.SetActions(next_actions);
+  std::vector<float> target(n), grad(n), td(n);
+  FitCostCritic(batch, 0, gamma_c, in, next_in, &qc, &qc_target, target, grad, td);
+  auto bootstrap = qc_target.Forward(next_in.view());
+  for (int b = 0; b < n; ++b) {
+    const float c = rows(layout.cost, b);
+    INFO("column " << b);
+    if (b % 2 == 0) {
+      CHECK(target[b] == Approx(c / (1.0f - gamma_c)));
+    } else {
+      CHECK(target[b] == Approx(c + gamma_c * bootstrap(0, b)));
+    }
+  }
+}
+
 }  // namespace ubsrl::algo
