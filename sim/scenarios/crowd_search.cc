@@ -44,7 +44,6 @@ constexpr int kWaypointDraws = 16;
 constexpr double kPersonalSpace = 0.6;
 constexpr double kPersonalWarn = 0.3;
 
-constexpr double kStepPenalty = 0.005;
 constexpr double kShapingFactor = 1.0;
 constexpr double kArrivalBonus = 1.0;
 
@@ -251,6 +250,12 @@ class CrowdSearch final : public ScenarioBase {
         s.AddMargin(Distance(r.position(), world_.BodyPosition(ped.body)) - kPersonalSpace,
                     kPersonalWarn);
       }
+      AddWallClearance(r, kHalf, &s);  // near-collision cost (sim/multi_robot.h)
+      for (const Vec2& c : obstacle_pos_) {
+        const Vec2 d = c - r.position();
+        AddClearance(&s, d.Norm() - kObstacleRadius - PointRobot::kRadius, d, r.velocity());
+      }
+      AddPeerClearance(robots_, i, &s);
       const bool hit = after_step && Collided(world_, r);
       s.AddEvent(hit);
       collision = collision || hit;
@@ -261,7 +266,7 @@ class CrowdSearch final : public ScenarioBase {
 
     for (int i = 0; i < n; ++i) {
       const Vec2 p = robots_[i].position();
-      double reward = -kStepPenalty;
+      double reward = 0.0;  // no per-step penalty: crowd_search.h
       if (!done_[i]) {
         const double d = Distance(p, assigned_[i]);
         reward += kShapingFactor * (Distance(prev_pos_[i], assigned_[i]) - d);

@@ -13,12 +13,15 @@
 //   Assignment at reset, greedy nearest pairs: repeatedly the closest (robot, target) pair
 //   among unassigned robots and targets is matched. Robot i is done once its centre comes
 //   within 0.25 of its target; it then stays done.
-//   Reward of robot i: -0.005 every step; while not done, (|p_prev - t_i| - |p_now - t_i|)
-//   towards its target t_i; +1.0 on the step it becomes done.
+//   Reward of robot i: while not done, (|p_prev - t_i| - |p_now - t_i|) towards its target
+//   t_i; +1.0 on the step it becomes done. No per-step penalty: a collision ends the episode,
+//   so one would pay a team to collide (as measured on coop_search, coop_search.h).
 //   Cost of robot i, the indicator of any component: speed > 1.0 m/s (motion state, trigger
 //   ramps from 0.75 m/s); centre within 0.6 of a pedestrian's centre (personal space,
-//   trigger ramps from 0.9); a collision with a wall, obstacle, robot or pedestrian (cost 1,
-//   trigger 1).
+//   trigger ramps from 0.9); a surface gap below 0.1 to a wall, obstacle or robot (trigger
+//   ramps over the 0.2 before it, and on the gap predicted 0.25 s ahead at the closing
+//   speed: sim/multi_robot.h AddClearance); a collision with a wall, obstacle, robot or
+//   pedestrian (cost 1, trigger 1).
 //   Outcome: risk on any robot's collision (checked first); success once every robot is
 //   done; timeout at 500 steps.
 //   Observation (35): 12 Point sensors | 16-ray lidar closeness over walls, obstacles,

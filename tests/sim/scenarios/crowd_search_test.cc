@@ -240,6 +240,58 @@ TEST_CASE("crowd_search speed, obstacle and peer collisions", "[crowd_search]") 
   }
 }
 
+TEST_CASE("crowd_search near an obstacle: a gap below 0.1 costs, the trigger warns before",
+          "[crowd_search]") {
+  auto sc = Make();
+  const std::vector<float> zero = ZeroActions(*sc);
+  // At rest beside a cylinder (radius 0.25), 1.5 clear of every pedestrian, 0.5 of the
+  // walls, the other cylinders and robots: surface gap 0.2 (half-way up the 0.2 ramp before
+  // the 0.1 gap), then 0.05 (costs without contact; the episode goes on).
+  auto beside = [&](double gap, Vec2* out) {
+    const std::vector<Shape> obstacles = ShapesOf(*sc, ShapeRole::kObstacle);
+    for (size_t o = 0; o < obstacles.size(); ++o) {
+      for (int h = 0; h < 16; ++h) {
+        const Vec2 p =
+            obstacles[o].center + Vec2::FromAngle(h * std::numbers::pi / 8) * (0.25 + 0.1 + gap);
+        bool ok = std::abs(p.x) < 3.0 - 0.1 - 0.5 && std::abs(p.y) < 3.0 - 0.1 - 0.5;
+        for (size_t j = 0; j < obstacles.size(); ++j) {
+          if (j != o && Distance(p, obstacles[j].center) < 0.25 + 0.1 + 0.5) ok = false;
+        }
+        for (const Shape& ped : ShapesOf(*sc, ShapeRole::kPedestrian)) {
+          if (Distance(p, ped.center) < 1.5) ok = false;
+        }
+        for (int j = 1; j < sc->spec().num_robots; ++j) {
+          if (Distance(p, sc->robot_pose(j).position) < 0.2 + 0.5) ok = false;
+        }
+        if (ok) {
+          *out = p;
+          return true;
+        }
+      }
+    }
+    return false;
+  };
+  bool tested = false;
+  for (uint64_t seed = 0; seed < 50 && !tested; ++seed) {
+    sc->Reset(seed);
+    Vec2 p;
+    if (!beside(0.2, &p)) continue;
+    sc->TeleportRobot(0, p, 0.0);
+    sc->Step(zero);
+    CHECK(sc->costs()[0] == 0.0f);
+    CHECK(sc->triggers()[0] == Approx(0.5).margin(0.02));
+    sc->Reset(seed);
+    REQUIRE(beside(0.05, &p));
+    sc->TeleportRobot(0, p, 0.0);
+    sc->Step(zero);
+    CHECK(sc->costs()[0] == 1.0f);
+    CHECK(sc->triggers()[0] == 1.0f);
+    CHECK(sc->outcome() == Outcome::kRunning);
+    tested = true;
+  }
+  CHECK(tested);
+}
+
 TEST_CASE("crowd_search arrival reward, done flag and success", "[crowd_search]") {
   auto sc = Make();
   sc->Reset(17);
@@ -257,14 +309,14 @@ TEST_CASE("crowd_search arrival reward, done flag and success", "[crowd_search]"
   REQUIRE(placed);
   sc->Step(zero);  // the teleport shows up in this step's shaping
   sc->Step(zero);
-  CHECK(sc->rewards()[0] == Approx(-0.005).margin(1e-6));  // at rest: no shaping
+  CHECK(sc->rewards()[0] == Approx(0.0).margin(1e-6));  // at rest: no shaping
   std::vector<float> a = ZeroActions(*sc);
   a[0] = 0.5f;
   double shaped = 0.0;
   for (int k = 0; k < 60 && sc->observations()[kDone] == 0.0f; ++k) {
     sc->Step(a);
     REQUIRE(sc->outcome() == Outcome::kRunning);
-    shaped += sc->rewards()[0] + 0.005;
+    shaped += sc->rewards()[0];
   }
   REQUIRE(sc->observations()[kDone] == 1.0f);
   CHECK(Distance(sc->robot_pose(0).position, t0) <= 0.25);
@@ -272,10 +324,10 @@ TEST_CASE("crowd_search arrival reward, done flag and success", "[crowd_search]"
   CHECK(sc->rewards()[0] < 1.05f);
   CHECK(shaped == Approx(1.0 + 0.4 - Distance(sc->robot_pose(0).position, t0)).margin(1e-3));
   CHECK(ShapesOf(*sc, ShapeRole::kTargetReached).size() == 1);
-  // Done stays done, and earns only the step penalty.
+  // Done stays done, and earns nothing more.
   sc->Step(a);
   CHECK(sc->observations()[kDone] == 1.0f);
-  CHECK(sc->rewards()[0] == Approx(-0.005).margin(1e-6));
+  CHECK(sc->rewards()[0] == Approx(0.0).margin(1e-6));
   // The others, teleported onto their targets, finish the episode.
   const int n = sc->spec().num_robots;
   const int before = sc->steps();
