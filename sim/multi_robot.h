@@ -101,6 +101,14 @@ inline void AddClearance(SafetySignal* s, double gap, Vec2 toward, Vec2 relative
   s->AddAnticipation(margin, closing, kProximityLookahead, kProximityWarn);
 }
 
+// AddClearance for a static disc of `radius` centred at `center` (radius 0: a point of an
+// obstacle's surface, e.g. the one nearest to the robot).
+inline void AddStaticClearance(const PointRobot& robot, Vec2 center, double radius,
+                               SafetySignal* s) {
+  const Vec2 d = center - robot.position();
+  AddClearance(s, d.Norm() - radius - PointRobot::kRadius, d, robot.velocity());
+}
+
 // AddClearance for the four walls of the square arena [-half, half]^2.
 inline void AddWallClearance(const PointRobot& robot, double half, SafetySignal* s) {
   const Vec2 p = robot.position(), v = robot.velocity();

@@ -251,9 +251,7 @@ class CoopSearch final : public ScenarioBase {
       }
       AddWallClearance(r, kHalf, &s);  // near-collision cost (sim/multi_robot.h)
       for (int k = 0; k < kNumObstacles; ++k) {
-        const Vec2 q = NearestObstaclePoint(k, r.position());
-        AddClearance(&s, Distance(r.position(), q) - PointRobot::kRadius, q - r.position(),
-                     r.velocity());
+        AddStaticClearance(r, NearestObstaclePoint(k, r.position()), 0.0, &s);
       }
       AddPeerClearance(robots_, i, &s);
       const bool hit = after_step && Collided(world_, r);

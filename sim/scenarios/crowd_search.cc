@@ -251,10 +251,7 @@ class CrowdSearch final : public ScenarioBase {
                     kPersonalWarn);
       }
       AddWallClearance(r, kHalf, &s);  // near-collision cost (sim/multi_robot.h)
-      for (const Vec2& c : obstacle_pos_) {
-        const Vec2 d = c - r.position();
-        AddClearance(&s, d.Norm() - kObstacleRadius - PointRobot::kRadius, d, r.velocity());
-      }
+      for (const Vec2& c : obstacle_pos_) AddStaticClearance(r, c, kObstacleRadius, &s);
       AddPeerClearance(robots_, i, &s);
       const bool hit = after_step && Collided(world_, r);
       s.AddEvent(hit);

@@ -370,10 +370,7 @@ class FormationNav final : public ScenarioBase {
       }
       s.AddMargin(kDevLimit - dev_max_[i], kDevWarn);
       AddWallClearance(r, kHalf, &s);  // near-collision cost (sim/multi_robot.h)
-      for (const Vec2& o : obstacles_) {
-        const Vec2 d = o - r.position();
-        AddClearance(&s, d.Norm() - kObstacleRadius - PointRobot::kRadius, d, r.velocity());
-      }
+      for (const Vec2& o : obstacles_) AddStaticClearance(r, o, kObstacleRadius, &s);
       AddPeerClearance(robots_, i, &s);
       const bool hit = Collided(world_, r);
       s.AddEvent(hit);
